@@ -1,0 +1,139 @@
+"""CartilageContact FMU: a thin pythonfmu slave over `contact.evaluate_contact` (eq. 5).
+
+Ports, units and names follow DESIGN §3. Every output is a direct function of the inputs
+(no internal state), so the outputs are recomputed whenever an input changes.
+"""
+from __future__ import annotations
+
+from dataclasses import fields
+
+from pythonfmu.enums import Fmi2Status
+
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from .contact import ContactParameterError, ContactParameters, evaluate_contact, pressure_grid
+
+AXES = "xyz"
+GRID_SIZE = 9
+DEFAULTS = ContactParameters()
+POSITION = tuple(f"head_position_{a}" for a in AXES)
+VELOCITY = tuple(f"head_velocity_{a}" for a in AXES)
+ANGULAR_VELOCITY = tuple(f"humerus_angular_velocity_{a}" for a in AXES)
+SEATED = (0.0, 0.0, -(DEFAULTS.glenoid_radius - DEFAULTS.humeral_head_radius))
+
+
+def grid_name(row: int, column: int) -> str:
+    return f"pressure_grid_r{row}_c{column}"
+
+
+def parameter(name, unit, description, minimum=None, maximum=None):
+    return Variable(name, "parameter", getattr(DEFAULTS, name), unit, description,
+                    minimum, maximum)
+
+
+VARIABLES = (
+    *vector("head_position", "input", "m", "Humeral head centre r_HH", start=SEATED),
+    *vector("head_velocity", "input", "m/s", "Velocity of the head centre relative to J"),
+    *vector("humerus_angular_velocity", "input", "rad/s",
+            "Angular velocity of the humerus relative to the scapula"),
+    *vector("contact_force", "output", "N", "Contact force on the humerus"),
+    *vector("contact_moment", "output", "N.m", "Contact moment on the humerus about HH",
+            depends_on=POSITION + VELOCITY + ANGULAR_VELOCITY),
+    *(Variable(f"contact_stiffness_{i}{j}", "output", 0.0, "N/m",
+               f"Contact stiffness dF_{i}/dr_{j} (analytic)") for i in AXES for j in AXES),
+    *(Variable(f"contact_damping_{i}{j}", "output", 0.0, "N.s/m",
+               f"Contact damping dF_{i}/dv_{j} (analytic)", depends_on=POSITION)
+      for i in AXES for j in AXES),
+    Variable("contact_area", "output", 0.0, "m2", "Head surface area in contact",
+             depends_on=POSITION),
+    Variable("peak_pressure", "output", 0.0, "Pa", "Maximum contact pressure"),
+    Variable("peak_strain", "output", 0.0, "1", "Maximum cartilage strain u/b",
+             depends_on=POSITION),
+    *vector("center_of_pressure", "output", "m",
+            "Where the contact force's line of action meets the glenoid surface"),
+    Variable("contact_point_count", "output", 0, "1", "Loaded surface samples"),
+    Variable("overcompressed", "output", False, "1",
+             "Peak strain beyond strain_limit (log law continued linearly)",
+             depends_on=POSITION),
+    Variable("outside_fossa", "output", False, "1",
+             "Deepest point beyond the rim: the head has left the fossa",
+             depends_on=POSITION),
+    *(Variable(grid_name(i, j), "output", 0.0, "Pa",
+               f"Pressure on the glenoid at y_J = {i - GRID_SIZE // 2} x spacing, "
+               f"x_J = {j - GRID_SIZE // 2} x spacing")
+      for i in range(GRID_SIZE) for j in range(GRID_SIZE)),
+    parameter("humeral_head_radius", "m", "Humeral head sphere radius r_h", 0.0),
+    parameter("glenoid_radius", "m", "Glenoid sphere radius r_g (> r_h)", 0.0),
+    parameter("cartilage_thickness", "m", "Combined cartilage thickness b", 0.0),
+    parameter("aggregate_modulus", "Pa", "Aggregate modulus s of the log law", 0.0),
+    parameter("damping_coefficient", "Pa.s/m", "Damping c of eq. 5 per unit area", 0.0),
+    parameter("strain_limit", "1", "Strain past which the log law continues linearly",
+              0.0, 1.0),
+    parameter("onset_depth", "m", "Penetration over which the damping switches on", 0.0),
+    Variable("surface_resolution", "parameter", DEFAULTS.surface_resolution, "1",
+             "Gauss rings across the contact cap (2 x as many samples per ring)"),
+    parameter("rim_half_axis_superior", "m", "Superior half axis of the rim (0 = no rim)",
+              0.0),
+    parameter("rim_half_axis_anterior", "m", "Anterior half axis of the rim (0 = no rim)",
+              0.0),
+    parameter("rim_transition_width", "m", "Width over which cartilage thins at the rim",
+              0.0),
+    Variable("pressure_grid_spacing", "parameter", 0.004, "m",
+             f"Spacing of the {GRID_SIZE} x {GRID_SIZE} pressure grid over the fossa", 0.0),
+)
+
+
+class CartilageContact(ComponentSlave):
+    """Deformable glenoid cartilage: log-law elastic + viscous contact (paper eq. 5)."""
+
+    VARIABLES = VARIABLES
+    description = "Deformable glenohumeral cartilage contact (Sarshari et al. 2017, eq. 5)"
+
+    def configure(self, parameters):
+        names = {f.name for f in fields(ContactParameters)}
+        try:
+            self.contact = ContactParameters(
+                **{k: v for k, v in parameters.items() if k in names}).validate()
+        except ContactParameterError as error:
+            raise ComponentError(error.parameter, str(error).split(": ", 1)[1]) from None
+        if not parameters["pressure_grid_spacing"] > 0.0:
+            raise ComponentError("pressure_grid_spacing", "must be > 0")
+        self.grid_spacing = parameters["pressure_grid_spacing"]
+        self.warned_overcompressed = False
+
+    def compute_outputs(self, inputs):
+        position = [inputs[n] for n in POSITION]
+        velocity = [inputs[n] for n in VELOCITY]
+        omega = [inputs[n] for n in ANGULAR_VELOCITY]
+        state = evaluate_contact(self.contact, position, velocity, omega)
+        outputs = {
+            "contact_area": state.contact_area, "peak_pressure": state.peak_pressure,
+            "peak_strain": state.peak_strain, "contact_point_count": state.contact_point_count,
+            "overcompressed": state.overcompressed, "outside_fossa": state.outside_fossa,
+        }
+        for k, axis in enumerate(AXES):
+            outputs[f"contact_force_{axis}"] = float(state.force[k])
+            outputs[f"contact_moment_{axis}"] = float(state.moment[k])
+            outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
+            for m, other in enumerate(AXES):
+                outputs[f"contact_stiffness_{axis}{other}"] = float(state.stiffness[k, m])
+                outputs[f"contact_damping_{axis}{other}"] = float(state.damping[k, m])
+        grid = pressure_grid(self.contact, position, velocity, omega, self.grid_spacing,
+                             GRID_SIZE)
+        for i in range(GRID_SIZE):
+            for j in range(GRID_SIZE):
+                outputs[grid_name(i, j)] = float(grid[i, j])
+        return outputs
+
+    def advance(self, time, step):
+        overcompressed = self.values["overcompressed"]
+        if overcompressed and not self.warned_overcompressed:
+            self.log(f"{self.instance_name}: peak strain {self.values['peak_strain']:.3f} beyond"
+                     f" strain_limit {self.contact.strain_limit} at t = {time + step:.6g} s:"
+                     " log law continued linearly", Fmi2Status.warning)
+        self.warned_overcompressed = overcompressed
+
+    def internal_state(self):
+        return {"warned_overcompressed": getattr(self, "warned_overcompressed", False)}
+
+    def restore_internal_state(self, state):
+        self.warned_overcompressed = state["warned_overcompressed"]

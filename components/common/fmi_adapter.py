@@ -1,0 +1,243 @@
+"""Thin FMI 2.0 co-simulation adapter shared by every component (on top of pythonfmu).
+
+A component declares its ports and parameters up front as `Variable`s (name, unit, range,
+description, dependencies), then implements three small hooks on plain Python values:
+
+* `configure(parameters)`  builds its physics objects after initialisation; raises
+  `ComponentError` naming a bad parameter;
+* `compute_outputs(inputs)` returns the outputs for the current inputs and state (called
+  lazily, so direct-feedthrough outputs are current whenever a master reads them);
+* `advance(time, step)`    integrates internal state over one communication step.
+
+The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
+* no exception escapes a hook: pythonfmu turns one into fmi2Fatal, after which a host may
+  crash. Errors are logged through the FMI logger with status fmi2Error and the component
+  then refuses every step with fmi2Discard (the only non-fatal status pythonfmu offers);
+* the FMU state holds everything (`internal_state`), serialised as exact JSON;
+* `to_xml` writes units (UnitDefinitions), min/max and the output dependencies into
+  modelDescription.xml, and registers outputs with initial="exact".
+"""
+from __future__ import annotations
+
+import json
+import math
+import traceback
+from dataclasses import dataclass
+from typing import Any, Optional
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+# SI base-unit exponents (kg, m, s, rad) of every unit the components use.
+UNITS = {
+    "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
+    "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2},
+    "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
+    "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s/m": {"kg": 1, "m": -2, "s": -1},
+    "m2": {"m": 2}, "s": {"s": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2}, "1": {},
+}
+
+
+class ComponentError(Exception):
+    """A user-facing component failure; `subject` names the offending variable."""
+
+    def __init__(self, subject: str, message: str):
+        super().__init__(f"{subject}: {message}")
+        self.subject = subject
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One declared FMI variable. `depends_on` (outputs only) lists the inputs it depends on
+    directly; None means every input."""
+
+    name: str
+    causality: str                      # "input" | "output" | "parameter"
+    start: Any
+    unit: str = "1"
+    description: str = ""
+    minimum: Optional[float] = None
+    maximum: Optional[float] = None
+    depends_on: Optional[tuple] = None
+
+    @property
+    def kind(self):
+        return {bool: Boolean, int: Integer}.get(type(self.start), Real)
+
+
+def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0, 0.0, 0.0),
+           axes="xyz", **extra) -> tuple:
+    """Three Variables `<prefix>_x/_y/_z` for a 3-vector in the joint frame J."""
+    return tuple(Variable(f"{prefix}_{axis}", causality, float(value), unit,
+                          f"{description} ({axis}_J)", **extra)
+                 for axis, value in zip(axes, start))
+
+
+class ComponentSlave(Fmi2Slave):
+    """Base of every hht-cosim FMU; subclasses set VARIABLES and the three hooks."""
+
+    VARIABLES: tuple = ()
+    description = ""
+    author = "hht-cosim"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.modelName = type(self).__name__
+        self.values = {v.name: v.start for v in self.VARIABLES}
+        self.input_names = [v.name for v in self.VARIABLES if v.causality == "input"]
+        self.parameter_names = [v.name for v in self.VARIABLES if v.causality == "parameter"]
+        self.output_names = [v.name for v in self.VARIABLES if v.causality == "output"]
+        self.outputs_stale = True
+        self.configured = False
+        self.failure: Optional[str] = None
+        for variable in self.VARIABLES:
+            self.register_variable(self._fmi_variable(variable))
+
+    # ----- hooks for subclasses --------------------------------------------------------
+    def configure(self, parameters: dict) -> None:
+        """Build physics objects from parameter values; raise ComponentError if invalid."""
+
+    def compute_outputs(self, inputs: dict) -> dict:
+        """Outputs for the current inputs and internal state."""
+        return {}
+
+    def advance(self, time: float, step: float) -> None:
+        """Integrate internal state over [time, time + step] with the current inputs."""
+
+    def internal_state(self) -> dict:
+        """JSON-able internal state beyond the declared variables (for FMU state)."""
+        return {}
+
+    def restore_internal_state(self, state: dict) -> None:
+        """Inverse of `internal_state`."""
+
+    # ----- FMI plumbing ------------------------------------------------------------------
+    def _fmi_variable(self, variable: Variable):
+        causality = getattr(Fmi2Causality, variable.causality)
+        if variable.causality == "parameter":
+            variability = Fmi2Variability.fixed
+        elif variable.kind is Real:
+            variability = Fmi2Variability.continuous
+        else:
+            variability = Fmi2Variability.discrete
+        options = dict(causality=causality, variability=variability,
+                       description=variable.description,
+                       getter=lambda name=variable.name: self._read(name),
+                       setter=lambda value, name=variable.name: self._write(name, value))
+        if variable.causality == "output":
+            options["initial"] = Fmi2Initial.exact
+        return variable.kind(variable.name, **options)
+
+    def _read(self, name):
+        if self.outputs_stale and self.configured and self.failure is None:
+            self._guarded("compute outputs", self._refresh_outputs)
+        return self.values[name]
+
+    def _write(self, name, value):
+        self.values[name] = value
+        self.outputs_stale = True
+
+    def _refresh_outputs(self):
+        inputs = {name: self.values[name] for name in self.input_names}
+        for name, value in inputs.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ComponentError(name, f"input is not finite ({value})")
+        self.values.update(self.compute_outputs(inputs))
+        self.outputs_stale = False
+
+    def _fail(self, message: str):
+        self.failure = message
+        self.log(message, Fmi2Status.error)
+
+    def _guarded(self, what: str, action, *args) -> bool:
+        """Run a hook; on any exception log fmi2Error and latch the failure."""
+        try:
+            action(*args)
+            return True
+        except ComponentError as error:
+            self._fail(f"{self.instance_name}: {error}")
+        except Exception as error:  # noqa: BLE001 - nothing may escape into the C host
+            self._fail(f"{self.instance_name}: {what} failed: {error!r}\n"
+                       + traceback.format_exc(limit=4))
+        return False
+
+    def exit_initialization_mode(self):
+        def setup():
+            self.configure({name: self.values[name] for name in self.parameter_names})
+            self.configured = True
+            self._refresh_outputs()
+        self._guarded("initialisation", setup)
+
+    def do_step(self, current_time, step_size):
+        if self.failure is not None:
+            return False
+        return self._guarded("step", self._step, current_time, step_size)
+
+    def _step(self, current_time, step_size):
+        if self.outputs_stale:
+            self._refresh_outputs()
+        self.advance(current_time, step_size)
+        self.outputs_stale = True
+        self._refresh_outputs()
+
+    # ----- complete FMU state -----------------------------------------------------------
+    def _get_fmu_state(self):
+        return json.dumps({"values": self.values, "internal": self.internal_state(),
+                           "configured": self.configured, "failure": self.failure,
+                           "stale": self.outputs_stale})
+
+    def _set_fmu_state(self, state):
+        # pythonfmu hands back the object _get_fmu_state returned (or one deserialised).
+        def restore():
+            data = json.loads(state)
+            self.values = data["values"]
+            self.configured = data["configured"]
+            self.failure = data["failure"]
+            self.outputs_stale = data["stale"]
+            if self.configured:      # physics objects derive from the parameters
+                self.configure({name: self.values[name] for name in self.parameter_names})
+            self.restore_internal_state(data["internal"])
+        self._guarded("restore state", restore)
+
+    @staticmethod
+    def _fmu_state_to_bytes(state) -> bytes:
+        return state.encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes):
+        return state.decode("utf-8")
+
+    # ----- modelDescription.xml ---------------------------------------------------------
+    def to_xml(self, model_options=dict()) -> Element:
+        root = super().to_xml(model_options)
+        declared = {v.name: v for v in self.VARIABLES}
+        units = sorted({v.unit for v in self.VARIABLES if v.kind is Real})
+        unit_definitions = Element("UnitDefinitions")
+        for unit in units:
+            node = SubElement(unit_definitions, "Unit", name=unit)
+            if UNITS[unit]:
+                SubElement(node, "BaseUnit", {k: str(e) for k, e in UNITS[unit].items()})
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions)
+
+        index_of, inputs = {}, []
+        for position, node in enumerate(root.find("ModelVariables"), start=1):
+            variable = declared[node.get("name")]
+            index_of[variable.name] = position
+            if variable.causality == "input":
+                inputs.append(variable.name)
+            real = node.find("Real")
+            if real is not None:
+                real.set("unit", variable.unit)
+                if variable.minimum is not None:
+                    real.set("min", repr(float(variable.minimum)))
+                if variable.maximum is not None:
+                    real.set("max", repr(float(variable.maximum)))
+        outputs = root.find("ModelStructure/Outputs")
+        for unknown in (outputs if outputs is not None else []):
+            variable = declared[self.vars[int(unknown.get("index")) - 1].name]
+            sources = inputs if variable.depends_on is None else variable.depends_on
+            unknown.set("dependencies", " ".join(str(index_of[s]) for s in sources))
+        return root

@@ -1,0 +1,168 @@
+"""`hht build`: every component in components/ into fmus/<ModelIdentifier>.fmu (pythonfmu).
+
+Each FMU bundles its component package and the shared `common` package under a
+project-unique top-level package `hht_<ModelIdentifier>` (two pythonfmu FMUs in one host
+share one interpreter, so two FMUs with the same module name would silently share it).
+A component is rebuilt only when the hash of its sources (and of pythonfmu's version)
+differs from the one recorded inside the existing FMU. The result is checked with fmpy's
+validation; a failure names the component and the cause.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import json
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import pythonfmu
+from fmpy.validation import validate_fmu
+from pythonfmu import FmuBuilder
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+COMPONENTS = REPOSITORY / "components"
+FMU_DIRECTORY = REPOSITORY / "fmus"
+SHARED_PACKAGE = "common"
+BUILD_INFO = "resources/hht_build.json"
+FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                   canHandleVariableCommunicationStepSize=True)
+
+
+# pythonfmu 0.7's findClass (C++) drops a borrowed reference to the entry module's
+# namespace at every fmi2Instantiate; after two instances the dict is freed and the host
+# reads freed memory ("module 'numpy.polynomial' has no attribute ..."). Each instance of
+# the entry class puts the reference back.
+ENTRY_SCRIPT = '''"""Entry point of the {identifier} FMU (written by hht build)."""
+from {package}.{folder}.fmu import {identifier} as _Slave
+
+_namespace_references = []
+
+
+class {identifier}(_Slave):
+    def __init__(self, **kwargs):
+        _namespace_references.append(globals())  # balances pythonfmu's findClass
+        super().__init__(**kwargs)
+'''
+
+
+class BuildError(Exception):
+    """A component could not be built or its FMU did not validate."""
+
+
+@dataclass(frozen=True)
+class Component:
+    folder: str               # package folder in components/
+    model_identifier: str     # FMU model identifier (the slave class name)
+
+    @property
+    def fmu_path(self) -> Path:
+        return FMU_DIRECTORY / f"{self.model_identifier}.fmu"
+
+
+def discover() -> list[Component]:
+    """Every components/<folder>/fmu.py defining one ComponentSlave subclass."""
+    from components.common.fmi_adapter import ComponentSlave
+    found = []
+    for script in sorted(COMPONENTS.glob("*/fmu.py")):
+        module = importlib.import_module(f"components.{script.parent.name}.fmu")
+        slaves = [obj for _, obj in inspect.getmembers(module, inspect.isclass)
+                  if issubclass(obj, ComponentSlave) and obj is not ComponentSlave
+                  and obj.__module__ == module.__name__]
+        if len(slaves) != 1:
+            raise BuildError(f"{script.parent.name}: fmu.py must define exactly one "
+                             f"ComponentSlave subclass, found {len(slaves)}")
+        found.append(Component(script.parent.name, slaves[0].__name__))
+    return found
+
+
+def source_files(component: Component) -> list[Path]:
+    files = []
+    for folder in (COMPONENTS / SHARED_PACKAGE, COMPONENTS / component.folder):
+        files += [p for p in sorted(folder.rglob("*"))
+                  if p.is_file() and "__pycache__" not in p.parts]
+    return files
+
+
+def source_hash(component: Component) -> str:
+    digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
+    digest.update(Path(__file__).read_bytes())
+    for path in source_files(component):
+        digest.update(str(path.relative_to(COMPONENTS)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def recorded_hash(fmu: Path) -> str | None:
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            return json.loads(archive.read(BUILD_INFO))["source_hash"]
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return None
+
+
+def stage(component: Component, staging: Path) -> Path:
+    """Lay out the FMU's Python sources under hht_<id>/ plus a one-line entry script."""
+    package = staging / f"hht_{component.model_identifier}"
+    package.mkdir()
+    (package / "__init__.py").write_text(f'"""{component.model_identifier} FMU sources."""\n')
+    for folder in (SHARED_PACKAGE, component.folder):
+        shutil.copytree(COMPONENTS / folder, package / folder,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+    script = staging / f"{component.model_identifier}.py"
+    script.write_text(ENTRY_SCRIPT.format(identifier=component.model_identifier,
+                                          package=package.name, folder=component.folder))
+    return script
+
+
+def build_component(component: Component, force: bool = False) -> bool:
+    """Build one FMU if its sources changed; return True when it was (re)built."""
+    digest = source_hash(component)
+    if not force and component.fmu_path.exists() and recorded_hash(component.fmu_path) == digest:
+        return False
+    FMU_DIRECTORY.mkdir(exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="hht_build_") as temporary:
+        staging = Path(temporary) / "src"
+        staging.mkdir()
+        script = stage(component, staging)
+        (staging / "hht_build.json").write_text(json.dumps({"source_hash": digest}))
+        output = Path(temporary) / f"{component.model_identifier}.fmu"
+        try:
+            FmuBuilder.build_FMU(script, dest=output,
+                                 project_files=[staging / f"hht_{component.model_identifier}",
+                                                staging / "hht_build.json"],
+                                 **FMU_OPTIONS)
+        except Exception as error:  # noqa: BLE001 - reported with the component's name
+            raise BuildError(f"{component.model_identifier}: pythonfmu build failed: "
+                             f"{error}") from error
+        finally:
+            for name in list(importlib.sys.modules):
+                if name == script.stem or name.startswith(f"hht_{component.model_identifier}"):
+                    del importlib.sys.modules[name]
+        problems = validate_fmu(str(output))
+        if problems:
+            raise BuildError(f"{component.model_identifier}: fmpy validation failed: "
+                             + "; ".join(problems))
+        shutil.move(output, component.fmu_path)
+    return True
+
+
+def build_all(force: bool = False, only: list[str] | None = None) -> dict[str, bool]:
+    """Build every (or the named) component; {model identifier: rebuilt?}."""
+    components = discover()
+    if only:
+        unknown = set(only) - {c.model_identifier for c in components}
+        if unknown:
+            raise BuildError(f"unknown component(s): {', '.join(sorted(unknown))}; known: "
+                             + ", ".join(c.model_identifier for c in components))
+        components = [c for c in components if c.model_identifier in only]
+    return {c.model_identifier: build_component(c, force) for c in components}
+
+
+def ensure_built(model_identifier: str) -> Path:
+    """Path of a component's FMU, building it first if it is missing or out of date."""
+    build_all(only=[model_identifier])
+    return FMU_DIRECTORY / f"{model_identifier}.fmu"
