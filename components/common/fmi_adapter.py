@@ -37,6 +37,7 @@ UNITS = {
     "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s/m": {"kg": 1, "m": -2, "s": -1},
     "m2": {"m": 2}, "s": {"s": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2}, "1": {},
+    "J": {"kg": 1, "m": 2, "s": -2}, "deg": {"rad": 1, "factor": math.pi / 180.0},
 }
 
 
@@ -212,6 +213,8 @@ class ComponentSlave(Fmi2Slave):
 
     # ----- modelDescription.xml ---------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:
+        # Start values of the initial="exact" outputs: those of the default configuration.
+        self.exit_initialization_mode()
         root = super().to_xml(model_options)
         declared = {v.name: v for v in self.VARIABLES}
         units = sorted({v.unit for v in self.VARIABLES if v.kind is Real})
@@ -219,7 +222,7 @@ class ComponentSlave(Fmi2Slave):
         for unit in units:
             node = SubElement(unit_definitions, "Unit", name=unit)
             if UNITS[unit]:
-                SubElement(node, "BaseUnit", {k: str(e) for k, e in UNITS[unit].items()})
+                SubElement(node, "BaseUnit", {k: repr(e) for k, e in UNITS[unit].items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions)
 
         index_of, inputs = {}, []

@@ -1,0 +1,187 @@
+"""ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
+
+Inputs: the muscle wrench (held over a step) and the contact wrench with its Jacobians
+(DESIGN §3; left unconnected the Jacobians read 0 and the wrench is held). Outputs depend on
+the state only, except the 3-DOF joint reaction, which depends on the muscle force.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.rigid_body import ArmInertia
+from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from .integrator import IntegrationError
+from .plant import ArmPlant, PlantSettings, StepLoads
+
+AXES = "xyz"
+INERTIA = ArmInertia()
+MUSCLE = tuple(f"muscle_{q}_{a}" for q in ("force", "moment") for a in AXES)
+
+
+def matrix_inputs(prefix, unit, description):
+    return tuple(Variable(f"{prefix}_{i}{j}", "input", 0.0, unit, f"{description} ({i}{j})")
+                 for i in AXES for j in AXES)
+
+
+def parameter(name, start, unit, description, minimum=None, maximum=None):
+    return Variable(name, "parameter", start, unit, description, minimum, maximum)
+
+
+VARIABLES = (
+    *vector("muscle_force", "input", "N", "Resultant muscle force on the humerus"),
+    *vector("muscle_moment", "input", "N.m", "Resultant muscle moment about HH"),
+    *vector("contact_force", "input", "N", "Contact force on the humerus"),
+    *vector("contact_moment", "input", "N.m", "Contact moment about HH"),
+    *matrix_inputs("contact_stiffness", "N/m", "dF_i/dr_j of the contact"),
+    *matrix_inputs("contact_damping", "N.s/m", "dF_i/dv_j of the contact"),
+    *(Variable(f"gh_angle_{k}", "output", 0.0, "rad", f"GH angle theta_{k} (docs/arm_dynamics.md)",
+               depends_on=()) for k in (1, 2, 3)),
+    *(Variable(f"gh_angle_rate_{k}", "output", 0.0, "rad/s", f"Rate of theta_{k}",
+               depends_on=()) for k in (1, 2, 3)),
+    *vector("head_position", "output", "m", "Humeral head centre r_HH", depends_on=(),
+            start=(0.0, 0.0, -0.002)),
+    *vector("head_velocity", "output", "m/s", "Head centre velocity relative to J",
+            depends_on=()),
+    *vector("humerus_angular_velocity", "output", "rad/s",
+            "Humerus angular velocity relative to the scapula", depends_on=()),
+    Variable("hht_superior", "output", 0.0, "m", "HHT along +y_J (superior)", depends_on=()),
+    Variable("hht_anterior", "output", 0.0, "m", "HHT along +x_J (anterior)", depends_on=()),
+    Variable("hht_lateral", "output", 0.0, "m", "HHT along +z_J (lateral; medial < 0)",
+             depends_on=()),
+    Variable("thoracohumeral_elevation", "output", 0.0, "rad",
+             "Angle of the humeral shaft from its rest direction", depends_on=()),
+    Variable("scapula_upward_rotation", "output", 0.0, "rad",
+             "Prescribed scapula upward rotation (rhythm)", depends_on=()),
+    *vector("joint_reaction_force", "output", "N",
+            "Socket reaction on the humerus keeping the head seated (3-DOF mode; 0 in 6-DOF)",
+            depends_on=MUSCLE),
+    Variable("kinetic_energy", "output", 0.0, "J", "Kinetic energy of the arm in T",
+             depends_on=()),
+    Variable("potential_energy", "output", 0.0, "J", "Gravitational energy m g y_c",
+             depends_on=()),
+    Variable("integrator_substeps", "output", 0, "1", "Accepted RKF45 sub-steps so far",
+             depends_on=()),
+    parameter("arm_mass", INERTIA.mass, "kg", "Arm mass (35.7 N / g)", 0.0),
+    parameter("center_of_mass_distance", INERTIA.center_of_mass_distance, "m",
+              "COM distance from HH along the shaft", 0.0),
+    *(parameter(f"inertia_{a}{a}", value, "kg.m2", f"Inertia about the COM, {a}_H axis", 0.0)
+      for a, value in zip(AXES, INERTIA.inertia)),
+    parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration along -y_T"),
+    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
+    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
+    parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated"),
+    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
+    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
+        f"{k} = {v}" for k, v in RHYTHMS.items())),
+    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
+    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    *(parameter(f"initial_gh_angle_{k}", 0.0, "rad", f"Initial theta_{k}") for k in (1, 2, 3)),
+    *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
+      for k in (1, 2, 3)),
+    *vector("initial_hht", "parameter", "m", "Initial head offset from the seated position"),
+    parameter("relative_tolerance", 1e-8, "1", "RKF45 relative tolerance", 0.0),
+    parameter("absolute_tolerance", 1e-10, "1", "RKF45 absolute tolerance", 0.0),
+    parameter("max_substep", 1e-3, "s", "Largest RKF45 sub-step", 0.0),
+)
+
+
+class ArmDynamics(ComponentSlave):
+    """6-DOF glenohumeral joint: the arm as one rigid body on a moving scapula."""
+
+    VARIABLES = VARIABLES
+    description = "Arm on the glenoid, 3 rotations + 3 translations (Sarshari et al. 2017)"
+
+    def configure(self, p):
+        for name in ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy",
+                     "inertia_zz", "motion_duration", "relative_tolerance",
+                     "absolute_tolerance", "max_substep", "humeral_head_radius"):
+            if not (math.isfinite(p[name]) and p[name] > 0.0):
+                raise ComponentError(name, f"must be finite and > 0, got {p[name]}")
+        if not p["glenoid_radius"] > p["humeral_head_radius"]:
+            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
+                                 f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
+        if p["rhythm"] not in RHYTHMS:
+            raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}, got {p['rhythm']}")
+        for name, value in p.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ComponentError(name, f"must be finite, got {value}")
+        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+        inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
+                             (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
+        profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
+                                   p["rhythm"])
+        self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
+                                      bool(p["translations_locked"]), p["relative_tolerance"],
+                                      p["absolute_tolerance"], p["max_substep"])
+        self.seated = geometry.seated_head_in_joint
+        state = np.zeros(12)
+        state[:3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]
+        state[6:9] = [p[f"initial_gh_angle_rate_{k}"] for k in (1, 2, 3)]
+        state[3:6] = self.seated
+        if not self.settings.translations_locked:
+            state[3:6] += [p[f"initial_hht_{a}"] for a in AXES]
+        self.plant = ArmPlant(self.settings, state)
+
+    def loads(self, inputs) -> StepLoads:
+        def vec(prefix):
+            return np.array([inputs[f"{prefix}_{a}"] for a in AXES])
+
+        def mat(prefix):
+            return np.array([[inputs[f"{prefix}_{i}{j}"] for j in AXES] for i in AXES])
+
+        state = self.plant.state
+        return StepLoads(vec("muscle_force"), vec("muscle_moment"), vec("contact_force"),
+                         vec("contact_moment"), mat("contact_stiffness"),
+                         mat("contact_damping"), state[3:6].copy(), state[9:12].copy())
+
+    def advance(self, time, step):
+        loads = self.loads({name: self.values[name] for name in self.input_names})
+        try:
+            self.plant.advance(step, loads)
+        except IntegrationError as error:
+            raise ComponentError("state", str(error)) from None
+
+    def compute_outputs(self, inputs):
+        plant = self.plant
+        state = plant.state
+        kinematics = plant.kinematics(plant.time, state)
+        kinetic, potential = plant.energy()
+        beta = (self.settings.profile.scapula(plant.time)[0]
+                if self.settings.scapula_moves else 0.0)
+        reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
+                    else np.zeros(3))
+        offset = state[3:6] - self.seated
+        outputs = {
+            "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
+            "hht_lateral": float(offset[2]), "thoracohumeral_elevation": plant.elevation(),
+            "scapula_upward_rotation": float(beta), "kinetic_energy": float(kinetic),
+            "potential_energy": float(potential),
+            "integrator_substeps": int(plant.stats.accepted),
+        }
+        for k in range(3):
+            outputs[f"gh_angle_{k + 1}"] = float(state[k])
+            outputs[f"gh_angle_rate_{k + 1}"] = float(state[6 + k])
+            axis = AXES[k]
+            outputs[f"head_position_{axis}"] = float(state[3 + k])
+            outputs[f"head_velocity_{axis}"] = float(state[9 + k])
+            outputs[f"humerus_angular_velocity_{axis}"] = float(
+                kinematics.relative_angular_velocity_in_joint[k])
+            outputs[f"joint_reaction_force_{axis}"] = float(reaction[k])
+        return outputs
+
+    def internal_state(self):
+        if not self.configured:
+            return {}
+        plant = self.plant
+        return {"time": plant.time, "state": plant.state.tolist(), "substep": plant.substep,
+                "accepted": plant.stats.accepted, "rejected": plant.stats.rejected}
+
+    def restore_internal_state(self, state):
+        if state:
+            plant = self.plant
+            plant.time, plant.state = state["time"], np.array(state["state"])
+            plant.substep = state["substep"]
+            plant.stats.accepted, plant.stats.rejected = state["accepted"], state["rejected"]

@@ -1,0 +1,131 @@
+"""The arm plant: state, loads held or linearised over a step, and its integration.
+
+State y = (q, q') with q = (theta_1, theta_2, theta_3, r_HH in J). Over one communication
+step the muscle wrench is held; the contact wrench is either held or, when its Jacobians
+are given (interface-Jacobian coupling, DESIGN §3), follows
+
+    F(r, v) = F0 + K (r - r0) + D (v - v0),     M(r, v) = M0 + r0 x F0 - r x F(r, v),
+
+the moment being that of a force through the glenoid centre (exact for eq. 5's radial
+pressure), with (r0, v0) the head state at the start of the step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, cross,
+                                 equations_of_motion, generalized_force, joint_reaction,
+                                 mechanical_energy, solve_accelerations)
+from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from .integrator import IntegrationStats, integrate
+
+ZERO3 = np.zeros(3)
+
+
+@dataclass
+class StepLoads:
+    """Loads on the humerus during one communication step (all in J)."""
+
+    muscle_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    muscle_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    contact_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    contact_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    contact_stiffness: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    contact_damping: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    head_position: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # r0
+    head_velocity: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # v0
+
+    @property
+    def coupled(self) -> bool:
+        return bool(np.any(self.contact_stiffness) or np.any(self.contact_damping))
+
+    def contact(self, position, velocity):
+        """Contact force and moment at head position/velocity (interface-Jacobian model)."""
+        if not self.coupled:
+            return self.contact_force, self.contact_moment
+        force = (self.contact_force + self.contact_stiffness @ (position - self.head_position)
+                 + self.contact_damping @ (velocity - self.head_velocity))
+        moment = (self.contact_moment + cross(self.head_position, self.contact_force)
+                  - cross(position, force))
+        return force, moment
+
+
+@dataclass(frozen=True)
+class PlantSettings:
+    geometry: ShoulderGeometry
+    inertia: ArmInertia
+    profile: AbductionProfile
+    scapula_moves: bool = True
+    translations_locked: bool = False
+    relative_tolerance: float = 1e-8
+    absolute_tolerance: float = 1e-10
+    max_substep: float = 1e-3
+
+
+class ArmPlant:
+    """Integrates the arm over communication steps; `state` is (q, q') as 12 floats."""
+
+    def __init__(self, settings: PlantSettings, initial_state):
+        self.settings = settings
+        self.state = np.asarray(initial_state, dtype=float)
+        self.time = 0.0
+        self.substep = settings.max_substep
+        self.stats = IntegrationStats()
+
+    def base(self, time):
+        settings = self.settings
+        beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
+        return base_motion(settings.geometry, *beta)
+
+    def kinematics(self, time, state):
+        settings = self.settings
+        return arm_kinematics(settings.geometry, settings.inertia, self.base(time), state[:6],
+                              state[6:])
+
+    def accelerations(self, time, state, loads: StepLoads):
+        """q'' from the equations of motion (paper eq. 6) under `loads`; with the kinematics."""
+        settings = self.settings
+        kinematics = self.kinematics(time, state)
+        mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
+        force, moment = loads.muscle_force, loads.muscle_moment
+        if not settings.translations_locked:
+            contact_force, contact_moment = loads.contact(state[3:6], state[9:12])
+            force, moment = force + contact_force, moment + contact_moment
+        rhs = generalized_force(kinematics, force, moment) - bias
+        return solve_accelerations(mass_matrix, rhs, settings.translations_locked), kinematics
+
+    def derivative(self, loads: StepLoads):
+        def f(time, state):
+            acceleration, _ = self.accelerations(time, state, loads)
+            return np.concatenate([state[6:], acceleration])
+        return f
+
+    def advance(self, step: float, loads: StepLoads):
+        """Integrate over [time, time + step] with adaptive RKF45 sub-steps."""
+        settings = self.settings
+        self.state, self.substep = integrate(
+            self.derivative(loads), self.time, self.state, self.time + step, self.substep,
+            settings.relative_tolerance, settings.absolute_tolerance, settings.max_substep,
+            self.stats)
+        self.time += step
+
+    def reaction(self, loads: StepLoads):
+        """Joint reaction force (J) that keeps the locked head seated (3-DOF mode)."""
+        acceleration, kinematics = self.accelerations(self.time, self.state, loads)
+        return joint_reaction(self.settings.inertia, kinematics, acceleration,
+                              loads.muscle_force)
+
+    def energy(self):
+        return mechanical_energy(self.settings.inertia, self.kinematics(self.time, self.state))
+
+    def elevation(self):
+        """Thoracohumeral elevation: angle of the shaft from its rest direction [rad]."""
+        settings = self.settings
+        kinematics = self.kinematics(self.time, self.state)
+        geometry = settings.geometry
+        rest = geometry.scapula_rest_in_thorax @ geometry.humerus_rest_in_scapula[:, 2]
+        now = kinematics.humerus_orientation[:, 2]
+        return math.acos(min(1.0, max(-1.0, float(rest @ now))))

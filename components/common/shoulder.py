@@ -1,0 +1,192 @@
+"""Shoulder geometry shared by every FMU: frames, glenoid placement, rhythm, desired motion.
+
+Frames (docs/architecture.md §2):
+* T, thorax (ISB): x anterior, y superior, z lateral (right shoulder), origin at IJ.
+* S, scapula: the data set's scapula axes (X lateral along the spine, Y anterior = normal of
+  the scapular plane, Z superior), origin at the rest-pose GH centre.
+* J, joint frame fixed to the scapula: origin at the glenoid sphere centre, z_J the outward
+  glenoid normal (fossa -> head), y_J superior, x_J anterior.
+* H, humerus: the data set's humerus axes (X lateral, Y anterior, Z proximal along the
+  shaft), origin at the humeral head centre HH.
+
+Data (components/common/data/shoulder_model.yaml, copied with its sources): rest-pose
+orientations and landmarks of the EPFL VHP model, the 2018 anatomical glenoid centre GC and
+normal n. The glenoid sphere centre is GC + r_g n and the seated head centre GC + r_h n
+(data set's suggestion), so the fossa's deepest point is at -r_g z_J.
+
+Scapulohumeral rhythm (paper [30]; data SOURCES §2): the scapula rotates upward about the
+normal of the scapular plane (-Y_S) through the acromioclavicular joint, by
+* INMAN: beta = (HT - 30 deg)/3 above 30 deg of thoracohumeral elevation HT (GH:ST = 2:1),
+  the corner rounded by a softplus of width 5 deg so that the scapula's acceleration is
+  finite (shifted so that beta(0) = 0; beta(150 deg) = 39.996 deg);
+* DE_GROOT_BRAND: beta = 0.396 HT, the lateral-rotation slope of de Groot & Brand 2001
+  (their protraction and tilt terms are not applied).
+The humerus and the scapula rotate about the same axis, so HT = beta + GH elevation.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+DATA_FILE = Path(__file__).resolve().parent / "data" / "shoulder_model.yaml"
+DEGREE = math.pi / 180.0
+INMAN, DE_GROOT_BRAND = 0, 1
+RHYTHMS = {INMAN: "Inman 2:1 above 30 deg", DE_GROOT_BRAND: "de Groot & Brand 2001 slope"}
+INMAN_START = 30.0 * DEGREE
+INMAN_ROUNDING = 5.0 * DEGREE
+DE_GROOT_BRAND_SLOPE = 0.396
+# data-set thorax axes (X right-lateral, Y anterior, Z superior) -> ISB thorax T
+T_FROM_DATA_THORAX = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+UPWARD_AXIS_S = np.array([0.0, -1.0, 0.0])        # upward rotation, about -Y_S
+
+
+@lru_cache(maxsize=1)
+def shoulder_data() -> dict:
+    """The project's copy of the shoulder model data set (SI units)."""
+    with open(DATA_FILE, encoding="utf-8") as stream:
+        return yaml.safe_load(stream)
+
+
+def rotation_x(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rotation_y(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rotation_z(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class ShoulderGeometry:
+    """Rest-pose frames and the glenoid placement, in SI units (see module docstring)."""
+
+    scapula_rest_in_thorax: np.ndarray      # R_TS0
+    humerus_rest_in_scapula: np.ndarray     # R_SH0
+    gh_rest_in_thorax: np.ndarray           # origin of S in T
+    pivot_in_scapula: np.ndarray            # AC joint, S coordinates
+    glenoid_centre_in_scapula: np.ndarray   # GC on the fossa surface
+    glenoid_normal_in_scapula: np.ndarray   # n = z_J
+    joint_axes_in_scapula: np.ndarray       # R_SJ (columns x_J, y_J, z_J)
+    glenoid_radius: float
+    humeral_head_radius: float
+
+    @property
+    def joint_origin_in_scapula(self) -> np.ndarray:
+        """Glenoid sphere centre GC + r_g n."""
+        return self.glenoid_centre_in_scapula + self.glenoid_radius * self.glenoid_normal_in_scapula
+
+    @property
+    def seated_head_in_joint(self) -> np.ndarray:
+        """Seated head centre -(r_g - r_h) z_J."""
+        return np.array([0.0, 0.0, -(self.glenoid_radius - self.humeral_head_radius)])
+
+    def scapula_orientation(self, upward_rotation: float) -> np.ndarray:
+        """R_TS after an upward rotation (rad) about -Y_S."""
+        return self.scapula_rest_in_thorax @ rotation_y(-upward_rotation)
+
+    def scapula_point_in_thorax(self, point_in_scapula, upward_rotation: float) -> np.ndarray:
+        """Position in T of a scapula-fixed point (S coordinates) for a given rotation."""
+        pivot = self.gh_rest_in_thorax + self.scapula_rest_in_thorax @ self.pivot_in_scapula
+        return pivot + self.scapula_orientation(upward_rotation) @ (
+            np.asarray(point_in_scapula) - self.pivot_in_scapula)
+
+    @property
+    def upward_axis_in_thorax(self) -> np.ndarray:
+        """Axis of the upward rotation in T (fixed in T and in S)."""
+        return self.scapula_rest_in_thorax @ UPWARD_AXIS_S
+
+
+def nearest_rotation(matrix) -> np.ndarray:
+    """Closest proper rotation (polar decomposition): the data's matrices are orthonormal
+    only to ~3e-7, which would show up as energy drift in the dynamics."""
+    u, _, vt = np.linalg.svd(np.asarray(matrix, dtype=float))
+    return u @ vt
+
+
+def shoulder_geometry(glenoid_radius: float, humeral_head_radius: float) -> ShoulderGeometry:
+    """Geometry from the data set for the given sphere radii."""
+    data = shoulder_data()
+    frames = data["frames"]
+    glenoid = data["glenohumeral_joint"]["glenoid_2018_anatomical"]
+    normal = np.array(glenoid["outward_normal_scap"], dtype=float)
+    normal /= np.linalg.norm(normal)
+    superior = np.array([0.0, 0.0, 1.0]) - normal[2] * normal
+    superior /= np.linalg.norm(superior)
+    anterior = np.cross(superior, normal)
+    return ShoulderGeometry(
+        scapula_rest_in_thorax=T_FROM_DATA_THORAX @ nearest_rotation(
+            frames["rest_pose_R_thorax_from_scapula"]),
+        humerus_rest_in_scapula=nearest_rotation(frames["rest_pose_R_scapula_from_humerus"]),
+        gh_rest_in_thorax=T_FROM_DATA_THORAX @ np.array(frames["landmarks_thorax_m"]["GH"]),
+        pivot_in_scapula=np.array(frames["landmarks_scapGH_m"]["AC"], dtype=float),
+        glenoid_centre_in_scapula=np.array(glenoid["centre_scapGH_m"], dtype=float),
+        glenoid_normal_in_scapula=normal,
+        joint_axes_in_scapula=np.column_stack([anterior, superior, normal]),
+        glenoid_radius=float(glenoid_radius),
+        humeral_head_radius=float(humeral_head_radius),
+    )
+
+
+def softplus(x: float) -> float:
+    """log(1 + e^x), evaluated without overflow."""
+    return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
+
+
+INMAN_REST = softplus(-INMAN_START / INMAN_ROUNDING)     # so that beta(0) = 0 exactly
+
+
+def scapula_rotation(elevation: float, rhythm: int):
+    """Upward rotation beta(HT) [rad] and its first two derivatives with respect to HT."""
+    if rhythm == INMAN:
+        x = (elevation - INMAN_START) / INMAN_ROUNDING
+        sigmoid = 1.0 / (1.0 + math.exp(-x)) if x > -700.0 else 0.0
+        return (INMAN_ROUNDING * (softplus(x) - INMAN_REST) / 3.0, sigmoid / 3.0,
+                sigmoid * (1.0 - sigmoid) / (3.0 * INMAN_ROUNDING))
+    if rhythm == DE_GROOT_BRAND:
+        return DE_GROOT_BRAND_SLOPE * elevation, DE_GROOT_BRAND_SLOPE, 0.0
+    raise ValueError(f"rhythm must be one of {sorted(RHYTHMS)}, got {rhythm}")
+
+
+@dataclass(frozen=True)
+class AbductionProfile:
+    """Scapular-plane abduction: HT(t) = HT_f s(t/T), s = 10 tau^3 - 15 tau^4 + 6 tau^5.
+
+    Zero velocity and acceleration at both ends (data SOURCES §2, the EPFL order-5 law).
+    """
+
+    final_elevation: float = 150.0 * DEGREE    # rad
+    duration: float = 7.2                      # s
+    rhythm: int = INMAN
+
+    def elevation(self, time: float):
+        """Thoracohumeral elevation HT and its first two time derivatives."""
+        tau = min(max(time / self.duration, 0.0), 1.0)
+        shape = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+        rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / self.duration
+        curvature = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.duration ** 2
+        return (self.final_elevation * shape, self.final_elevation * rate,
+                self.final_elevation * curvature)
+
+    def scapula(self, time: float):
+        """Prescribed upward rotation beta(t) and its first two time derivatives."""
+        elevation, rate, curvature = self.elevation(time)
+        beta, slope, bend = scapula_rotation(elevation, self.rhythm)
+        return beta, slope * rate, bend * rate ** 2 + slope * curvature
+
+    def gh_elevation(self, time: float):
+        """Desired GH elevation HT - beta(HT) and its first two time derivatives."""
+        elevation, rate, curvature = self.elevation(time)
+        beta, slope, bend = scapula_rotation(elevation, self.rhythm)
+        return (elevation - beta, (1.0 - slope) * rate,
+                (1.0 - slope) * curvature - bend * rate ** 2)

@@ -1,0 +1,302 @@
+"""ArmDynamics physics: analytic solutions, conservation, an independent Newton-Euler path."""
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.cartilage_contact.contact import ContactParameters, evaluate_contact
+from components.common.rigid_body import (ArmInertia, arm_kinematics, base_motion,
+                                          equations_of_motion, gh_angle_jacobian_condition,
+                                          mechanical_energy)
+from components.common.shoulder import (DEGREE, INMAN_REST, INMAN_ROUNDING, INMAN_START,
+                                        AbductionProfile, shoulder_geometry)
+from tests import hyperdual as hd
+
+GEOMETRY = shoulder_geometry(0.032, 0.030)
+INERTIA = ArmInertia()
+PROFILE = AbductionProfile()
+SEATED = GEOMETRY.seated_head_in_joint
+
+
+def settings(**changes):
+    options = dict(geometry=GEOMETRY, inertia=INERTIA, profile=PROFILE)
+    options.update(changes)
+    return PlantSettings(**options)
+
+
+def initial_state(angles=(0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0), offset=(0.0, 0.0, 0.0)):
+    state = np.zeros(12)
+    state[:3], state[6:9] = angles, rates
+    state[3:6] = SEATED + np.asarray(offset)
+    return state
+
+
+# ----- an independent forward kinematics in hyper-dual arithmetic -----------------------
+def hd_matmul(a, b):
+    return [[sum((a[i][k] * b[k][j] for k in range(3)), hd.HyperDual(0.0)) for j in range(3)]
+            for i in range(3)]
+
+
+def hd_matvec(a, v):
+    return [sum((a[i][k] * v[k] for k in range(3)), hd.HyperDual(0.0)) for i in range(3)]
+
+
+def hd_rotation(axis, angle):
+    c, s = hd.cos(angle), hd.sin(angle)
+    one, zero = hd.HyperDual(1.0), hd.HyperDual(0.0)
+    if axis == "x":
+        return [[one, zero, zero], [zero, c, -s], [zero, s, c]]
+    if axis == "y":
+        return [[c, zero, s], [zero, one, zero], [-s, zero, c]]
+    return [[c, -s, zero], [s, c, zero], [zero, zero, one]]
+
+
+def hd_constant(matrix):
+    return [[hd.HyperDual(x) for x in row] for row in np.asarray(matrix)]
+
+
+def hd_scapula_rotation(time):
+    """Inman rhythm of the abduction profile, re-derived (quintic + softplus)."""
+    tau = time / PROFILE.duration
+    elevation = PROFILE.final_elevation * tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+    x = (elevation - INMAN_START) / INMAN_ROUNDING
+    soft = x + hd.log1p(hd.exp(-x)) if x > 0.0 else hd.log1p(hd.exp(x))
+    return INMAN_ROUNDING * (soft - INMAN_REST) / 3.0
+
+
+def hd_pose(time, q, scapula_moves=True):
+    """(HH position, COM position, R_TH) in T as hyper-dual functions of time and q."""
+    beta = hd_scapula_rotation(time) if scapula_moves else hd.HyperDual(0.0)
+    scapula = hd_matmul(hd_constant(GEOMETRY.scapula_rest_in_thorax), hd_rotation("y", -beta))
+    pivot_t = GEOMETRY.gh_rest_in_thorax + GEOMETRY.scapula_rest_in_thorax @ GEOMETRY.pivot_in_scapula
+    local = hd_matvec(hd_constant(GEOMETRY.joint_axes_in_scapula), q[3:6])
+    arm = [GEOMETRY.joint_origin_in_scapula[i] - GEOMETRY.pivot_in_scapula[i] + local[i]
+           for i in range(3)]
+    head = [pivot_t[i] + v for i, v in enumerate(hd_matvec(scapula, arm))]
+    humerus = hd_matmul(scapula, hd_matmul(hd_rotation("y", -q[0]), hd_matmul(
+        hd_rotation("x", q[1]), hd_matmul(hd_constant(GEOMETRY.humerus_rest_in_scapula),
+                                          hd_rotation("z", q[2])))))
+    com = [head[i] + v for i, v in enumerate(hd_matvec(humerus, list(INERTIA.center_of_mass)))]
+    return head, com, humerus
+
+
+def along_path(time, q, q_rate, q_acceleration, scapula_moves=True, time_rate=1.0):
+    tau = hd.HyperDual(0.0, 1.0, 1.0, 0.0)
+    path = [q[i] + q_rate[i] * tau + 0.5 * q_acceleration[i] * tau * tau for i in range(6)]
+    return hd_pose(time + time_rate * tau, path, scapula_moves)
+
+
+def vee(matrix):
+    return np.array([matrix[2][1] - matrix[1][2], matrix[0][2] - matrix[2][0],
+                     matrix[1][0] - matrix[0][1]]) / 2.0
+
+
+def newton_euler_generalized_force(time, q, q_rate, q_acceleration, scapula_moves=True):
+    """Generalised force needed for q'' by Newton-Euler on hyper-dual kinematics."""
+    head, com, humerus = along_path(time, q, q_rate, q_acceleration, scapula_moves)
+    rotation = np.array(hd.parts(humerus, "a"))
+    rotation_rate, rotation_curvature = np.array(hd.parts(humerus, "b")), np.array(hd.parts(humerus, "d"))
+    omega_skew = rotation_rate @ rotation.T
+    omega = vee(omega_skew)
+    alpha = vee(rotation_curvature @ rotation.T - omega_skew @ omega_skew)
+    com_acceleration = np.array(hd.parts(com, "d"))
+    offset = np.array(hd.parts(com, "a")) - np.array(hd.parts(head, "a"))
+    inertia = (rotation * np.asarray(INERTIA.inertia)) @ rotation.T
+    force = INERTIA.mass * (com_acceleration - np.array([0.0, -INERTIA.gravity, 0.0]))
+    moment = inertia @ alpha + np.cross(omega, inertia @ omega) + np.cross(offset, force)
+    generalized = np.zeros(6)
+    for i in range(6):
+        unit = np.zeros(6)
+        unit[i] = 1.0
+        head_i, _, humerus_i = along_path(time, q, unit, np.zeros(6), scapula_moves, 0.0)
+        velocity = np.array(hd.parts(head_i, "b"))
+        angular = vee(np.array(hd.parts(humerus_i, "b")) @ rotation.T)
+        generalized[i] = velocity @ force + angular @ moment
+    return generalized, com_acceleration
+
+
+def primary(time, state, scapula_moves=True):
+    beta = PROFILE.scapula(time) if scapula_moves else (0.0, 0.0, 0.0)
+    kinematics = arm_kinematics(GEOMETRY, INERTIA, base_motion(GEOMETRY, *beta), state[:6],
+                                state[6:])
+    return kinematics, equations_of_motion(INERTIA, kinematics)
+
+
+# ----- tests ---------------------------------------------------------------------------
+def test_hyperdual_derivatives_are_exact():
+    x = hd.HyperDual(0.7, 1.0, 1.0, 0.0)
+    y = hd.sin(x) * hd.exp(x) / (1.0 + x)
+    f = lambda t: math.sin(t) * math.exp(t) / (1 + t)
+    h = 1e-4
+    assert y.a == pytest.approx(f(0.7), rel=1e-15)
+    assert y.b == pytest.approx((f(0.7 + h) - f(0.7 - h)) / (2 * h), rel=1e-7)
+    assert y.d == pytest.approx((f(0.7 + h) - 2 * f(0.7) + f(0.7 - h)) / h ** 2, rel=1e-5)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_equations_agree_with_independent_newton_euler(seed):
+    rng = np.random.default_rng(seed)
+    time = rng.uniform(0.5, 6.5)
+    q = np.concatenate([rng.uniform(-0.5, 1.8, 3), SEATED + rng.normal(size=3) * 1e-3])
+    q_rate = np.concatenate([rng.normal(size=3), rng.normal(size=3) * 1e-2])
+    q_acceleration = np.concatenate([rng.normal(size=3) * 3, rng.normal(size=3) * 0.1])
+    _, (mass_matrix, bias) = primary(time, np.concatenate([q, q_rate]))
+    reference, _ = newton_euler_generalized_force(time, q, q_rate, q_acceleration)
+    assert np.abs(mass_matrix @ q_acceleration + bias - reference).max() < 1e-9 * max(
+        1.0, np.abs(reference).max())
+
+
+def test_mass_matrix_is_spd_and_the_angles_regular_over_the_abduction():
+    rng = np.random.default_rng(7)
+    for time in np.linspace(0.0, PROFILE.duration, 73):
+        angles = [PROFILE.gh_elevation(time)[0], 0.0, 0.0]
+        state = np.concatenate([angles, SEATED, rng.normal(size=6)])
+        _, (mass_matrix, _) = primary(time, state)
+        assert np.array_equal(mass_matrix, mass_matrix.T) or np.allclose(
+            mass_matrix, mass_matrix.T, rtol=0, atol=1e-15)
+        eigenvalues = np.linalg.eigvalsh(mass_matrix)
+        assert eigenvalues.min() > 1e-3 and eigenvalues.max() / eigenvalues.min() < 1e4
+        assert gh_angle_jacobian_condition(GEOMETRY, angles) > 0.99
+    # ... the sequence degenerates only as the middle angle nears 90 deg, outside the motion
+    # (not exactly: the shaft axis is 3 deg off Z_S in the rest pose).
+    middle = np.linspace(0.0, math.pi, 1801)
+    determinants = [gh_angle_jacobian_condition(GEOMETRY, [1.0, m, 0.0]) for m in middle]
+    assert abs(middle[int(np.argmin(determinants))] - math.pi / 2) < 5 * DEGREE
+    assert min(determinants) < 0.06
+
+
+def test_release_from_rest_conserves_energy_over_ten_seconds():
+    plant = ArmPlant(settings(scapula_moves=False, translations_locked=True,
+                              relative_tolerance=1e-12, absolute_tolerance=1e-14,
+                              max_substep=1e-2), initial_state((0.6, 0.3, 0.4)))
+    start = sum(plant.energy())
+    for _ in range(100):
+        plant.advance(0.1, StepLoads())
+    kinetic, potential = plant.energy()
+    assert kinetic > 0.1
+    assert abs(kinetic + potential - start) < 1e-8 * abs(start)
+
+
+def hanging_equilibrium(inertia):
+    def height(angles):
+        kinematics = arm_kinematics(GEOMETRY, inertia, base_motion(GEOMETRY, 0.0, 0.0, 0.0),
+                                    np.concatenate([angles, [0.0], SEATED]), np.zeros(6))
+        return mechanical_energy(inertia, kinematics)[1]
+    return minimize(height, [0.0, 0.0], method="Nelder-Mead",
+                    options=dict(xatol=1e-12, fatol=1e-14, maxiter=4000)).x
+
+
+def crossing_times(times, signal):
+    crossings = []
+    for k in range(1, len(signal)):
+        if signal[k - 1] < 0.0 <= signal[k]:
+            fraction = -signal[k - 1] / (signal[k] - signal[k - 1])
+            crossings.append(times[k - 1] + fraction * (times[k] - times[k - 1]))
+    return np.array(crossings)
+
+
+def test_small_oscillations_have_the_compound_pendulum_period():
+    inertia = ArmInertia(inertia=(0.116, 0.116, 0.005755))
+    equilibrium = hanging_equilibrium(inertia)
+    plant = ArmPlant(settings(inertia=inertia, scapula_moves=False, translations_locked=True,
+                              relative_tolerance=1e-11, absolute_tolerance=1e-13),
+                     initial_state((equilibrium[0] + 0.01, equilibrium[1], 0.0)))
+    times, signal = [], []
+    for k in range(2500):
+        plant.advance(0.002, StepLoads())
+        times.append(plant.time)
+        signal.append(plant.state[0] - equilibrium[0])
+    period = np.diff(crossing_times(np.array(times), np.array(signal))).mean()
+    pivot_inertia = 0.116 + inertia.mass * inertia.center_of_mass_distance ** 2
+    analytic = 2 * math.pi * math.sqrt(pivot_inertia / (
+        inertia.mass * inertia.gravity * inertia.center_of_mass_distance))
+    assert period == pytest.approx(analytic, rel=1e-3)
+
+
+def spring_run(direction_in_joint, stiffness, inertia, duration=0.4, step=1e-3):
+    """Head on a linear spring (interface-Jacobian loads), no gravity, scapula fixed."""
+    plant = ArmPlant(settings(inertia=inertia, scapula_moves=False, relative_tolerance=1e-10,
+                              absolute_tolerance=1e-13),
+                     initial_state(offset=1e-4 * np.asarray(direction_in_joint)))
+    times, signal = [], []
+    while plant.time < duration - 1e-12:
+        position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
+        loads = StepLoads(contact_force=-stiffness * (position - SEATED),
+                          contact_stiffness=-stiffness * np.eye(3), head_position=position,
+                          head_velocity=velocity)
+        plant.advance(step, loads)
+        times.append(plant.time)
+        signal.append((plant.state[3:6] - SEATED) @ direction_in_joint)
+    return 2 * math.pi / np.diff(crossing_times(np.array(times), np.array(signal))).mean()
+
+
+def test_head_on_a_spring_oscillates_at_the_coupled_analytic_frequencies():
+    inertia = ArmInertia(inertia=(0.116, 0.116, 0.005755), gravity=0.0)
+    stiffness = 2.0e5
+    kinematics, _ = primary(0.0, initial_state(), scapula_moves=False)
+    shaft = kinematics.base.joint_orientation.T @ kinematics.humerus_orientation[:, 2]
+    transverse = np.cross(shaft, [1.0, 0.0, 0.0])
+    transverse /= np.linalg.norm(transverse)
+    axial_frequency = spring_run(shaft, stiffness, inertia)
+    assert axial_frequency == pytest.approx(math.sqrt(stiffness / inertia.mass), rel=5e-3)
+    coupled = math.sqrt(stiffness / inertia.mass * (
+        1 + inertia.mass * inertia.center_of_mass_distance ** 2 / 0.116))
+    assert spring_run(transverse, stiffness, inertia) == pytest.approx(coupled, rel=5e-3)
+
+
+def test_three_dof_reaction_balances_newtons_law():
+    plant = ArmPlant(settings(translations_locked=True), initial_state((0.9, 0.05, -0.1),
+                                                                       (0.4, -0.2, 0.3)))
+    plant.time = 3.1
+    loads = StepLoads(muscle_force=np.array([-40.0, 120.0, -300.0]),
+                      muscle_moment=np.array([2.0, -15.0, 4.0]))
+    reaction = plant.reaction(loads)
+    acceleration, kinematics = plant.accelerations(plant.time, plant.state, loads)
+    assert np.all(acceleration[3:] == 0.0)
+    _, com_acceleration = newton_euler_generalized_force(
+        plant.time, plant.state[:6], plant.state[6:], acceleration)
+    joint = kinematics.base.joint_orientation
+    gravity = np.array([0.0, -INERTIA.gravity, 0.0])
+    residual = (INERTIA.mass * com_acceleration
+                - joint @ (loads.muscle_force + reaction) - INERTIA.mass * gravity)
+    assert np.abs(residual).max() < 1e-9
+    assert np.linalg.norm(reaction) > 100.0
+
+
+def pressed_head(step, coupled, duration=0.06):
+    """Head pushed into the real contact by 400 N along -z_J; returns HHT history."""
+    contact = ContactParameters()
+    plant = ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False,
+                              relative_tolerance=1e-9, absolute_tolerance=1e-12),
+                     initial_state(offset=(0.0, 0.0, -0.3e-3)))
+    history = []
+    steps = int(round(duration / step))
+    for _ in range(steps):
+        position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
+        omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+        state = evaluate_contact(contact, position, velocity, omega)
+        loads = StepLoads(muscle_force=np.array([0.0, 0.0, -400.0]),
+                          contact_force=state.force, contact_moment=state.moment,
+                          head_position=position, head_velocity=velocity)
+        if coupled:
+            loads.contact_stiffness, loads.contact_damping = state.stiffness, state.damping
+        try:
+            plant.advance(step, loads)
+        except Exception:
+            return None
+        history.append(plant.state[5] - SEATED[2])
+        if not np.isfinite(history[-1]) or abs(history[-1]) > 0.01:
+            return None
+    return np.array(history)
+
+
+def test_interface_jacobian_coupling_is_stable_where_the_held_wrench_is_not():
+    reference = pressed_head(5e-5, coupled=True)
+    coupled = pressed_head(1e-3, coupled=True)
+    held = pressed_head(1e-3, coupled=False)
+    sampled = reference[19::20]                         # reference at the 1 ms points
+    scale = np.abs(sampled).max()
+    assert np.abs(coupled - sampled).max() < 0.01 * scale
+    assert held is None or np.abs(held - sampled).max() > 0.01 * scale

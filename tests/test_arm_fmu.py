@@ -1,0 +1,91 @@
+"""The built ArmDynamics FMU: validation, contract, state replay, bad parameters."""
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from orchestrator.instance import FmuInstance
+
+OUTPUTS = ([f"gh_angle_{k}" for k in (1, 2, 3)] + [f"gh_angle_rate_{k}" for k in (1, 2, 3)]
+           + [f"{p}_{a}" for p in ("head_position", "head_velocity", "humerus_angular_velocity",
+                                   "joint_reaction_force") for a in "xyz"]
+           + ["hht_superior", "hht_anterior", "hht_lateral", "thoracohumeral_elevation",
+              "scapula_upward_rotation"])
+INPUTS = ([f"{p}_{a}" for p in ("muscle_force", "muscle_moment", "contact_force",
+                                 "contact_moment") for a in "xyz"]
+          + [f"contact_{q}_{i}{j}" for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"])
+
+
+@pytest.fixture(scope="module")
+def fmu(built_fmus):
+    return built_fmus / "ArmDynamics.fmu"
+
+
+def session(fmu, parameters=None, name="arm"):
+    instance = FmuInstance(fmu, name)
+    instance.initialize(parameters)
+    return instance
+
+
+def test_validates_and_declares_the_contract(fmu):
+    assert validate_fmu(str(fmu)) == []
+    with zipfile.ZipFile(fmu) as archive:
+        root = ET.fromstring(archive.read("modelDescription.xml"))
+    variables = {v.get("name"): v for v in root.find("ModelVariables")}
+    assert all(variables[n].get("causality") == "output" for n in OUTPUTS)
+    assert all(variables[n].get("causality") == "input" for n in INPUTS)
+    names = list(variables)
+    dependencies = {names[int(u.get("index")) - 1]: u.get("dependencies")
+                    for u in root.find("ModelStructure/Outputs")}
+    assert dependencies["head_position_z"] == ""            # state only: no algebraic loop
+    muscle = {str(names.index(f"muscle_{q}_{a}") + 1) for q in ("force", "moment") for a in "xyz"}
+    assert set(dependencies["joint_reaction_force_y"].split()) == muscle
+
+
+def drive(instance, steps, start=0):
+    rows = []
+    for k in range(start, start + steps):
+        t = 0.005 * k
+        instance.set({"muscle_force_z": -200.0 * (1 + np.sin(t)), "muscle_moment_x": 3.0 * t})
+        instance.fmu.doStep(t, 0.005)
+        rows.append(instance.get_many(OUTPUTS))
+    return np.array(rows)
+
+
+def test_state_round_trip_replays_bit_identically(fmu):
+    arm = session(fmu, {"translations_locked": True})
+    drive(arm, 20)
+    saved = arm.fmu.getFMUstate()
+    blob = arm.fmu.serializeFMUstate(saved)
+    first = drive(arm, 30, 20)
+    arm.fmu.setFMUstate(saved)
+    assert np.array_equal(drive(arm, 30, 20), first)
+    other = session(fmu, {"translations_locked": True}, name="other")
+    other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(blob))
+    assert np.array_equal(drive(other, 30, 20), first)
+    assert 0.0 < first[-1, OUTPUTS.index("scapula_upward_rotation")] < 1e-5   # HT << 30 deg
+    arm.close()
+    other.close()
+
+
+def test_abduction_start_raises_the_arm_against_gravity_in_3dof_mode(fmu):
+    arm = session(fmu, {"translations_locked": True})
+    drive(arm, 10)
+    reaction = np.array([arm.get(f"joint_reaction_force_{a}") for a in "xyz"])
+    assert np.linalg.norm(reaction) > 100.0
+    assert arm.get("hht_superior") == 0.0
+    arm.close()
+
+
+@pytest.mark.parametrize("name, value", [
+    ("arm_mass", 0.0), ("glenoid_radius", 0.029), ("rhythm", 7),
+    ("relative_tolerance", -1.0), ("motion_duration", float("nan")),
+])
+def test_bad_parameters_give_an_error_status_naming_them(fmu, name, value):
+    arm = session(fmu, {name: value})
+    with pytest.raises(Exception, match="discard"):
+        arm.fmu.doStep(0.0, 0.005)
+    assert arm.errors() and all(name in e for e in arm.errors())
+    arm.close()
