@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ["contact"]
+BENCHMARKS = ["contact", "arm"]
 
 
 def main(names=None):

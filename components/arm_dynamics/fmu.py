@@ -52,7 +52,8 @@ VARIABLES = (
     Variable("hht_lateral", "output", 0.0, "m", "HHT along +z_J (lateral; medial < 0)",
              depends_on=()),
     Variable("thoracohumeral_elevation", "output", 0.0, "rad",
-             "Angle of the humeral shaft from its rest direction", depends_on=()),
+             "Arm elevation in the scapular plane: scapula upward rotation + theta_1",
+             depends_on=()),
     Variable("scapula_upward_rotation", "output", 0.0, "rad",
              "Prescribed scapula upward rotation (rhythm)", depends_on=()),
     *vector("joint_reaction_force", "output", "N",
@@ -149,15 +150,13 @@ class ArmDynamics(ComponentSlave):
         state = plant.state
         kinematics = plant.kinematics(plant.time, state)
         kinetic, potential = plant.energy()
-        beta = (self.settings.profile.scapula(plant.time)[0]
-                if self.settings.scapula_moves else 0.0)
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
                     else np.zeros(3))
         offset = state[3:6] - self.seated
         outputs = {
             "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
             "hht_lateral": float(offset[2]), "thoracohumeral_elevation": plant.elevation(),
-            "scapula_upward_rotation": float(beta), "kinetic_energy": float(kinetic),
+            "scapula_upward_rotation": plant.scapula_rotation(), "kinetic_energy": float(kinetic),
             "potential_energy": float(potential),
             "integrator_substeps": int(plant.stats.accepted),
         }

@@ -11,7 +11,6 @@ pressure), with (r0, v0) the head state at the start of the step.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -121,11 +120,11 @@ class ArmPlant:
     def energy(self):
         return mechanical_energy(self.settings.inertia, self.kinematics(self.time, self.state))
 
-    def elevation(self):
-        """Thoracohumeral elevation: angle of the shaft from its rest direction [rad]."""
+    def scapula_rotation(self) -> float:
         settings = self.settings
-        kinematics = self.kinematics(self.time, self.state)
-        geometry = settings.geometry
-        rest = geometry.scapula_rest_in_thorax @ geometry.humerus_rest_in_scapula[:, 2]
-        now = kinematics.humerus_orientation[:, 2]
-        return math.acos(min(1.0, max(-1.0, float(rest @ now))))
+        return settings.profile.scapula(self.time)[0] if settings.scapula_moves else 0.0
+
+    def elevation(self) -> float:
+        """Thoracohumeral elevation in the scapular plane: beta + theta_1 [rad] (both rotate
+        about the scapular-plane normal; the rhythm and the desired motion use this angle)."""
+        return self.scapula_rotation() + float(self.state[0])
