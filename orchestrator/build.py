@@ -55,12 +55,14 @@ class BuildError(Exception):
 
 @dataclass(frozen=True)
 class Component:
-    folder: str               # package folder in components/
+    folder: str               # package folder under `root`
     model_identifier: str     # FMU model identifier (the slave class name)
+    root: Path = COMPONENTS   # components/, or another folder (the tests' own FMUs)
+    fmu_directory: Path = FMU_DIRECTORY
 
     @property
     def fmu_path(self) -> Path:
-        return FMU_DIRECTORY / f"{self.model_identifier}.fmu"
+        return self.fmu_directory / f"{self.model_identifier}.fmu"
 
 
 def discover() -> list[Component]:
@@ -79,20 +81,18 @@ def discover() -> list[Component]:
     return found
 
 
-def source_files(component: Component) -> list[Path]:
-    files = []
-    for folder in (COMPONENTS / SHARED_PACKAGE, COMPONENTS / component.folder):
-        files += [p for p in sorted(folder.rglob("*"))
-                  if p.is_file() and "__pycache__" not in p.parts]
-    return files
+def source_folders(component: Component) -> list[Path]:
+    return [COMPONENTS / SHARED_PACKAGE, component.root / component.folder]
 
 
 def source_hash(component: Component) -> str:
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
     digest.update(Path(__file__).read_bytes())
-    for path in source_files(component):
-        digest.update(str(path.relative_to(COMPONENTS)).encode())
-        digest.update(path.read_bytes())
+    for folder in source_folders(component):
+        for path in sorted(folder.rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(folder.parent)).encode())
+                digest.update(path.read_bytes())
     return digest.hexdigest()
 
 
@@ -109,8 +109,8 @@ def stage(component: Component, staging: Path) -> Path:
     package = staging / f"hht_{component.model_identifier}"
     package.mkdir()
     (package / "__init__.py").write_text(f'"""{component.model_identifier} FMU sources."""\n')
-    for folder in (SHARED_PACKAGE, component.folder):
-        shutil.copytree(COMPONENTS / folder, package / folder,
+    for folder in source_folders(component):
+        shutil.copytree(folder, package / folder.name,
                         ignore=shutil.ignore_patterns("__pycache__"))
     script = staging / f"{component.model_identifier}.py"
     script.write_text(ENTRY_SCRIPT.format(identifier=component.model_identifier,
@@ -123,7 +123,7 @@ def build_component(component: Component, force: bool = False) -> bool:
     digest = source_hash(component)
     if not force and component.fmu_path.exists() and recorded_hash(component.fmu_path) == digest:
         return False
-    FMU_DIRECTORY.mkdir(exist_ok=True)
+    component.fmu_directory.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="hht_build_") as temporary:
         staging = Path(temporary) / "src"
         staging.mkdir()

@@ -35,6 +35,79 @@ def command_validate(args) -> int:
     return status
 
 
+def command_run(args) -> int:
+    from .progress import summary_lines
+    from .run import run
+    from .scenario import ScenarioError
+    try:
+        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet)
+    except ScenarioError as error:
+        raise UserError(str(error)) from None
+    for line in summary_lines(result.summary):
+        print(line)
+    print(f"log: {result.log_path}")
+    return {"finished": 0, "interrupted": 130}.get(result.summary.status, 1)
+
+
+def command_inspect(args) -> int:
+    from .mcap_log import read_log
+    contents = open_log(args.log, read_log)
+    print(f"{args.log}: {'TRUNCATED (read up to the last complete record)' if contents.truncated else 'complete'}")
+    print(f"{'topic':32s} {'encoding':9s} {'messages':>9s} {'first [s]':>11s} {'last [s]':>11s}")
+    for channel in sorted(contents.channels.values(), key=lambda c: c.topic):
+        rows = contents.messages.get(channel.topic, [])
+        first = f"{rows[0][0] / 1e9:11.6f}" if rows else " " * 11
+        last = f"{rows[-1][0] / 1e9:11.6f}" if rows else " " * 11
+        print(f"{channel.topic:32s} {channel.message_encoding:9s} {len(rows):9d} {first} {last}")
+    print("attachments: " + ", ".join(sorted(contents.attachments)))
+    for name, values in sorted(contents.metadata.items()):
+        print(f"metadata {name}: " + ", ".join(f"{k}={v}" for k, v in sorted(values.items())))
+    return 0
+
+
+def command_export(args) -> int:
+    import csv
+    from .mcap_log import read_log
+    contents = open_log(args.log, read_log)
+    folder = Path(args.csv)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = 0
+    for channel in contents.channels.values():
+        if channel.message_encoding != "cdr":
+            continue
+        times, series = contents.series(channel.topic)
+        path = folder / (channel.topic.strip("/").replace("/", "__") + ".csv")
+        with open(path, "w", newline="") as stream:
+            writer = csv.writer(stream)
+            writer.writerow(["time_s", *series])
+            for k, t in enumerate(times):
+                writer.writerow([repr(t), *(repr(v[k]) for v in series.values())])
+        written += 1
+    print(f"wrote {written} CSV files to {folder}")
+    return 0
+
+
+def command_schema(args) -> int:
+    import json
+    from .scenario import SCHEMA
+    text = json.dumps(SCHEMA, indent=2) + "\n"
+    if args.output:
+        Path(args.output).write_text(text)
+        print(f"wrote {args.output}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def open_log(path, reader):
+    if not Path(path).is_file():
+        raise UserError(f"{path}: no such log")
+    try:
+        return reader(path)
+    except Exception as error:  # noqa: BLE001 - not an MCAP file at all
+        raise UserError(f"{path}: not a readable MCAP log ({error})") from None
+
+
 def command_press(args) -> int:
     from .press import press_table
     press_table(args.max_depth_mm, args.steps, sys.stdout)
@@ -54,6 +127,27 @@ def parser() -> argparse.ArgumentParser:
     validate = commands.add_parser("validate", help="check FMUs with fmpy's validation")
     validate.add_argument("fmu", nargs="+")
     validate.set_defaults(run=command_validate)
+
+    run = commands.add_parser("run", help="run a scenario, logging every channel to MCAP")
+    run.add_argument("scenario")
+    run.add_argument("--out", help="MCAP path (default: the scenario's logging.output)")
+    run.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE",
+                     help="override a parameter (repeatable)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(run=command_run)
+
+    inspect = commands.add_parser("inspect", help="channels, counts, time range of a log")
+    inspect.add_argument("log")
+    inspect.set_defaults(run=command_inspect)
+
+    export = commands.add_parser("export", help="write a log's numeric channels as CSV")
+    export.add_argument("log")
+    export.add_argument("--csv", required=True, metavar="DIR")
+    export.set_defaults(run=command_export)
+
+    schema = commands.add_parser("schema", help="the JSON Schema of scenario files")
+    schema.add_argument("-o", "--output")
+    schema.set_defaults(run=command_schema)
 
     press = commands.add_parser("press", help="press the head into the fossa through the "
                                 "CartilageContact FMU and print force, area, strain")

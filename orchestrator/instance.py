@@ -52,31 +52,46 @@ class FmuInstance:
         self.fmu.exitInitializationMode()
 
     def set(self, values: dict):
+        """Set variables by name, one fmi2Set<Type> call per type."""
+        batches = {}
         for name, value in values.items():
             variable = self.variables[name]
-            reference = [variable.valueReference]
-            if variable.type == "Real":
-                self.fmu.setReal(reference, [float(value)])
-            elif variable.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger(reference, [int(value)])
-            elif variable.type == "Boolean":
-                self.fmu.setBoolean(reference, [bool(value)])
+            batches.setdefault(variable.type, ([], []))
+            batches[variable.type][0].append(variable.valueReference)
+            batches[variable.type][1].append(value)
+        for kind, (references, items) in batches.items():
+            if kind == "Real":
+                self.fmu.setReal(references, [float(v) for v in items])
+            elif kind in ("Integer", "Enumeration"):
+                self.fmu.setInteger(references, [int(v) for v in items])
+            elif kind == "Boolean":
+                self.fmu.setBoolean(references, [bool(v) for v in items])
             else:
-                self.fmu.setString(reference, [str(value)])
+                self.fmu.setString(references, [str(v) for v in items])
 
     def get(self, name: str):
-        variable = self.variables[name]
-        reference = [variable.valueReference]
-        if variable.type == "Real":
-            return self.fmu.getReal(reference)[0]
-        if variable.type in ("Integer", "Enumeration"):
-            return self.fmu.getInteger(reference)[0]
-        if variable.type == "Boolean":
-            return bool(self.fmu.getBoolean(reference)[0])
-        return self.fmu.getString(reference)[0].decode()
+        return self.get_many([name])[0]
 
     def get_many(self, names) -> list:
-        return [self.get(name) for name in names]
+        """Values of the named variables, one fmi2Get<Type> call per type."""
+        names = list(names)
+        positions, results = {}, [None] * len(names)
+        for position, name in enumerate(names):
+            variable = self.variables[name]
+            positions.setdefault(variable.type, []).append((position, variable.valueReference))
+        for kind, entries in positions.items():
+            references = [reference for _, reference in entries]
+            if kind == "Real":
+                values = self.fmu.getReal(references)
+            elif kind in ("Integer", "Enumeration"):
+                values = self.fmu.getInteger(references)
+            elif kind == "Boolean":
+                values = [bool(v) for v in self.fmu.getBoolean(references)]
+            else:
+                values = [v.decode() for v in self.fmu.getString(references)]
+            for (position, _), value in zip(entries, values):
+                results[position] = value
+        return results
 
     def errors(self) -> list[str]:
         """Messages logged with status error or fatal."""

@@ -1,0 +1,359 @@
+"""The co-simulation master: a generic FMI 2.0 CS master algorithm with step control.
+
+Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenario
+`experiment.algorithm`):
+
+* fixed       constant step; instances may step at a multiple of it (multi-rate);
+* variable    error indicator per connection, |y(t+h) - y(t)| / (atol + rtol |y|): the
+              change over the step of every exchanged output, i.e. the error of holding
+              it (zero-order hold) as the consumer's input; a PI controller sets the next
+              step, and a step with indicator > 1 is rejected and rolled back through the
+              FMU state (fmi2Get/SetFMUstate) when `rollback` is on;
+* richardson  step doubling: one step of 2h against two of h from the same state, their
+              difference as the error estimate (the reference mode).
+
+Coupling: Gauss-Seidel (each instance steps with the newest outputs of those before it in
+`graph.stepping_order`) or Jacobi (every instance steps with the values of time t).
+Observers hear of accepted steps, rejected attempts and rollbacks; rejected attempts never
+enter the main series.
+"""
+from __future__ import annotations
+
+import math
+import time as clock
+from dataclasses import dataclass, field
+
+from .graph import analyse
+from .instance import FmuInstance
+
+NS = 1_000_000_000
+PI_INTEGRAL, PI_PROPORTIONAL, SAFETY = 0.3, 0.4, 0.9
+MIN_FACTOR, MAX_FACTOR = 0.2, 2.0
+
+
+class ComponentFailure(Exception):
+    """An FMU failed (error status, or a discard that no smaller step resolves)."""
+
+
+def to_ns(seconds: float) -> int:
+    return int(round(seconds * NS))
+
+
+@dataclass
+class StepRecord:
+    time_ns: int          # start of the step
+    step_ns: int
+    error: float          # error indicator (0 for fixed steps)
+    accepted: bool
+    wall_time: float      # seconds spent on the attempt
+    kind: str = "step"    # "step", "rejected", "discarded", "richardson-probe"
+
+
+@dataclass
+class RunSummary:
+    status: str = "running"            # "finished", "failed", "interrupted"
+    message: str = ""
+    accepted_steps: int = 0
+    rejected_steps: int = 0
+    simulated_time: float = 0.0
+    wall_time: float = 0.0
+    component_time: dict = field(default_factory=dict)
+    exchange_time: float = 0.0
+    observer_time: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.wall_time / self.simulated_time if self.simulated_time > 0 else math.nan
+
+
+class Observer:
+    """Told of what the master does; override what you need."""
+
+    def start(self, master: "Master") -> None: ...
+    def step(self, record: StepRecord, values: dict) -> None: ...
+    def rejected(self, record: StepRecord, values: dict | None) -> None: ...
+    def rollback(self, time_ns: int, attempted_ns: int) -> None: ...
+    def message(self, time_ns: int, instance: str, status: int, text: str) -> None: ...
+    def finish(self, summary: RunSummary) -> None: ...
+
+
+class Master:
+    def __init__(self, scenario, observers=()):
+        self.scenario = scenario
+        self.observers = list(observers)
+        self.exchange_levels, self.order = analyse(scenario.components, scenario.connections)
+        self.experiment = scenario.experiment
+        self.instances: dict[str, FmuInstance] = {}
+        self.summary = RunSummary(component_time={c.name: 0.0 for c in scenario.components})
+        self.multiples = {c.name: c.step_multiple for c in scenario.components}
+        levels = sorted(set(self.exchange_levels.values()))
+        self.exchange_plan = [[c for c in scenario.connections if self.exchange_levels[c] == lv]
+                              for lv in levels]
+        self.next_step_time = {}            # multi-rate: when each instance steps next
+
+    # ----- observers -------------------------------------------------------------------
+    def notify(self, event, *args):
+        start = clock.perf_counter()
+        for observer in self.observers:
+            getattr(observer, event)(*args)
+        self.summary.observer_time += clock.perf_counter() - start
+
+    def drain_messages(self, time_ns):
+        failures = []
+        for name, instance in self.instances.items():
+            for status, text in instance.messages:
+                self.notify("message", time_ns, name, status, text)
+                if status >= 3:
+                    failures.append(f"{name}: {text}")
+            instance.messages.clear()
+        return failures
+
+    # ----- value exchange ----------------------------------------------------------------
+    def exchange(self, connections=None):
+        """Set inputs from outputs in level order (consistent direct feedthrough)."""
+        start = clock.perf_counter()
+        plan = self.exchange_plan if connections is None else [connections]
+        for group in plan:
+            by_source, by_target = {}, {}
+            for connection in group:
+                by_source.setdefault(connection.source, []).append(connection)
+            for source, items in by_source.items():
+                values = self.instances[source].get_many([c.output for c in items])
+                for connection, value in zip(items, values):
+                    by_target.setdefault(connection.target, {})[connection.input] = value
+            for target, inputs in by_target.items():
+                self.instances[target].set(inputs)
+        self.summary.exchange_time += clock.perf_counter() - start
+
+    def coupling_values(self) -> dict:
+        values = {}
+        for connection in self.scenario.connections:
+            values[connection] = self.instances[connection.source].get(connection.output)
+        return values
+
+    def snapshot(self) -> dict:
+        """{instance: {"inputs": [...], "outputs": [...]}}: values of the logged variables,
+        in the order of `self.logged`."""
+        return {name: {kind: instance.get_many(self.logged[name][kind])
+                       for kind in ("inputs", "outputs")}
+                for name, instance in self.instances.items()}
+
+    # ----- stepping ------------------------------------------------------------------------
+    def step_instance(self, name, time_ns, step_ns):
+        instance = self.instances[name]
+        start = clock.perf_counter()
+        try:
+            instance.fmu.doStep(time_ns / NS, step_ns / NS)
+            ok = True
+        except Exception:  # fmpy raises on any status other than OK/warning
+            ok = False
+        self.summary.component_time[name] += clock.perf_counter() - start
+        return ok
+
+    def step_all(self, time_ns, step_ns, base_index=None) -> bool:
+        """One communication step of every instance due; False if any discarded."""
+        # Inputs are consistent at `time_ns` (exchanged at the end of the last step, or
+        # restored with the FMU state after a rollback).
+        jacobi = self.experiment["coupling"] == "jacobi"
+        for name in self.order:
+            if base_index is not None:
+                if time_ns < self.next_step_time.get(name, 0):
+                    continue
+                own = min(step_ns * self.multiples[name], self.stop_ns - time_ns)
+                self.next_step_time[name] = time_ns + own
+            else:
+                own = step_ns
+            if not jacobi:
+                self.exchange([c for c in self.scenario.connections if c.target == name])
+            if not self.step_instance(name, time_ns, own):
+                return False
+        self.exchange()
+        return True
+
+    def save_states(self):
+        return {name: instance.fmu.getFMUstate() for name, instance in self.instances.items()}
+
+    def restore_states(self, states):
+        for name, state in states.items():
+            self.instances[name].fmu.setFMUstate(state)
+
+    def free_states(self, states):
+        for name, state in states.items():
+            self.instances[name].fmu.freeFMUstate(state)
+
+    @staticmethod
+    def indicator(before: dict, after: dict, atol, rtol) -> float:
+        worst = 0.0
+        for connection, old in before.items():
+            new = after[connection]
+            if isinstance(new, (bool, str)):
+                continue
+            scale = atol + rtol * max(abs(old), abs(new))
+            worst = max(worst, abs(new - old) / scale)
+        return worst
+
+    # ----- main loop ------------------------------------------------------------------------
+    def setup(self):
+        start_time = self.experiment["start_time"]
+        for spec in self.scenario.components:
+            instance = FmuInstance(spec.fmu, spec.name, description=spec.description)
+            self.instances[spec.name] = instance
+            instance.initialize(spec.parameters, start_time, self.experiment["stop_time"])
+        self.logged = {}
+        for spec in self.scenario.components:
+            self.logged[spec.name] = {
+                "inputs": [v.name for v in spec.description.modelVariables
+                           if v.causality == "input" and self.scenario.logged(spec.name, v.name)],
+                "outputs": [v.name for v in spec.description.modelVariables
+                            if v.causality == "output" and self.scenario.logged(spec.name, v.name)],
+            }
+        self.exchange()
+
+    def run(self) -> RunSummary:
+        wall_start = clock.perf_counter()
+        self.time_ns = to_ns(self.experiment["start_time"])
+        self.stop_ns = to_ns(self.experiment["stop_time"])
+        try:
+            self.setup()
+            failures = self.drain_messages(self.time_ns)
+            if failures:
+                raise ComponentFailure(failures[0])
+            self.notify("start", self)
+            self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
+                        self.snapshot())
+            algorithm = self.experiment["algorithm"]
+            {"fixed": self.run_fixed, "variable": self.run_variable,
+             "richardson": self.run_richardson}[algorithm]()
+            self.summary.status = "finished"
+        except ComponentFailure as error:
+            self.summary.status, self.summary.message = "failed", str(error)
+        except KeyboardInterrupt:
+            self.summary.status, self.summary.message = "interrupted", "interrupted by the user"
+        finally:
+            self.summary.simulated_time = (self.time_ns - to_ns(self.experiment["start_time"])) / NS
+            for instance in self.instances.values():
+                try:
+                    instance.close()
+                except Exception:  # noqa: BLE001 - a failed FMU may refuse terminate
+                    pass
+            self.summary.wall_time = clock.perf_counter() - wall_start
+            self.notify("finish", self.summary)
+        return self.summary
+
+    def accept(self, record, values=None):
+        self.summary.accepted_steps += 1
+        self.time_ns = record.time_ns + record.step_ns
+        self.notify("step", record, values if values is not None else self.snapshot())
+
+    def fail_if_errors(self, time_ns, message):
+        failures = self.drain_messages(time_ns)
+        if failures:
+            raise ComponentFailure(failures[0])
+        if message:
+            raise ComponentFailure(message)
+
+    def run_fixed(self):
+        step_ns = to_ns(self.experiment["step"])
+        index = 0
+        multirate = any(m > 1 for m in self.multiples.values())
+        while self.time_ns < self.stop_ns:
+            start = clock.perf_counter()
+            h = min(step_ns, self.stop_ns - self.time_ns)
+            ok = self.step_all(self.time_ns, h, index if multirate else None)
+            self.fail_if_errors(self.time_ns, None if ok else
+                                f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s")
+            self.accept(StepRecord(self.time_ns, h, 0.0, True, clock.perf_counter() - start))
+            index += 1
+
+    def propose(self, h, error, previous_error):
+        error = max(error, 1e-10)
+        factor = SAFETY * error ** -PI_INTEGRAL * (previous_error / error) ** PI_PROPORTIONAL
+        return h * min(MAX_FACTOR, max(MIN_FACTOR, factor))
+
+    def clip(self, h):
+        experiment = self.experiment
+        h = min(max(h, to_ns(experiment["min_step"])), to_ns(experiment["max_step"]))
+        return max(1, min(int(h), self.stop_ns - self.time_ns))
+
+    def run_variable(self):
+        experiment = self.experiment
+        atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
+        rollback = experiment["rollback"]
+        h = self.clip(to_ns(experiment["step"]))
+        previous_error, rejections = 1.0, 0
+        while self.time_ns < self.stop_ns:
+            start = clock.perf_counter()
+            states = self.save_states() if rollback else None
+            before = self.coupling_values()
+            ok = self.step_all(self.time_ns, h)
+            error = self.indicator(before, self.coupling_values(), atol, rtol) if ok else math.inf
+            at_minimum = h <= to_ns(experiment["min_step"])
+            if not ok:
+                failures = self.drain_messages(self.time_ns)
+                if failures or not rollback or at_minimum:
+                    self.free_states(states or {})
+                    raise ComponentFailure(failures[0] if failures else
+                                           f"an FMU discarded the step at t = "
+                                           f"{self.time_ns / NS:.9g} s")
+            if error > 1.0 and rollback and not at_minimum \
+                    and rejections < experiment["max_rejections"]:
+                record = StepRecord(self.time_ns, h, error, False, clock.perf_counter() - start,
+                                    "rejected" if ok else "discarded")
+                values = self.snapshot() if ok else None
+                self.restore_states(states)
+                self.free_states(states)
+                self.summary.rejected_steps += 1
+                rejections += 1
+                self.notify("rejected", record, values)
+                self.notify("rollback", self.time_ns, h)
+                h = self.clip(self.propose(h, error, previous_error) if ok else h // 4)
+                continue
+            if states:
+                self.free_states(states)
+            self.fail_if_errors(self.time_ns, None)
+            self.accept(StepRecord(self.time_ns, h, error, True, clock.perf_counter() - start))
+            rejections = 0
+            h_next = self.propose(h, error, previous_error)
+            previous_error = max(error, 1e-4)
+            if self.time_ns < self.stop_ns:
+                h = self.clip(h_next)
+
+    def run_richardson(self):
+        experiment = self.experiment
+        atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
+        h = self.clip(to_ns(experiment["step"]))
+        previous_error = 1.0
+        while self.time_ns < self.stop_ns:
+            start = clock.perf_counter()
+            half = max(1, h // 2)
+            states = self.save_states()
+            full_ok = self.step_all(self.time_ns, 2 * half)
+            full = self.coupling_values() if full_ok else None
+            probe = StepRecord(self.time_ns, 2 * half, 0.0, False, clock.perf_counter() - start,
+                               "richardson-probe")
+            self.notify("rejected", probe, self.snapshot() if full_ok else None)
+            self.restore_states(states)
+            self.notify("rollback", self.time_ns, 2 * half)
+            ok = self.step_all(self.time_ns, half)
+            self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
+            first_half = StepRecord(self.time_ns, half, 0.0, True, clock.perf_counter() - start)
+            first_values = self.snapshot()
+            ok = self.step_all(self.time_ns + half, half)
+            self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
+            error = self.indicator(full, self.coupling_values(), atol, rtol) if full_ok \
+                else math.inf
+            if error > 1.0 and h > to_ns(experiment["min_step"]):
+                self.restore_states(states)
+                self.free_states(states)
+                self.summary.rejected_steps += 1
+                self.notify("rollback", self.time_ns, 2 * half)
+                h = self.clip(self.propose(h, error, previous_error))
+                continue
+            self.free_states(states)
+            first_half.error = error
+            self.accept(first_half, first_values)
+            self.accept(StepRecord(self.time_ns, half, error, True,
+                                   clock.perf_counter() - start))
+            previous_error = max(error, 1e-4)
+            if self.time_ns < self.stop_ns:
+                h = self.clip(2 * self.propose(half, error, previous_error))

@@ -1,0 +1,296 @@
+"""MCAP log of a run (DESIGN §5): every input and output of every instance at every step.
+
+Channels
+* /<instance>/inputs, /<instance>/outputs  ros2msg schema of float64 fields (units in the
+  schema's comments and in the channel metadata), CDR little-endian: ~1 us to encode a
+  message with struct, readable by Foxglove and by `read_log` below;
+* /master/step, /master/rejected           h, error indicator, accepted, wall time;
+* /log (foxglove.Log), /events (JSON), and, when asked for, /scene (foxglove.SceneUpdate)
+  and /tf (foxglove.FrameTransform) from `scene.py`.
+log_time = simulated time in ns. Attachments: the scenario as given and as resolved, every
+modelDescription.xml. Metadata: versions, git revision, platform, algorithm settings.
+Chunks of 256 kB are handed to the OS as soon as they are complete: after a crash or a
+SIGKILL the file is readable up to the last complete chunk (`read_log` stops there).
+"""
+from __future__ import annotations
+
+import json
+import platform
+import re
+import struct
+import subprocess
+import sys
+import time as clock
+import zipfile
+from pathlib import Path
+
+from mcap.stream_reader import StreamReader
+from mcap.records import Attachment, Channel, Footer, Message, Metadata, Schema
+from mcap.writer import CompressionType, Writer
+
+from .master import NS, Observer
+
+CDR_HEADER = b"\x00\x01\x00\x00"
+STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
+STEP_UNITS = ("s", "s", "1", "1", "s")
+LOG_LEVELS = {0: 2, 1: 3, 2: 3, 3: 4, 4: 5}       # FMI status -> foxglove.Log level
+LOG_SCHEMA = {
+    "title": "foxglove.Log", "type": "object",
+    "properties": {
+        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"},
+                                                       "nsec": {"type": "integer"}}},
+        "level": {"type": "integer"}, "message": {"type": "string"},
+        "name": {"type": "string"}, "file": {"type": "string"}, "line": {"type": "integer"},
+    },
+}
+EVENT_SCHEMA = {"title": "hht.Event", "type": "object",
+                "properties": {"event": {"type": "string"}, "time": {"type": "number"}}}
+
+
+def field_name(name: str) -> str:
+    """A ROS 2 msg field name for an FMI variable name (lower case, [a-z0-9_])."""
+    text = re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
+    text = re.sub(r"_+", "_", text)
+    return text if text and text[0].isalpha() else f"v_{text}"
+
+
+def ros2_schema(title: str, names, units, descriptions) -> bytes:
+    lines = [f"# {title}: FMI variables as float64 (Integer and Boolean converted exactly)"]
+    for name, unit, description in zip(names, units, descriptions):
+        lines.append(f"float64 {field_name(name)}  # [{unit or '1'}] {name}: {description}")
+    return ("\n".join(lines) + "\n").encode()
+
+
+def git_revision() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).parent, timeout=5).stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+    result = {"python": sys.version.split()[0], "platform": platform.platform()}
+    for package in ("hht-cosim", "numpy", "scipy", "fmpy", "pythonfmu", "mcap", "cvxpy"):
+        try:
+            result[package] = version(package)
+        except PackageNotFoundError:
+            result[package] = "not installed"
+    return result
+
+
+class FlushingFile:
+    """A buffered file that hands every write (one MCAP chunk or record) to the OS at once,
+    so that a killed run leaves a log readable up to its last chunk."""
+
+    def __init__(self, path):
+        self.file = open(path, "wb")
+
+    def write(self, data) -> int:
+        written = self.file.write(data)
+        self.file.flush()
+        return written
+
+    def tell(self) -> int:
+        return self.file.tell()
+
+    def flush(self):
+        self.file.flush()
+
+    def close(self):
+        self.file.close()
+
+
+class McapLogger(Observer):
+    """Writes the run to an MCAP file; `decimation` keeps every k-th accepted step."""
+
+    def __init__(self, path, scenario, scene=None):
+        self.path = Path(path)
+        self.scenario = scenario
+        self.decimation = scenario.logging["decimation"]
+        self.scene = scene
+        self.steps_seen = 0
+        self.counts = {}
+
+    def start(self, master):
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.stream = FlushingFile(self.path)
+        self.writer = Writer(self.stream, chunk_size=256 * 1024,
+                             compression=CompressionType.ZSTD)
+        self.writer.start(profile="", library="hht-cosim")
+        self.channels, self.packers = {}, {}
+        self.logged = master.logged
+        for spec in self.scenario.components:
+            variables = {v.name: v for v in spec.description.modelVariables}
+            for kind in ("inputs", "outputs"):
+                names = master.logged[spec.name][kind]
+                if not names:
+                    continue
+                units = [getattr(variables[n], "unit", None) or "1" for n in names]
+                schema = self.writer.register_schema(
+                    f"hht_cosim/msg/{field_name(spec.name)}_{kind}", "ros2msg",
+                    ros2_schema(f"{spec.name} {kind}", names, units,
+                                [variables[n].description or "" for n in names]))
+                topic = f"/{spec.name}/{kind}"
+                self.channels[topic] = self.writer.register_channel(
+                    topic, "cdr", schema, metadata={"variables": json.dumps(names),
+                                                    "units": json.dumps(units)})
+                self.packers[topic] = struct.Struct(f"<4s{len(names)}d")
+        step_schema = self.writer.register_schema(
+            "hht_cosim/msg/master_step", "ros2msg",
+            ros2_schema("master step", STEP_FIELDS, STEP_UNITS, STEP_FIELDS))
+        for topic in ("/master/step", "/master/rejected"):
+            self.channels[topic] = self.writer.register_channel(
+                topic, "cdr", step_schema, metadata={"variables": json.dumps(STEP_FIELDS),
+                                                     "units": json.dumps(STEP_UNITS)})
+            self.packers[topic] = struct.Struct(f"<4s{len(STEP_FIELDS)}d")
+        for topic, title, schema in (("/log", "foxglove.Log", LOG_SCHEMA),
+                                     ("/events", "hht.Event", EVENT_SCHEMA)):
+            schema_id = self.writer.register_schema(title, "jsonschema",
+                                                    json.dumps(schema).encode())
+            self.channels[topic] = self.writer.register_channel(topic, "json", schema_id)
+        if self.scene is not None:
+            self.scene.register(self.writer, self.channels)
+        self.write_attachments(master)
+        self.write_json("/events", master.time_ns, {"event": "start",
+                                                     "time": master.time_ns / NS})
+
+    def write_attachments(self, master):
+        now = clock.time_ns()
+        scenario = self.scenario
+        self.writer.add_attachment(now, 0, "scenario.yaml", "application/yaml",
+                                   scenario.text.encode())
+        self.writer.add_attachment(now, 0, "scenario.resolved.json", "application/json",
+                                   json.dumps(scenario.resolved, indent=1, default=str).encode())
+        for spec in scenario.components:
+            with zipfile.ZipFile(spec.fmu) as archive:
+                self.writer.add_attachment(now, 0, f"{spec.name}/modelDescription.xml",
+                                           "application/xml", archive.read("modelDescription.xml"))
+        info = versions()
+        info["git_revision"] = git_revision()
+        self.writer.add_metadata("hht-cosim", {k: str(v) for k, v in info.items()})
+        self.writer.add_metadata("experiment", {k: str(v) for k, v in scenario.experiment.items()})
+        self.writer.add_metadata("scenario", {"name": scenario.name, "path": str(scenario.path)})
+
+    def output_names(self, instance) -> list:
+        return self.logged[instance]["outputs"]
+
+    def write(self, topic, time_ns, values):
+        data = self.packers[topic].pack(CDR_HEADER, *values)
+        self.writer.add_message(self.channels[topic], time_ns, data, time_ns)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def write_json(self, topic, time_ns, payload):
+        self.writer.add_message(self.channels[topic], time_ns, json.dumps(payload).encode(),
+                                time_ns)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def write_values(self, time_ns, values):
+        for instance, kinds in values.items():
+            for kind, items in kinds.items():
+                topic = f"/{instance}/{kind}"
+                if topic in self.channels:
+                    self.write(topic, time_ns, items)
+
+    def step_row(self, record):
+        return (record.time_ns / NS, record.step_ns / NS, record.error,
+                1.0 if record.accepted else 0.0, record.wall_time)
+
+    def step(self, record, values):
+        end = record.time_ns + record.step_ns
+        self.steps_seen += 1
+        if record.kind != "initial" and (self.steps_seen - 1) % self.decimation:
+            return
+        self.write_values(end, values)
+        self.write("/master/step", end, self.step_row(record))
+        if self.scene is not None:
+            self.scene.write(self, end, values)
+
+    def rejected(self, record, values):
+        self.write("/master/rejected", record.time_ns + record.step_ns, self.step_row(record))
+
+    def rollback(self, time_ns, attempted_ns):
+        self.write_json("/events", time_ns, {"event": "rollback", "time": time_ns / NS,
+                                              "attempted_step": attempted_ns / NS})
+
+    def message(self, time_ns, instance, status, text):
+        self.write_json("/log", time_ns, {
+            "timestamp": {"sec": time_ns // NS, "nsec": time_ns % NS},
+            "level": LOG_LEVELS.get(status, 0), "message": text, "name": instance,
+            "file": "", "line": 0})
+
+    def finish(self, summary):
+        if not hasattr(self, "writer"):
+            return
+        if summary.message:
+            level = 4 if summary.status == "failed" else 3
+            self.write_json("/log", getattr(summary, "end_ns", 0), {
+                "timestamp": {"sec": 0, "nsec": 0}, "level": level,
+                "message": f"run {summary.status}: {summary.message}", "name": "master",
+                "file": "", "line": 0})
+        self.write_json("/events", int(summary.simulated_time * NS),
+                        {"event": summary.status, "time": summary.simulated_time,
+                         "message": summary.message})
+        self.writer.add_metadata("summary", {
+            "status": summary.status, "message": summary.message,
+            "accepted_steps": str(summary.accepted_steps),
+            "rejected_steps": str(summary.rejected_steps),
+            "simulated_time": repr(summary.simulated_time),
+            "wall_time": repr(summary.wall_time)})
+        self.writer.finish()
+        self.stream.close()
+
+
+class LogContents:
+    """What `read_log` found: channels, decoded messages, attachments, metadata."""
+
+    def __init__(self):
+        self.schemas, self.channels = {}, {}
+        self.messages = {}            # topic -> list of (log_time, payload)
+        self.attachments, self.metadata = {}, {}
+        self.truncated = False
+
+    def series(self, topic):
+        """(times [s], {variable: values}) of a float64 channel."""
+        channel = next(c for c in self.channels.values() if c.topic == topic)
+        names = json.loads(channel.metadata["variables"])
+        rows = self.messages.get(topic, [])
+        times = [t / NS for t, _ in rows]
+        return times, {name: [row[k] for _, row in rows] for k, name in enumerate(names)}
+
+
+def read_log(path) -> LogContents:
+    """Read an MCAP log record by record, decoding our channels; a file cut short (crash,
+    SIGKILL) is read up to its last complete record and marked `truncated`."""
+    contents = LogContents()
+    unpackers = {}
+    with open(path, "rb") as stream:
+        reader = StreamReader(stream, skip_magic=False)
+        try:
+            for record in reader.records:
+                if isinstance(record, Schema):
+                    contents.schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    contents.channels[record.id] = record
+                    if record.message_encoding == "cdr":
+                        count = len(json.loads(record.metadata["variables"]))
+                        unpackers[record.id] = struct.Struct(f"<4s{count}d")
+                elif isinstance(record, Message):
+                    channel = contents.channels[record.channel_id]
+                    if record.channel_id in unpackers:
+                        payload = unpackers[record.channel_id].unpack(record.data)[1:]
+                    else:
+                        payload = json.loads(record.data)
+                    contents.messages.setdefault(channel.topic, []).append(
+                        (record.log_time, payload))
+                elif isinstance(record, Attachment):
+                    contents.attachments[record.name] = record.data
+                elif isinstance(record, Metadata):
+                    contents.metadata[record.name] = dict(record.metadata)
+                elif isinstance(record, Footer):
+                    return contents
+        except Exception:  # noqa: BLE001 - a truncated file ends in a partial record
+            pass
+    contents.truncated = True
+    return contents

@@ -1,0 +1,42 @@
+"""One run as one call: `run(scenario, overrides) -> RunResult` (what sweeps repeat)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .graph import AlgebraicLoopError
+from .master import Master, RunSummary
+from .mcap_log import McapLogger
+from .progress import ProgressBar
+from .scenario import Scenario, ScenarioError, load_scenario
+
+
+@dataclass
+class RunResult:
+    summary: RunSummary
+    log_path: Path
+    scenario: Scenario
+
+
+def prepare(scenario_path, overrides=(), output=None) -> Scenario:
+    """Load and check a scenario, including its connection graph (ScenarioError if bad)."""
+    scenario = load_scenario(scenario_path, overrides, output)
+    try:
+        Master(scenario)
+    except AlgebraicLoopError as error:
+        raise ScenarioError(f"{scenario.path}: connections: {error}") from None
+    return scenario
+
+
+def run(scenario_path, overrides=(), output=None, progress=False, observers=()) -> RunResult:
+    scenario = prepare(scenario_path, overrides, output)
+    log_path = Path(scenario.logging["output"])
+    scene = None
+    if scenario.logging["scene"]:
+        from .scene import ShoulderScene
+        scene = ShoulderScene.for_scenario(scenario)
+    everyone = [McapLogger(log_path, scenario, scene), *observers]
+    if progress:
+        everyone.append(ProgressBar())
+    summary = Master(scenario, everyone).run()
+    return RunResult(summary, log_path, scenario)

@@ -1,0 +1,1 @@
+"""FMUs the tests build for themselves (generic-master tests), with `hht build`'s machinery."""

@@ -1,0 +1,34 @@
+"""Integrates its input; fails (fmi2Error logged, then fmi2Discard) from `fail_at` on,
+and discards without an error any step longer than `max_step` (step-control tests)."""
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable
+
+
+class FailingComponent(ComponentSlave):
+    VARIABLES = (
+        Variable("u", "input", 0.0, "1", "Input"),
+        Variable("y", "output", 0.0, "1", "Integral of u", depends_on=()),
+        Variable("fail_at", "parameter", 1e9, "s", "Time from which every step fails"),
+        Variable("max_step", "parameter", 1e9, "s", "Steps longer than this are discarded"),
+    )
+
+    def configure(self, p):
+        self.integral = 0.0
+
+    def compute_outputs(self, inputs):
+        return {"y": self.integral}
+
+    def do_step(self, current_time, step_size):
+        if self.failure is None and step_size > self.values["max_step"]:
+            return False
+        return super().do_step(current_time, step_size)
+
+    def advance(self, time, step):
+        if time + step > self.values["fail_at"]:
+            raise ComponentError("fail_at", f"failing as asked at t = {time + step:.6g} s")
+        self.integral += self.values["u"] * step
+
+    def internal_state(self):
+        return {"integral": getattr(self, "integral", 0.0)}
+
+    def restore_internal_state(self, state):
+        self.integral = state["integral"]
