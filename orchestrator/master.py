@@ -4,9 +4,10 @@ Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenar
 `experiment.algorithm`):
 
 * fixed       constant step; instances may step at a multiple of it (multi-rate);
-* variable    error indicator per connection, |y(t+h) - y(t)| / (atol + rtol |y|): the
-              change over the step of every exchanged output, i.e. the error of holding
-              it (zero-order hold) as the consumer's input; a PI controller sets the next
+* variable    error indicator per connection: the output at the end of the step against
+              the input its consumer was given, i.e. the output of time t extrapolated
+              with zero order (FMUs here cannot interpolate inputs),
+              |y(t+h) - y(t)| / (atol + rtol |y(t+h)|); a PI controller sets the next
               step, and a step with indicator > 1 is rejected and rolled back through the
               FMU state (fmi2Get/SetFMUstate) when `rollback` is on;
 * richardson  step doubling: one step of 2h against two of h from the same state, their
@@ -27,7 +28,7 @@ from .graph import analyse
 from .instance import FmuInstance
 
 NS = 1_000_000_000
-PI_INTEGRAL, PI_PROPORTIONAL, SAFETY = 0.3, 0.4, 0.9
+PI_INTEGRAL, PI_PROPORTIONAL, SAFETY = 0.3, 0.4, 0.9   # Gustafsson PI, estimate O(h)
 MIN_FACTOR, MAX_FACTOR = 0.2, 2.0
 
 
@@ -182,15 +183,16 @@ class Master:
             self.instances[name].fmu.freeFMUstate(state)
 
     @staticmethod
-    def indicator(before: dict, after: dict, atol, rtol) -> float:
+    def indicator(predicted: dict, actual: dict, atol, rtol) -> float:
+        """max over connections of |actual - predicted| / (atol + rtol |actual|)."""
         worst = 0.0
-        for connection, old in before.items():
-            new = after[connection]
-            if isinstance(new, (bool, str)):
+        for connection, guess in predicted.items():
+            value = actual[connection]
+            if isinstance(value, (bool, str)):
                 continue
-            scale = atol + rtol * max(abs(old), abs(new))
-            worst = max(worst, abs(new - old) / scale)
+            worst = max(worst, abs(value - guess) / (atol + rtol * abs(value)))
         return worst
+
 
     # ----- main loop ------------------------------------------------------------------------
     def setup(self):
@@ -281,12 +283,13 @@ class Master:
         rollback = experiment["rollback"]
         h = self.clip(to_ns(experiment["step"]))
         previous_error, rejections = 1.0, 0
+        held = self.coupling_values()
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             states = self.save_states() if rollback else None
-            before = self.coupling_values()
             ok = self.step_all(self.time_ns, h)
-            error = self.indicator(before, self.coupling_values(), atol, rtol) if ok else math.inf
+            actual = self.coupling_values() if ok else None
+            error = self.indicator(held, actual, atol, rtol) if ok else math.inf
             at_minimum = h <= to_ns(experiment["min_step"])
             if not ok:
                 failures = self.drain_messages(self.time_ns)
@@ -312,6 +315,7 @@ class Master:
                 self.free_states(states)
             self.fail_if_errors(self.time_ns, None)
             self.accept(StepRecord(self.time_ns, h, error, True, clock.perf_counter() - start))
+            held = actual
             rejections = 0
             h_next = self.propose(h, error, previous_error)
             previous_error = max(error, 1e-4)

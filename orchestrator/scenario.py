@@ -93,6 +93,24 @@ LOGGING_DEFAULTS = dict(include=["*"], exclude=[], decimation=1, scene=False,
                         scene_interval=0.02)
 
 
+class ScenarioLoader(yaml.SafeLoader):
+    """yaml.safe_load, but '1e-3' is a float (PyYAML's YAML 1.1 floats need a dot)."""
+
+
+ScenarioLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                   |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                   |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                   |[-+]?\.(?:inf|Inf|INF)
+                   |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def safe_load(text):
+    return yaml.load(text, Loader=ScenarioLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 class ScenarioError(Exception):
     """An invalid scenario: the message is one line naming file, line and field."""
 
@@ -142,7 +160,7 @@ class _Located:
 
     def __init__(self, path: Path, text: str):
         self.path = path
-        self.root = yaml.compose(text, Loader=yaml.SafeLoader)
+        self.root = yaml.compose(text, Loader=ScenarioLoader)
 
     def line(self, keys) -> int:
         node = self.root
@@ -178,7 +196,7 @@ def parse_override(text: str):
     if not match:
         raise ScenarioError(f"--set {text}: expected instance.parameter=value")
     try:
-        value = yaml.safe_load(match.group(3))
+        value = safe_load(match.group(3))
     except yaml.YAMLError:
         value = match.group(3)
     return match.group(1), match.group(2), value
@@ -205,7 +223,7 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
     except OSError as error:
         raise ScenarioError(f"{path}: cannot read scenario ({error.strerror})") from None
     try:
-        data = yaml.safe_load(text)
+        data = safe_load(text)
         located = _Located(path, text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
@@ -218,7 +236,12 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
                     key=lambda e: (len(e.absolute_path), str(e.absolute_path)))
     if errors:
         error = errors[0]
-        raise located.error(list(error.absolute_path), error.message)
+        keys = list(error.absolute_path)
+        if error.validator == "additionalProperties":      # point at the unexpected key
+            allowed = error.schema.get("properties", {})
+            keys += [next(k for k in error.instance if k not in allowed)]
+            raise located.error(keys, "unknown field (allowed: " + ", ".join(allowed) + ")")
+        raise located.error(keys, error.message)
 
     resolved = copy.deepcopy(data)
     experiment = {**EXPERIMENT_DEFAULTS, **data["experiment"]}
