@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ["contact", "arm"]
+BENCHMARKS = ["contact", "arm", "master"]
 
 
 def main(names=None):

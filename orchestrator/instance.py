@@ -9,8 +9,10 @@ from __future__ import annotations
 from ctypes import byref
 
 from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real, fmi2True,
+                       fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
@@ -68,6 +70,50 @@ class FmuInstance:
                 self.fmu.setBoolean(references, [bool(v) for v in items])
             else:
                 self.fmu.setString(references, [str(v) for v in items])
+
+    def reader(self, names):
+        """A function returning the values of `names`. All-Real lists (the hot path of the
+        master) call fmi2GetReal directly on preallocated ctypes arrays."""
+        names = list(names)
+        if not names:
+            return lambda: []
+        if {self.variables[n].type for n in names} != {"Real"}:
+            return lambda: self.get_many(names)
+        count = len(names)
+        references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
+                                                    for n in names])
+        buffer = (fmi2Real * count)()
+        function, component = self.fmu._functions["fmi2GetReal"], self.fmu.component
+
+        def read():
+            status = function(component, references, count, buffer)
+            if status > 1:
+                raise FMICallException(function="fmi2GetReal", status=status)
+            return buffer[:]
+        return read
+
+    def writer(self, names):
+        """A function setting `names` to a list of values (direct fmi2SetReal when Real)."""
+        names = list(names)
+        if not names or {self.variables[n].type for n in names} != {"Real"}:
+            return lambda values: self.set(dict(zip(names, values)))
+        count = len(names)
+        references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
+                                                    for n in names])
+        buffer = (fmi2Real * count)()
+        function, component = self.fmu._functions["fmi2SetReal"], self.fmu.component
+
+        def write(values):
+            buffer[:] = values
+            status = function(component, references, count, buffer)
+            if status > 1:
+                raise FMICallException(function="fmi2SetReal", status=status)
+        return write
+
+    def stepper(self):
+        """A function do_step(t, h) -> fmi2Status calling fmi2DoStep directly."""
+        function, component = self.fmu._functions["fmi2DoStep"], self.fmu.component
+        return lambda time, step: function(component, time, step, fmi2True)
 
     def get(self, name: str):
         return self.get_many([name])[0]

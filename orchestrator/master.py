@@ -110,46 +110,67 @@ class Master:
         return failures
 
     # ----- value exchange ----------------------------------------------------------------
-    def exchange(self, connections=None):
+    def compile_transfers(self, connections) -> list:
+        """[(read outputs, write inputs)] per (source, target) pair of `connections`."""
+        pairs = {}
+        for connection in connections:
+            pairs.setdefault((connection.source, connection.target), []).append(connection)
+        return [(self.instances[source].reader([c.output for c in items]),
+                 self.instances[target].writer([c.input for c in items]))
+                for (source, target), items in pairs.items()]
+
+    def compile(self):
+        """Precompute every transfer and read the loop needs (no lookups per step)."""
+        self.steppers = {name: instance.stepper() for name, instance in self.instances.items()}
+        self.level_transfers = [self.compile_transfers(group) for group in self.exchange_plan]
+        self.inbound_transfers = {
+            name: self.compile_transfers([c for c in self.scenario.connections
+                                          if c.target == name]) for name in self.order}
+        self.coupling_readers = [
+            (self.instances[source].reader([c.output for c in items]), items)
+            for source, items in self.group_by_source(self.scenario.connections)]
+        self.snapshot_readers = {
+            name: (self.instances[name].reader(self.logged[name]["inputs"]
+                                               + self.logged[name]["outputs"]),
+                   len(self.logged[name]["inputs"])) for name in self.instances}
+
+    @staticmethod
+    def group_by_source(connections):
+        groups = {}
+        for connection in connections:
+            groups.setdefault(connection.source, []).append(connection)
+        return groups.items()
+
+    def exchange(self, transfers=None):
         """Set inputs from outputs in level order (consistent direct feedthrough)."""
         start = clock.perf_counter()
-        plan = self.exchange_plan if connections is None else [connections]
-        for group in plan:
-            by_source, by_target = {}, {}
-            for connection in group:
-                by_source.setdefault(connection.source, []).append(connection)
-            for source, items in by_source.items():
-                values = self.instances[source].get_many([c.output for c in items])
-                for connection, value in zip(items, values):
-                    by_target.setdefault(connection.target, {})[connection.input] = value
-            for target, inputs in by_target.items():
-                self.instances[target].set(inputs)
+        for group in (self.level_transfers if transfers is None else [transfers]):
+            for read, write in group:
+                write(read())
         self.summary.exchange_time += clock.perf_counter() - start
 
     def coupling_values(self) -> dict:
         values = {}
-        for connection in self.scenario.connections:
-            values[connection] = self.instances[connection.source].get(connection.output)
+        for read, connections in self.coupling_readers:
+            values.update(zip(connections, read()))
         return values
 
     def snapshot(self) -> dict:
         """{instance: {"inputs": [...], "outputs": [...]}}: values of the logged variables,
         in the order of `self.logged`."""
-        return {name: {kind: instance.get_many(self.logged[name][kind])
-                       for kind in ("inputs", "outputs")}
-                for name, instance in self.instances.items()}
+        values = {}
+        for name, (read, split) in self.snapshot_readers.items():
+            row = read()
+            values[name] = {"inputs": row[:split], "outputs": row[split:]}
+        return values
 
     # ----- stepping ------------------------------------------------------------------------
     def step_instance(self, name, time_ns, step_ns):
-        instance = self.instances[name]
+        """fmi2DoStep of one instance; True for OK/warning, False for discard or worse."""
         start = clock.perf_counter()
-        try:
-            instance.fmu.doStep(time_ns / NS, step_ns / NS)
-            ok = True
-        except Exception:  # fmpy raises on any status other than OK/warning
-            ok = False
+        status = self.steppers[name](time_ns / NS, step_ns / NS)
         self.summary.component_time[name] += clock.perf_counter() - start
-        return ok
+        return status <= 1
 
     def step_all(self, time_ns, step_ns, base_index=None) -> bool:
         """One communication step of every instance due; False if any discarded."""
@@ -165,7 +186,7 @@ class Master:
             else:
                 own = step_ns
             if not jacobi:
-                self.exchange([c for c in self.scenario.connections if c.target == name])
+                self.exchange(self.inbound_transfers[name])
             if not self.step_instance(name, time_ns, own):
                 return False
         self.exchange()
@@ -209,6 +230,7 @@ class Master:
                 "outputs": [v.name for v in spec.description.modelVariables
                             if v.causality == "output" and self.scenario.logged(spec.name, v.name)],
             }
+        self.compile()
         self.exchange()
 
     def run(self) -> RunSummary:
