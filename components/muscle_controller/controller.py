@@ -1,0 +1,94 @@
+"""Computed-torque muscle controller (paper §2.3, eqs. 9-13, Fig. 3).
+
+The rotations follow the desired trajectory q_rd(t) (`AbductionProfile`: 150 deg of
+scapular-plane thoracohumeral elevation mapped to GH angles by the rhythm, axial rotation
+and plane angle held at 0):
+
+    v      = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)            (eq. 12)
+    tau_r  = [M(q) (v, 0) + h(q, q') - Q_contact]_r   = M11 v + L_r               (eqs. 9-10)
+    W_g f  = tau_r,  f from the static optimisation                              (eq. 13)
+
+with the controller's own copy of the arm model (`common.rigid_body`) and the measured
+contact wrench. The translations are left free (q''_t = 0 in the feedforward). In 3-DOF
+mode the head is seated and the joint reaction is kept inside the stability cone.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
+                                 generalized_force)
+from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from .muscles import muscle_geometry, muscle_properties
+from .static_optimization import StaticOptimization, stability_cone
+
+
+@dataclass(frozen=True)
+class ControllerSettings:
+    geometry: ShoulderGeometry
+    inertia: ArmInertia
+    profile: AbductionProfile
+    gain_lambda: float = 10.0                 # 1/s, eq. 12
+    stability_constraint: bool = False        # 3-DOF comparator
+    scapula_moves: bool = True
+    cone_tangent_anterior: float = 0.0119 / 0.030   # rim half axis / head radius
+    cone_tangent_superior: float = 0.0156 / 0.030
+
+
+@dataclass
+class Command:
+    forces: np.ndarray             # per muscle [N]
+    force: np.ndarray              # resultant on the humerus, J [N]
+    moment: np.ndarray             # about HH, J [N m]
+    desired_angles: np.ndarray
+    tracking_error: float          # |q_r - q_rd| [rad]
+    status: int
+    torque_residual: float
+    solve_time: float
+
+
+class ComputedTorqueController:
+    def __init__(self, settings: ControllerSettings):
+        self.settings = settings
+        pcsa, max_force, self.share = muscle_properties()
+        self.optimization = StaticOptimization(pcsa, max_force)
+
+    def desired(self, time):
+        elevation = self.settings.profile.gh_elevation(time)
+        angles, rates, accelerations = (np.array([value, 0.0, 0.0]) for value in elevation)
+        return angles, rates, accelerations
+
+    def command(self, time, q, q_rate, contact_force, contact_moment) -> Command:
+        settings = self.settings
+        q, q_rate = np.asarray(q, dtype=float), np.asarray(q_rate, dtype=float)
+        angles, rates, accelerations = self.desired(time)
+        gain = settings.gain_lambda
+        v = accelerations - 2.0 * gain * (q_rate[:3] - rates) - gain ** 2 * (q[:3] - angles)
+
+        beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
+        kinematics = arm_kinematics(settings.geometry, settings.inertia,
+                                    base_motion(settings.geometry, *beta), q, q_rate)
+        mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
+        acceleration = np.concatenate([v, np.zeros(3)])
+        contact = generalized_force(kinematics, np.asarray(contact_force, float),
+                                    np.asarray(contact_moment, float))
+        torque = (mass_matrix @ acceleration + bias - contact)[:3]
+
+        muscles = muscle_geometry(settings.geometry, beta[0], q[:3], q[3:6], self.share)
+        joint = kinematics.base.joint_orientation
+        rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
+        moment_map = rotation_map @ muscles.moment_map                    # W_g (3 x 11)
+        cone = None
+        if settings.stability_constraint:
+            com_acceleration = kinematics.com_jacobian @ acceleration + kinematics.com_bias
+            gravity = np.array([0.0, -settings.inertia.gravity, 0.0])
+            offset = -joint.T @ (settings.inertia.mass * (com_acceleration - gravity))
+            cone = stability_cone(offset, muscles.force_map, settings.cone_tangent_anterior,
+                                  settings.cone_tangent_superior)
+        solution = self.optimization.solve(moment_map, torque, cone)
+        return Command(solution.forces, muscles.force_map @ solution.forces,
+                       muscles.moment_map @ solution.forces, angles,
+                       float(np.linalg.norm(q[:3] - angles)), solution.status,
+                       solution.torque_residual, solution.solve_time)

@@ -1,0 +1,163 @@
+"""MuscleController FMU: a thin pythonfmu slave over `controller.MuscleController`.
+
+A sampled controller: at the start of each of its steps it reads the arm state and the
+contact wrench, computes the muscle forces (eqs. 9-13) and holds them over the step, so
+its outputs depend on no input directly (no algebraic loop with the arm or the contact).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pythonfmu.enums import Fmi2Status
+
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.rigid_body import ArmInertia
+from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from .controller import Command, ComputedTorqueController, ControllerSettings
+from .muscles import MUSCLES
+from .static_optimization import FALLBACK, STATUS_NAMES
+
+AXES = "xyz"
+INERTIA = ArmInertia()
+
+
+def parameter(name, start, unit, description, minimum=None):
+    return Variable(name, "parameter", start, unit, description, minimum)
+
+
+def held(name, start, unit, description):
+    return Variable(name, "output", start, unit, description, depends_on=())
+
+
+VARIABLES = (
+    *(Variable(f"gh_angle_{k}", "input", 0.0, "rad", f"Measured GH angle theta_{k}")
+      for k in (1, 2, 3)),
+    *(Variable(f"gh_angle_rate_{k}", "input", 0.0, "rad/s", f"Measured rate of theta_{k}")
+      for k in (1, 2, 3)),
+    *vector("head_position", "input", "m", "Humeral head centre r_HH", start=(0, 0, -0.002)),
+    *vector("head_velocity", "input", "m/s", "Head centre velocity relative to J"),
+    *vector("contact_force", "input", "N", "Measured contact force on the humerus"),
+    *vector("contact_moment", "input", "N.m", "Measured contact moment about HH"),
+    *vector("muscle_force", "output", "N", "Resultant muscle force on the humerus (B f)",
+            depends_on=()),
+    *vector("muscle_moment", "output", "N.m", "Resultant muscle moment about HH (W f)",
+            depends_on=()),
+    *(held(f"force_{m}", 0.0, "N", f"Force of {m.replace('_', ' ')}") for m in MUSCLES),
+    *(held(f"desired_gh_angle_{k}", 0.0, "rad", f"Desired theta_{k}") for k in (1, 2, 3)),
+    held("tracking_error", 0.0, "rad", "|q_r - q_rd| at the last sample"),
+    held("qp_status", 0, "1", "; ".join(f"{k} = {v}" for k, v in STATUS_NAMES.items())),
+    held("qp_solve_time", 0.0, "s", "Wall time of the last static optimisation"),
+    held("torque_residual", 0.0, "N.m", "|W_g f - tau| of the last solution"),
+    held("fallback_count", 0, "1", "Samples solved by the least-squares fallback so far"),
+    parameter("gain_lambda", 10.0, "1", "Feedback gain lambda of eq. 12 [1/s]", 0.0),
+    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
+    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
+        f"{k} = {v}" for k, v in RHYTHMS.items())),
+    parameter("stability_constraint", False, "1", "3-DOF mode: keep the reaction in the cone"),
+    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
+    parameter("arm_mass", INERTIA.mass, "kg", "Arm mass of the controller's model", 0.0),
+    parameter("center_of_mass_distance", INERTIA.center_of_mass_distance, "m",
+              "COM distance from HH", 0.0),
+    *(parameter(f"inertia_{a}{a}", value, "kg.m2", f"Inertia about the COM, {a}_H", 0.0)
+      for a, value in zip(AXES, INERTIA.inertia)),
+    parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration"),
+    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
+    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
+    parameter("rim_half_axis_superior", 0.0156, "m", "Rim half axes of the stability cone",
+              0.0),
+    parameter("rim_half_axis_anterior", 0.0119, "m", "Rim half axes of the stability cone",
+              0.0),
+    parameter("max_force_scale", 1.0, "1", "Scales every muscle's maximal force", 0.0),
+)
+
+
+class MuscleController(ComponentSlave):
+    """Computed-torque feedforward + PD feedback with a static optimisation of 11 muscles."""
+
+    VARIABLES = VARIABLES
+    description = "Muscle controller of Sarshari et al. 2017 (eqs. 9-13)"
+
+    def configure(self, p):
+        for name, value in p.items():
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ComponentError(name, f"must be finite, got {value}")
+        for name in ("gain_lambda", "motion_duration", "arm_mass", "max_force_scale",
+                     "humeral_head_radius"):
+            if not p[name] > 0.0:
+                raise ComponentError(name, f"must be > 0, got {p[name]}")
+        if not p["glenoid_radius"] > p["humeral_head_radius"]:
+            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius")
+        if p["rhythm"] not in RHYTHMS:
+            raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}")
+        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+        inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
+                             (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
+        profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
+                                   p["rhythm"])
+        r_h = p["humeral_head_radius"]
+        self.controller = ComputedTorqueController(ControllerSettings(
+            geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
+            bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
+            p["rim_half_axis_superior"] / r_h))
+        self.controller.optimization.max_force *= p["max_force_scale"]
+        self.command = None
+        self.time = 0.0
+        self.fallbacks = 0
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.time = start_time
+
+    def sample(self, time, inputs) -> Command:
+        q = [inputs[f"gh_angle_{k}"] for k in (1, 2, 3)] + [
+            inputs[f"head_position_{a}"] for a in AXES]
+        rate = [inputs[f"gh_angle_rate_{k}"] for k in (1, 2, 3)] + [
+            inputs[f"head_velocity_{a}"] for a in AXES]
+        command = self.controller.command(
+            time, q, rate, [inputs[f"contact_force_{a}"] for a in AXES],
+            [inputs[f"contact_moment_{a}"] for a in AXES])
+        if command.status != 0:
+            previous = self.command.status if self.command is not None else 0
+            self.fallbacks += 1
+            if previous == 0:
+                self.log(f"{self.instance_name}: t = {time:.6g} s: {STATUS_NAMES[command.status]}"
+                         f" (torque residual {command.torque_residual:.3g} N m)",
+                         Fmi2Status.warning)
+        return command
+
+    def compute_outputs(self, inputs):
+        if self.command is None:
+            self.command = self.sample(self.time, inputs)
+        command = self.command
+        outputs = {f"force_{m}": float(f) for m, f in zip(MUSCLES, command.forces)}
+        for k, axis in enumerate(AXES):
+            outputs[f"muscle_force_{axis}"] = float(command.force[k])
+            outputs[f"muscle_moment_{axis}"] = float(command.moment[k])
+            outputs[f"desired_gh_angle_{k + 1}"] = float(command.desired_angles[k])
+        outputs.update(tracking_error=command.tracking_error, qp_status=int(command.status),
+                       qp_solve_time=command.solve_time, torque_residual=command.torque_residual,
+                       fallback_count=self.fallbacks)
+        return outputs
+
+    def advance(self, time, step):
+        self.command = self.sample(time, {n: self.values[n] for n in self.input_names})
+        self.time = time + step
+
+    def internal_state(self):
+        if not self.configured:
+            return {}
+        command = self.command
+        return {"time": self.time, "fallbacks": self.fallbacks, "command": None if command is None
+                else [command.forces.tolist(), command.force.tolist(), command.moment.tolist(),
+                      command.desired_angles.tolist(), command.tracking_error, command.status,
+                      command.torque_residual, command.solve_time]}
+
+    def restore_internal_state(self, state):
+        if not state:
+            return
+        self.time, self.fallbacks = state["time"], state["fallbacks"]
+        saved = state["command"]
+        self.command = None if saved is None else Command(
+            np.array(saved[0]), np.array(saved[1]), np.array(saved[2]), np.array(saved[3]),
+            *saved[4:])

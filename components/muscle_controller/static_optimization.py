@@ -1,0 +1,121 @@
+"""Static optimisation of the muscle forces (paper eq. 13).
+
+    min  f^T E f    s.t.  W_g f = tau,   f_min <= f <= f_max,    E = diag(1 / PCSA^2)
+
+(sum of squared muscle stresses). Solved in activations a = f / f_max, where the problem
+is well scaled (H ~ I), by DAQP directly every step (~10 us); the same problem is
+formulated once in cvxpy with DPP parameters (`cvxpy_problem`) and the tests prove the two
+equal. When no forces within the bounds produce tau, the bounded least-squares residual
+min |W_g f - tau|^2 + eps f^T E f is solved instead and reported (status FALLBACK).
+
+3-DOF mode (the paper's comparator): the joint reaction must point into the glenoid within
+the rim, a polyhedral cone of `CONE_FACETS` planes inscribed in the elliptical cone of the
+rim's half angles: linear inequalities G f <= g added to the same QP.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import cvxpy as cp
+import daqp
+import numpy as np
+
+OPTIMAL, FALLBACK, FAILED = 0, 1, 2
+STATUS_NAMES = {OPTIMAL: "optimal", FALLBACK: "infeasible torque: least-squares fallback",
+                FAILED: "solver failure"}
+CONE_FACETS = 8
+FALLBACK_REGULARISATION = 1e-6
+
+
+@dataclass
+class Solution:
+    forces: np.ndarray
+    status: int
+    torque_residual: float        # |W_g f - tau| [N m]
+    solve_time: float             # s
+
+
+def stability_cone(reaction_offset, force_map, tan_anterior, tan_superior):
+    """Rows (G, g) of G f <= g keeping the force the head exerts on the glenoid,
+    -(F_reaction) = B f - m (a_c - g) =: B f + offset (all in J), inside the polyhedral cone
+    around -z_J with half-angle tangents (anterior, superior)."""
+    rows, limits = [], []
+    for k in range(CONE_FACETS):
+        angle = 2 * np.pi * (k + 0.5) / CONE_FACETS
+        # outward normal of the facet through the octagon inscribed in the ellipse
+        nx, ny = np.cos(angle) / tan_anterior, np.sin(angle) / tan_superior
+        half_width = np.cos(np.pi / CONE_FACETS)
+        # n . (Gx, Gy) <= half_width * (-Gz)  ->  (nx, ny, half_width) . G <= 0
+        normal = np.array([nx, ny, half_width])
+        rows.append(normal @ force_map)
+        limits.append(-normal @ reaction_offset)
+    return np.array(rows), np.array(limits)
+
+
+class StaticOptimization:
+    def __init__(self, pcsa, max_force, min_force=None):
+        self.pcsa = np.asarray(pcsa, dtype=float)
+        self.max_force = np.asarray(max_force, dtype=float)
+        self.min_force = np.zeros_like(self.max_force) if min_force is None else np.asarray(
+            min_force, dtype=float)
+        stress_weight = (self.max_force / self.pcsa) ** 2          # cost in activations
+        self.scale = stress_weight.max()
+        self.hessian = 2.0 * np.diag(stress_weight / self.scale)
+        self.lower = self.min_force / self.max_force
+        self.upper = np.ones_like(self.max_force)
+        self.previous = None
+
+    def solve(self, moment_map, torque, cone=None) -> Solution:
+        """Forces for W_g = `moment_map` (3 x n) and tau (3,); optional cone (G, g)."""
+        start = time.perf_counter()
+        a_map = moment_map * self.max_force                        # W_g diag(f_max)
+        n = self.max_force.size
+        rows, upper, lower, sense = [a_map], [torque], [torque], [np.full(3, 5, dtype=np.int32)]
+        if cone is not None:
+            g_rows, g_limits = cone
+            rows.append(g_rows * self.max_force)
+            upper.append(g_limits)
+            lower.append(np.full(len(g_limits), -1e30))
+            sense.append(np.zeros(len(g_limits), dtype=np.int32))
+        matrix = np.vstack(rows)
+        b_upper = np.concatenate([self.upper, *upper])
+        b_lower = np.concatenate([self.lower, *lower])
+        senses = np.concatenate([np.zeros(n, dtype=np.int32), *sense])
+        activation, _, flag, _ = daqp.solve(self.hessian, np.zeros(n), matrix, b_upper,
+                                            b_lower, senses)
+        status = OPTIMAL
+        if flag != 1:
+            activation, status = self.least_squares(a_map, torque, cone), FALLBACK
+            if activation is None:
+                activation, status = np.clip(np.zeros(n), self.lower, self.upper), FAILED
+        forces = np.asarray(activation) * self.max_force
+        residual = float(np.linalg.norm(moment_map @ forces - torque))
+        return Solution(forces, status, residual, time.perf_counter() - start)
+
+    def least_squares(self, a_map, torque, cone):
+        """Bounded least-squares torque residual (+ a small stress term), cone kept."""
+        n = self.max_force.size
+        hessian = 2.0 * (a_map.T @ a_map) + FALLBACK_REGULARISATION * self.hessian
+        linear = -2.0 * a_map.T @ torque
+        if cone is not None:
+            g_rows, g_limits = cone
+            matrix = g_rows * self.max_force
+            b_upper = np.concatenate([self.upper, g_limits])
+            b_lower = np.concatenate([self.lower, np.full(len(g_limits), -1e30)])
+        else:
+            matrix = np.zeros((0, n))
+            b_upper, b_lower = self.upper, self.lower
+        activation, _, flag, _ = daqp.solve(hessian, linear, matrix, b_upper, b_lower)
+        return activation if flag == 1 else None
+
+    def cvxpy_problem(self):
+        """The same QP in cvxpy with DPP parameters W_g and tau (reference formulation)."""
+        n = self.max_force.size
+        forces = cp.Variable(n)
+        moment_map, torque = cp.Parameter((3, n)), cp.Parameter(3)
+        weights = 1.0 / self.pcsa ** 2 / self.scale
+        problem = cp.Problem(cp.Minimize(cp.sum(cp.multiply(weights, cp.square(forces)))),
+                             [moment_map @ forces == torque, forces >= self.min_force,
+                              forces <= self.max_force])
+        return problem, forces, moment_map, torque

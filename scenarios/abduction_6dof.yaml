@@ -1,0 +1,48 @@
+# The paper's run (Sarshari et al. 2017, §2.4): 150 deg scapular-plane abduction in 7.2 s,
+# 6-DOF glenohumeral joint: the arm, the deformable cartilage contact (eq. 5) and the muscle
+# controller (eqs. 9-13) as three FMUs (DESIGN §1).
+#
+# Values the paper does not give (docs/parameters.md):
+#   aggregate_modulus 2.0 MPa  - DESIGN §7: 660 N at 31 % strain on this geometry needs
+#                                ~2.0 MPa (the paper's 1.15 MPa peak would need ~3.1 MPa);
+#                                within the 2-4 MPa plausibility range of data SOURCES §5
+#   damping_coefficient 5 MPa s/m - DESIGN §7: stable closed loop without a rate filter;
+#                                ~critical damping 2 sqrt(k m) over the loaded area (§5)
+#   gain_lambda 10 1/s         - DESIGN §7 (lambda = 20 chattered with light damping)
+#   surface_resolution 6 rings - 1e-9 relative quadrature error (docs/architecture.md §4)
+name: abduction_6dof
+components:
+  - name: controller
+    fmu: MuscleController
+    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2}
+    step_multiple: 5
+  - name: arm
+    fmu: ArmDynamics
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, max_substep: 0.001}
+  - name: contact
+    fmu: CartilageContact
+    parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}
+connections:
+  - arm.head_position_{x,y,z} -> contact.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> contact.head_velocity_{x,y,z}
+  - arm.humerus_angular_velocity_{x,y,z} -> contact.humerus_angular_velocity_{x,y,z}
+  - contact.contact_force_{x,y,z} -> arm.contact_force_{x,y,z}
+  - contact.contact_moment_{x,y,z} -> arm.contact_moment_{x,y,z}
+  - contact.contact_stiffness_{x,y,z}{x,y,z} -> arm.contact_stiffness_{x,y,z}{x,y,z}
+  - contact.contact_damping_{x,y,z}{x,y,z} -> arm.contact_damping_{x,y,z}{x,y,z}
+  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
+  - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
+  - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
+  - contact.contact_force_{x,y,z} -> controller.contact_force_{x,y,z}
+  - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
+experiment:
+  stop_time: 7.2
+  algorithm: fixed
+  step: 0.001
+logging:
+  output: logs/abduction_6dof.mcap
+  scene: true
+  scene_interval: 0.02
