@@ -108,6 +108,12 @@ def open_log(path, reader):
         raise UserError(f"{path}: not a readable MCAP log ({error})") from None
 
 
+def command_moment_arms(args) -> int:
+    from .figures import plot_moment_arms
+    print(f"wrote {plot_moment_arms(args.output)}")
+    return 0
+
+
 def command_press(args) -> int:
     from .press import press_table
     press_table(args.max_depth_mm, args.steps, sys.stdout)
@@ -148,6 +154,10 @@ def parser() -> argparse.ArgumentParser:
     schema = commands.add_parser("schema", help="the JSON Schema of scenario files")
     schema.add_argument("-o", "--output")
     schema.set_defaults(run=command_schema)
+
+    arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
+    arms.add_argument("-o", "--output", default="docs/moment_arms.png")
+    arms.set_defaults(run=command_moment_arms)
 
     press = commands.add_parser("press", help="press the head into the fossa through the "
                                 "CartilageContact FMU and print force, area, strain")

@@ -166,3 +166,18 @@ def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, transla
         share = muscle_properties()[2]
     return MuscleGeometry(np.array([p.length for p in paths]), directions, moments,
                           directions @ share, moments @ share, paths)
+
+
+def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations):
+    """Moment arm [m] of every muscle about the elevation axis (d theta_1) along the
+    desired scapular-plane abduction, at thoracohumeral elevations `elevations` [rad]:
+    rows = elevations, columns = MUSCLES (positive = abductor)."""
+    from ..common.shoulder import scapula_rotation
+    rows = []
+    for elevation in elevations:
+        beta = scapula_rotation(elevation, profile.rhythm)[0]
+        angles = np.array([elevation - beta, 0.0, 0.0])
+        muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint)
+        _, elevation_axis, _, _ = humerus_orientation(geometry, angles)
+        rows.append(elevation_axis @ (geometry.joint_axes_in_scapula @ muscles.moment_map))
+    return np.array(rows)
