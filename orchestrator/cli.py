@@ -40,7 +40,8 @@ def command_run(args) -> int:
     from .run import run
     from .scenario import ScenarioError
     try:
-        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet)
+        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
+                     monolithic=args.monolithic)
     except ScenarioError as error:
         raise UserError(str(error)) from None
     for line in summary_lines(result.summary):
@@ -108,6 +109,46 @@ def open_log(path, reader):
         raise UserError(f"{path}: not a readable MCAP log ({error})") from None
 
 
+def command_paper(args) -> int:
+    """The main job: the 6-DOF abduction (progress bar), the 3-DOF comparator, the report."""
+    from .progress import summary_lines
+    from .report import write_report
+    from .run import run
+    from .scenario import ScenarioError
+    results = []
+    for scenario, progress in (("scenarios/abduction_6dof.yaml", True),
+                               ("scenarios/abduction_3dof.yaml", False)):
+        try:
+            result = run(scenario, args.set or (), progress=progress and not args.quiet)
+        except ScenarioError as error:
+            raise UserError(str(error)) from None
+        print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
+        if result.summary.status != "finished":
+            return 1
+        results.append(result)
+    folder, _ = write_report(results[0].log_path, results[1].log_path)
+    sys.stdout.write((folder / "report.md").read_text())
+    print(f"logs: {results[0].log_path}, {results[1].log_path}")
+    print(f"report: {folder}/ (fig4_hht.png, fig5_contact_force.png, fig6_pressure_maps.png,"
+          " fig7_peak_strain.png, metrics.json, report.md)")
+    return 0
+
+
+def command_report(args) -> int:
+    from .report import write_report
+    for path in (args.log, args.against):
+        if path and not Path(path).is_file():
+            raise UserError(f"{path}: no such log")
+    try:
+        folder, _ = write_report(args.log, args.against)
+    except ValueError as error:
+        raise UserError(str(error)) from None
+    sys.stdout.write((folder / "report.md").read_text())
+    print(f"report: {folder}/ (fig4_hht.png, fig5_contact_force.png, fig6_pressure_maps.png,"
+          " fig7_peak_strain.png, metrics.json, report.md)")
+    return 0
+
+
 def command_moment_arms(args) -> int:
     from .figures import plot_moment_arms
     print(f"wrote {plot_moment_arms(args.output)}")
@@ -140,6 +181,8 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE",
                      help="override a parameter (repeatable)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--monolithic", action="store_true",
+                     help="the same physics as one ODE (scipy): the reference run")
     run.set_defaults(run=command_run)
 
     inspect = commands.add_parser("inspect", help="channels, counts, time range of a log")
@@ -154,6 +197,17 @@ def parser() -> argparse.ArgumentParser:
     schema = commands.add_parser("schema", help="the JSON Schema of scenario files")
     schema.add_argument("-o", "--output")
     schema.set_defaults(run=command_schema)
+
+    paper = commands.add_parser("paper", help="the main job: 150 deg abduction, 6-DOF and "
+                                "3-DOF, and the report against the paper")
+    paper.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
+    paper.add_argument("--quiet", action="store_true")
+    paper.set_defaults(run=command_paper)
+
+    report = commands.add_parser("report", help="the paper's figures and numbers from a log")
+    report.add_argument("log")
+    report.add_argument("--against", help="the 3-DOF run's log (Fig. 5, force difference)")
+    report.set_defaults(run=command_report)
 
     arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
     arms.add_argument("-o", "--output", default="docs/moment_arms.png")

@@ -28,7 +28,9 @@ def prepare(scenario_path, overrides=(), output=None) -> Scenario:
     return scenario
 
 
-def run(scenario_path, overrides=(), output=None, progress=False, observers=()) -> RunResult:
+def run(scenario_path, overrides=(), output=None, progress=False, observers=(),
+        monolithic=False) -> RunResult:
+    """Run a scenario (co-simulation, or the monolithic reference) with its MCAP log."""
     scenario = prepare(scenario_path, overrides, output)
     log_path = Path(scenario.logging["output"])
     scene = None
@@ -38,5 +40,9 @@ def run(scenario_path, overrides=(), output=None, progress=False, observers=()) 
     everyone = [McapLogger(log_path, scenario, scene), *observers]
     if progress:
         everyone.append(ProgressBar())
-    summary = Master(scenario, everyone).run()
+    if monolithic:
+        from .monolithic import MonolithicRun
+        summary = MonolithicRun(scenario, everyone).run()
+    else:
+        summary = Master(scenario, everyone).run()
     return RunResult(summary, log_path, scenario)

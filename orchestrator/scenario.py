@@ -287,6 +287,16 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
     by_name = {c.name: c for c in components}
     for text_override in overrides:
         instance, name, value = parse_override(text_override)
+        if instance in ("experiment", "logging"):
+            section = experiment if instance == "experiment" else logging
+            allowed = SCHEMA["properties"][instance]["properties"]
+            if name not in allowed:
+                raise ScenarioError(f"--set {text_override}: {instance} has no field {name!r}")
+            errors = list(Draft202012Validator(allowed[name]).iter_errors(value))
+            if errors:
+                raise ScenarioError(f"--set {text_override}: {errors[0].message}")
+            section[name] = value
+            continue
         if instance not in by_name:
             raise ScenarioError(f"--set {text_override}: no instance {instance!r} in {path}")
         variables = {v.name: v for v in by_name[instance].description.modelVariables}

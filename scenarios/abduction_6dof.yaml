@@ -14,11 +14,13 @@ name: abduction_6dof
 components:
   - name: controller
     fmu: MuscleController
-    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2}
+    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
+                 motion_start_time: 0.0}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
-    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, max_substep: 0.001}
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.0,
+                 max_substep: 0.001}
   - name: contact
     fmu: CartilageContact
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}

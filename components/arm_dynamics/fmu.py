@@ -79,6 +79,7 @@ VARIABLES = (
         f"{k} = {v}" for k, v in RHYTHMS.items())),
     parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
     parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
     *(parameter(f"initial_gh_angle_{k}", 0.0, "rad", f"Initial theta_{k}") for k in (1, 2, 3)),
     *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
       for k in (1, 2, 3)),
@@ -113,7 +114,7 @@ class ArmDynamics(ComponentSlave):
         inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
                              (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
         profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
-                                   p["rhythm"])
+                                   p["rhythm"], p["motion_start_time"])
         self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
                                       bool(p["translations_locked"]), p["relative_tolerance"],
                                       p["absolute_tolerance"], p["max_substep"])

@@ -41,8 +41,9 @@ class StepLoads:
     def coupled(self) -> bool:
         return bool(np.any(self.contact_stiffness) or np.any(self.contact_damping))
 
-    def contact(self, position, velocity):
-        """Contact force and moment at head position/velocity (interface-Jacobian model)."""
+    def contact(self, position, velocity, kinematics=None):
+        """Contact force and moment at head position/velocity (interface-Jacobian model;
+        `kinematics` is there for loads that evaluate the contact exactly)."""
         if not self.coupled:
             return self.contact_force, self.contact_moment
         force = (self.contact_force + self.contact_stiffness @ (position - self.head_position)
@@ -91,7 +92,7 @@ class ArmPlant:
         mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
         force, moment = loads.muscle_force, loads.muscle_moment
         if not settings.translations_locked:
-            contact_force, contact_moment = loads.contact(state[3:6], state[9:12])
+            contact_force, contact_moment = loads.contact(state[3:6], state[9:12], kinematics)
             force, moment = force + contact_force, moment + contact_moment
         rhs = generalized_force(kinematics, force, moment) - bias
         return solve_accelerations(mass_matrix, rhs, settings.translations_locked), kinematics

@@ -160,7 +160,8 @@ def scapula_rotation(elevation: float, rhythm: int):
 
 @dataclass(frozen=True)
 class AbductionProfile:
-    """Scapular-plane abduction: HT(t) = HT_f s(t/T), s = 10 tau^3 - 15 tau^4 + 6 tau^5.
+    """Scapular-plane abduction: HT(t) = HT_f s(tau), s = 10 tau^3 - 15 tau^4 + 6 tau^5,
+    tau = (t - t_start) / T; the arm rests at HT = 0 before t_start.
 
     Zero velocity and acceleration at both ends (data SOURCES §2, the EPFL order-5 law).
     """
@@ -168,10 +169,11 @@ class AbductionProfile:
     final_elevation: float = 150.0 * DEGREE    # rad
     duration: float = 7.2                      # s
     rhythm: int = INMAN
+    start_time: float = 0.0                    # s
 
     def elevation(self, time: float):
         """Thoracohumeral elevation HT and its first two time derivatives."""
-        tau = min(max(time / self.duration, 0.0), 1.0)
+        tau = min(max((time - self.start_time) / self.duration, 0.0), 1.0)
         shape = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
         rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / self.duration
         curvature = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.duration ** 2

@@ -35,6 +35,7 @@ class ControllerSettings:
     scapula_moves: bool = True
     cone_tangent_anterior: float = 0.0119 / 0.030   # rim half axis / head radius
     cone_tangent_superior: float = 0.0156 / 0.030
+    rate_filter_time_constant: float = 0.0    # s, first-order low-pass on q'_r in eq. 12
 
 
 @dataclass
@@ -54,6 +55,20 @@ class ComputedTorqueController:
         self.settings = settings
         pcsa, max_force, self.share = muscle_properties()
         self.optimization = StaticOptimization(pcsa, max_force)
+        self.filtered_rates = None            # low-pass state of the feedback rates
+        self.filter_time = None
+
+    def feedback_rates(self, time, rates):
+        """Measured rotation rates through the first-order low-pass (exact discretisation
+        between samples); unfiltered when the time constant is 0."""
+        constant = self.settings.rate_filter_time_constant
+        if constant <= 0.0 or self.filtered_rates is None:
+            self.filtered_rates, self.filter_time = np.array(rates, dtype=float), time
+            return self.filtered_rates
+        weight = 1.0 - np.exp(-(time - self.filter_time) / constant)
+        self.filtered_rates = self.filtered_rates + weight * (np.asarray(rates) - self.filtered_rates)
+        self.filter_time = time
+        return self.filtered_rates
 
     def desired(self, time):
         elevation = self.settings.profile.gh_elevation(time)
@@ -65,7 +80,8 @@ class ComputedTorqueController:
         q, q_rate = np.asarray(q, dtype=float), np.asarray(q_rate, dtype=float)
         angles, rates, accelerations = self.desired(time)
         gain = settings.gain_lambda
-        v = accelerations - 2.0 * gain * (q_rate[:3] - rates) - gain ** 2 * (q[:3] - angles)
+        measured = self.feedback_rates(time, q_rate[:3])
+        v = accelerations - 2.0 * gain * (measured - rates) - gain ** 2 * (q[:3] - angles)
 
         beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
         kinematics = arm_kinematics(settings.geometry, settings.inertia,

@@ -53,6 +53,7 @@ VARIABLES = (
     parameter("gain_lambda", 10.0, "1", "Feedback gain lambda of eq. 12 [1/s]", 0.0),
     parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
     parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
     parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
         f"{k} = {v}" for k, v in RHYTHMS.items())),
     parameter("stability_constraint", False, "1", "3-DOF mode: keep the reaction in the cone"),
@@ -70,6 +71,8 @@ VARIABLES = (
     parameter("rim_half_axis_anterior", 0.0119, "m", "Rim half axes of the stability cone",
               0.0),
     parameter("max_force_scale", 1.0, "1", "Scales every muscle's maximal force", 0.0),
+    parameter("rate_filter_time_constant", 0.0, "s",
+              "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
 )
 
 
@@ -95,12 +98,12 @@ class MuscleController(ComponentSlave):
         inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
                              (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
         profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
-                                   p["rhythm"])
+                                   p["rhythm"], p["motion_start_time"])
         r_h = p["humeral_head_radius"]
         self.controller = ComputedTorqueController(ControllerSettings(
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
-            p["rim_half_axis_superior"] / r_h))
+            p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"]))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
         self.time = 0.0
@@ -148,7 +151,10 @@ class MuscleController(ComponentSlave):
         if not self.configured:
             return {}
         command = self.command
-        return {"time": self.time, "fallbacks": self.fallbacks, "command": None if command is None
+        rates = self.controller.filtered_rates
+        return {"time": self.time, "fallbacks": self.fallbacks,
+                "filter": None if rates is None else [rates.tolist(), self.controller.filter_time],
+                "command": None if command is None
                 else [command.forces.tolist(), command.force.tolist(), command.moment.tolist(),
                       command.desired_angles.tolist(), command.tracking_error, command.status,
                       command.torque_residual, command.solve_time]}
@@ -157,6 +163,9 @@ class MuscleController(ComponentSlave):
         if not state:
             return
         self.time, self.fallbacks = state["time"], state["fallbacks"]
+        if state["filter"] is not None:
+            self.controller.filtered_rates = np.array(state["filter"][0])
+            self.controller.filter_time = state["filter"][1]
         saved = state["command"]
         self.command = None if saved is None else Command(
             np.array(saved[0]), np.array(saved[1]), np.array(saved[2]), np.array(saved[3]),

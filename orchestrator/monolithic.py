@@ -1,0 +1,156 @@
+"""The monolithic reference (`hht run SCENARIO --monolithic`): the same physics as one ODE.
+
+The scenario's ArmDynamics, CartilageContact and MuscleController instances are built
+in-process from the same Python classes the FMUs wrap (no FMI); the arm's equations of
+motion are integrated by scipy (DOP853, tight tolerances) with the contact evaluated
+exactly at every right-hand side (no interface linearisation, no hold), and the
+controller sampled and held exactly as in the co-simulation (every step x step_multiple).
+The same channels are written to MCAP at every base step.
+"""
+from __future__ import annotations
+
+import time as clock
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from components.arm_dynamics.fmu import ArmDynamics
+from components.arm_dynamics.plant import StepLoads
+from components.cartilage_contact.contact import evaluate_contact
+from components.cartilage_contact.fmu import CartilageContact
+from components.muscle_controller.fmu import MuscleController
+
+from .master import NS, RunSummary, StepRecord, to_ns
+from .scenario import ScenarioError
+
+CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
+           "MuscleController": MuscleController}
+RELATIVE_TOLERANCE, ABSOLUTE_TOLERANCE = 1e-9, 1e-12
+
+
+class ExactContactLoads(StepLoads):
+    """Muscle wrench held; contact wrench of eq. 5 at the current state."""
+
+    def __init__(self, contact, muscle_force, muscle_moment):
+        super().__init__(muscle_force=muscle_force, muscle_moment=muscle_moment)
+        self.parameters = contact
+
+    def contact(self, position, velocity, kinematics=None):
+        state = evaluate_contact(self.parameters, position, velocity,
+                                 kinematics.relative_angular_velocity_in_joint)
+        return state.force, state.moment
+
+
+class MonolithicRun:
+    """Duck-types the parts of `Master` that observers use (logged, time_ns, stop_ns)."""
+
+    def __init__(self, scenario, observers=()):
+        self.scenario = scenario
+        self.observers = list(observers)
+        roles = {}
+        for spec in scenario.components:
+            identifier = spec.description.coSimulation.modelIdentifier
+            if identifier not in CLASSES or identifier in roles:
+                raise ScenarioError(f"{scenario.path}: --monolithic needs exactly one each of "
+                                    f"{', '.join(CLASSES)} (found {identifier} as {spec.name})")
+            roles[identifier] = spec
+        if set(roles) != set(CLASSES):
+            raise ScenarioError(f"{scenario.path}: --monolithic needs instances of "
+                                + ", ".join(sorted(CLASSES)))
+        self.specs = roles
+        self.slaves = {}
+        for identifier, spec in roles.items():
+            slave = CLASSES[identifier](instance_name=spec.name)
+            for name, value in spec.parameters.items():
+                slave._write(name, value)
+            slave.exit_initialization_mode()
+            if slave.failure:
+                raise ScenarioError(slave.failure)
+            self.slaves[identifier] = slave
+        self.logged = {spec.name: {
+            "inputs": [v.name for v in spec.description.modelVariables
+                       if v.causality == "input" and scenario.logged(spec.name, v.name)],
+            "outputs": [v.name for v in spec.description.modelVariables
+                        if v.causality == "output" and scenario.logged(spec.name, v.name)]}
+            for spec in scenario.components}
+        self.summary = RunSummary(component_time={s.name: 0.0 for s in scenario.components})
+
+    def notify(self, event, *args):
+        start = clock.perf_counter()
+        for observer in self.observers:
+            getattr(observer, event)(*args)
+        self.summary.observer_time += clock.perf_counter() - start
+
+    def exchange(self):
+        """Inputs of every slave from the others' outputs, along the scenario connections."""
+        by_name = {self.specs[k].name: slave for k, slave in self.slaves.items()}
+        arm = self.slaves["ArmDynamics"]
+        arm.outputs_stale = True
+        for _ in range(2):                       # arm -> contact -> controller/arm
+            for connection in self.scenario.connections:
+                source, target = by_name[connection.source], by_name[connection.target]
+                target._write(connection.input, source._read(connection.output))
+
+    def snapshot(self):
+        values = {}
+        for identifier, slave in self.slaves.items():
+            name = self.specs[identifier].name
+            values[name] = {kind: [slave._read(v) for v in self.logged[name][kind]]
+                            for kind in ("inputs", "outputs")}
+        return values
+
+    def run(self) -> RunSummary:
+        wall = clock.perf_counter()
+        experiment = self.scenario.experiment
+        arm, controller = self.slaves["ArmDynamics"], self.slaves["MuscleController"]
+        contact = self.slaves["CartilageContact"].contact
+        plant = arm.plant
+        self.time_ns, self.stop_ns = to_ns(experiment["start_time"]), to_ns(experiment["stop_time"])
+        step_ns = to_ns(experiment["step"])
+        sample_ns = step_ns * self.specs["MuscleController"].step_multiple
+        plant.time = self.time_ns / NS
+        controller.time = plant.time
+        self.exchange()
+        self.notify("start", self)
+        self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
+                    self.snapshot())
+        try:
+            while self.time_ns < self.stop_ns:
+                end_ns = min(self.time_ns + sample_ns, self.stop_ns)
+                start = clock.perf_counter()
+                controller.advance(self.time_ns / NS, (end_ns - self.time_ns) / NS)
+                controller.outputs_stale = True
+                command = controller.command
+                self.summary.component_time[self.specs["MuscleController"].name] += (
+                    clock.perf_counter() - start)
+                loads = ExactContactLoads(contact, command.force, command.moment)
+                derivative = plant.derivative(loads)
+                start = clock.perf_counter()
+                solution = solve_ivp(derivative, (self.time_ns / NS, end_ns / NS), plant.state,
+                                     method="DOP853", rtol=RELATIVE_TOLERANCE,
+                                     atol=ABSOLUTE_TOLERANCE, dense_output=True)
+                if not solution.success:
+                    raise RuntimeError(f"monolithic integration failed: {solution.message}")
+                self.summary.component_time[self.specs["ArmDynamics"].name] += (
+                    clock.perf_counter() - start)
+                plant.stats.accepted += int(solution.t.size - 1)
+                points = list(range(self.time_ns + step_ns, end_ns, step_ns)) + [end_ns]
+                previous = self.time_ns
+                for point in points:
+                    plant.time = point / NS
+                    plant.state = solution.y[:, -1] if point == end_ns else solution.sol(point / NS)
+                    self.exchange()
+                    self.summary.accepted_steps += 1
+                    self.time_ns = point
+                    self.notify("step", StepRecord(previous, point - previous, 0.0, True, 0.0),
+                                self.snapshot())
+                    previous = point
+            self.summary.status = "finished"
+        except KeyboardInterrupt:
+            self.summary.status, self.summary.message = "interrupted", "interrupted by the user"
+        except Exception as error:  # noqa: BLE001 - reported like a failing component
+            self.summary.status, self.summary.message = "failed", str(error)
+        self.summary.simulated_time = (self.time_ns - to_ns(experiment["start_time"])) / NS
+        self.summary.wall_time = clock.perf_counter() - wall
+        self.notify("finish", self.summary)
+        return self.summary

@@ -1,0 +1,246 @@
+"""`hht report LOG [--against OTHER]`: the paper's figures and numbers from run logs alone.
+
+Writes into `<log stem>_report/` next to the log: Fig. 4 (HHT), Fig. 5 (contact force, with
+the 3-DOF run given by --against), Fig. 6 (pressure maps every 30 deg with centre of
+pressure and contact area), Fig. 7 (peak strain) as PNG, `metrics.json` and `report.md`
+(each number of the paper's §3 beside ours). Angles are thoracohumeral elevation during
+the motion (samples before the motion starts are left out).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .mcap_log import read_log  # noqa: E402
+
+BODY_WEIGHT = 35.7 / 0.05             # N: the arm is 5 % of body weight (paper §2.1)
+FIGURE_ANGLES = (30, 60, 90, 120, 150)
+# With the arm nearly at rest the lightly loaded head rattles in the fossa until the joint
+# load builds up (docs/results.md); the range metrics start above this elevation.
+SETTLED_ELEVATION_DEG = 10.0
+# Paper §3 (Sarshari et al. 2017), with the tolerance we call agreement.
+PAPER = {
+    "is_range_mm": (2.5, "IS HHT range", "mm", 0.25),
+    "is_peak_angle_deg": (90.0, "angle of the most superior position", "deg", 0.20),
+    "pa_range_mm": (0.5, "PA HHT range (paper: < 0.5)", "mm", None),
+    "posterior_fraction": (1.0, "fraction of the motion posterior (paper: mostly)", "1", None),
+    "max_medial_mm": (1.2, "maximum medial translation (paper: < 1.2)", "mm", None),
+    "peak_force_N": (660.0, "peak contact force", "N", 0.15),
+    "peak_force_angle_deg": (90.0, "angle of the peak contact force", "deg", 0.20),
+    "peak_force_bw": (0.87, "peak contact force / body weight", "1", 0.15),
+    "force_3dof_difference": (0.06, "max |F_3DOF - F_6DOF| / F_6DOF (paper: < 6 %)", "1", None),
+    "peak_pressure_30_MPa": (0.50, "peak pressure at 30 deg", "MPa", 0.25),
+    "peak_pressure_90_MPa": (1.15, "peak pressure at 90 deg (+130 %)", "MPa", 0.25),
+    "peak_strain_90": (0.31, "peak strain at 90 deg", "1", 0.15),
+    "peak_strain_150": (0.24, "peak strain at 150 deg", "1", 0.15),
+}
+UPPER_BOUNDS = {"pa_range_mm", "max_medial_mm", "force_3dof_difference"}
+
+
+class Run:
+    """The channels of one log the report needs, restricted to the motion."""
+
+    def __init__(self, path):
+        contents = read_log(path)
+        self.path = Path(path)
+        self.instances = {}
+        for channel in contents.channels.values():
+            if channel.topic.endswith("/outputs"):
+                name = channel.topic.strip("/").split("/")[0]
+                self.instances[name] = contents.series(channel.topic)
+        attachments = contents.attachments
+        self.identifiers = {}
+        for name in self.instances:
+            xml = attachments.get(f"{name}/modelDescription.xml", b"").decode()
+            for identifier in ("ArmDynamics", "CartilageContact", "MuscleController"):
+                if f'modelIdentifier="{identifier}"' in xml:
+                    self.identifiers[identifier] = name
+        if "ArmDynamics" not in self.identifiers:
+            raise ValueError(f"{path}: no ArmDynamics instance in the log")
+        times, arm = self.instances[self.identifiers["ArmDynamics"]]
+        elevation = np.degrees(np.array(arm["thoracohumeral_elevation"]))
+        moving = np.flatnonzero(elevation > 0.5)
+        self.start = max(int(moving[0]) - 1, 0) if moving.size else 0
+        self.time = np.array(times)[self.start:]
+        self.elevation = elevation[self.start:]
+        self.truncated = contents.truncated
+
+    def arm(self, name):
+        return np.array(self.instances[self.identifiers["ArmDynamics"]][1][name])[self.start:]
+
+    def has_contact(self):
+        return "CartilageContact" in self.identifiers
+
+    def contact(self, name):
+        return np.array(self.instances[self.identifiers["CartilageContact"]][1][name])[self.start:]
+
+    def contact_force(self):
+        """|contact force|: the cartilage's in 6-DOF, the socket reaction in 3-DOF."""
+        if self.has_contact():
+            return np.sqrt(sum(self.contact(f"contact_force_{a}") ** 2 for a in "xyz"))
+        return np.sqrt(sum(self.arm(f"joint_reaction_force_{a}") ** 2 for a in "xyz"))
+
+    def at(self, values, angle):
+        """Value at the sample whose elevation is closest to `angle` deg."""
+        return float(values[int(np.argmin(np.abs(self.elevation - angle)))])
+
+
+def metrics(run: Run, other: Run | None) -> dict:
+    settled = run.elevation >= SETTLED_ELEVATION_DEG
+    elevation = run.elevation[settled]
+    superior = 1e3 * run.arm("hht_superior")[settled]
+    anterior = 1e3 * run.arm("hht_anterior")[settled]
+    lateral = 1e3 * run.arm("hht_lateral")[settled]
+    force = run.contact_force()[settled]
+    speed = 1e3 * np.sqrt(sum(run.arm(f"head_velocity_{a}") ** 2 for a in "xyz"))
+    result = {
+        "settled_from_deg": SETTLED_ELEVATION_DEG,
+        "head_speed_max_settling_mm_s": float(speed[~settled].max()) if (~settled).any() else 0.0,
+        "head_speed_max_settled_mm_s": float(speed[settled].max()),
+        "is_range_mm": float(superior.max() - superior.min()),
+        "is_peak_angle_deg": float(elevation[int(np.argmax(superior))]),
+        "pa_range_mm": float(anterior.max() - anterior.min()),
+        "posterior_fraction": float(np.mean(anterior < 0.0)),
+        "max_medial_mm": float(-lateral.min()),
+        "max_medial_angle_deg": float(elevation[int(np.argmin(lateral))]),
+        "peak_force_N": float(force.max()),
+        "peak_force_angle_deg": float(elevation[int(np.argmax(force))]),
+        "peak_force_bw": float(force.max() / BODY_WEIGHT),
+    }
+    if run.has_contact():
+        pressure, strain = run.contact("peak_pressure"), run.contact("peak_strain")
+        area = run.contact("contact_area")
+        result.update({
+            "peak_pressure_30_MPa": run.at(pressure, 30) / 1e6,
+            "peak_pressure_90_MPa": run.at(pressure, 90) / 1e6,
+            "peak_pressure_150_MPa": run.at(pressure, 150) / 1e6,
+            "peak_strain_90": run.at(strain, 90), "peak_strain_150": run.at(strain, 150),
+            "contact_area_cm2": {str(a): run.at(area, a) * 1e4 for a in FIGURE_ANGLES},
+        })
+    if other is not None:
+        other_force = np.interp(elevation, other.elevation, other.contact_force())
+        result["force_3dof_difference"] = float(np.max(np.abs(other_force - force)
+                                                      / np.maximum(force, 1.0)))
+        result["peak_force_3dof_N"] = float(other.contact_force().max())
+    return result
+
+
+def agreement(key, ours):
+    paper, _, _, tolerance = PAPER[key]
+    if key in UPPER_BOUNDS:
+        return "yes" if ours <= paper else "no"
+    if key == "posterior_fraction":
+        return "yes" if ours >= 0.5 else "no"
+    return "yes" if abs(ours - paper) <= tolerance * abs(paper) else "no"
+
+
+def markdown(values: dict, log: Path, other: Path | None) -> str:
+    lines = ["# Paper §3 vs this run", "",
+             f"log: `{log}`" + (f", 3-DOF: `{other}`" if other else ""),
+             f"(ranges and peaks over elevations >= {values['settled_from_deg']:g} deg)",
+             "", "| quantity | paper | ours | agrees |", "|---|---|---|---|"]
+    for key, (paper, label, unit, tolerance) in PAPER.items():
+        if key not in values:
+            lines.append(f"| {label} [{unit}] | {paper:g} | n/a | n/a |")
+            continue
+        criterion = "<= paper" if key in UPPER_BOUNDS else (
+            ">= 0.5" if key == "posterior_fraction" else f"within {100 * tolerance:.0f} %")
+        lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} | "
+                     f"{agreement(key, values[key])} ({criterion}) |")
+    lines += ["", f"Rattle indicator, max |head velocity| [mm/s]: "
+              f"{values['head_speed_max_settling_mm_s']:.1f} below "
+              f"{values['settled_from_deg']:g} deg, {values['head_speed_max_settled_mm_s']:.1f}"
+              " above"]
+    if "contact_area_cm2" in values:
+        areas = ", ".join(f"{a} deg: {v:.1f}" for a, v in values["contact_area_cm2"].items())
+        lines += ["", f"Contact area [cm^2]: {areas} (Soslowsky 1992 in vitro: max 5.07 at 120 deg)"]
+    return "\n".join(lines) + "\n"
+
+
+def figure_hht(run, folder):
+    figure, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    for axis, (name, label) in zip(axes, (("hht_superior", "inferior (-) / superior (+)"),
+                                          ("hht_anterior", "posterior (-) / anterior (+)"),
+                                          ("hht_lateral", "medial (-) / lateral (+)"))):
+        axis.plot(run.elevation, 1e3 * run.arm(name))
+        axis.set_ylabel(f"{label} [mm]")
+        axis.grid(alpha=0.3)
+    axes[-1].set_xlabel("abduction (thoracohumeral elevation) [deg]")
+    axes[0].set_title("Fig. 4: humeral head translation in the glenoid frame")
+    figure.tight_layout()
+    figure.savefig(folder / "fig4_hht.png", dpi=110)
+    plt.close(figure)
+
+
+def figure_force(run, other, folder):
+    figure, axis = plt.subplots(figsize=(7, 4))
+    axis.plot(run.elevation, run.contact_force(), label="6-DOF (deformable contact)")
+    if other is not None:
+        axis.plot(other.elevation, other.contact_force(), "--", label="3-DOF + stability")
+    axis.set_xlabel("abduction [deg]")
+    axis.set_ylabel("GH contact force [N]")
+    axis.set_title("Fig. 5: glenohumeral contact force")
+    axis.grid(alpha=0.3)
+    axis.legend()
+    figure.tight_layout()
+    figure.savefig(folder / "fig5_contact_force.png", dpi=110)
+    plt.close(figure)
+
+
+def figure_pressure(run, folder):
+    size = int(round(math.sqrt(sum(1 for n in run.instances[run.identifiers[
+        "CartilageContact"]][1] if n.startswith("pressure_grid_")))))
+    figure, axes = plt.subplots(1, len(FIGURE_ANGLES), figsize=(3.2 * len(FIGURE_ANGLES), 3.4))
+    spacing = 4.0                                       # mm, the contact's default grid
+    extent = spacing * (size - 1) / 2 + spacing / 2
+    peak = max(run.contact("peak_pressure").max() / 1e6, 1e-9)
+    for axis, angle in zip(axes, FIGURE_ANGLES):
+        grid = np.array([[run.at(run.contact(f"pressure_grid_r{i}_c{j}"), angle)
+                          for j in range(size)] for i in range(size)]) / 1e6
+        image = axis.imshow(grid, origin="lower", extent=(-extent, extent, -extent, extent),
+                            vmin=0.0, vmax=peak, cmap="viridis")
+        cop = [1e3 * run.at(run.contact(f"center_of_pressure_{a}"), angle) for a in "xy"]
+        axis.plot(*cop, "kx", markersize=9)
+        area = run.at(run.contact("contact_area"), angle) * 1e4
+        axis.set_title(f"{angle} deg, area {area:.1f} cm$^2$", fontsize=9)
+        axis.set_xlabel("posterior - anterior [mm]", fontsize=8)
+    axes[0].set_ylabel("inferior - superior [mm]", fontsize=8)
+    figure.colorbar(image, ax=list(axes), label="pressure [MPa]", shrink=0.8)
+    figure.suptitle("Fig. 6: pressure on the glenoid cartilage (x: centre of pressure)")
+    figure.savefig(folder / "fig6_pressure_maps.png", dpi=110)
+    plt.close(figure)
+
+
+def figure_strain(run, folder):
+    figure, axis = plt.subplots(figsize=(7, 4))
+    axis.plot(run.elevation, 100 * run.contact("peak_strain"))
+    axis.set_xlabel("abduction [deg]")
+    axis.set_ylabel("maximum cartilage strain [%]")
+    axis.set_title("Fig. 7: maximum normal strain of the glenoid cartilage")
+    axis.grid(alpha=0.3)
+    figure.tight_layout()
+    figure.savefig(folder / "fig7_peak_strain.png", dpi=110)
+    plt.close(figure)
+
+
+def write_report(log, against=None) -> tuple[Path, dict]:
+    run = Run(log)
+    other = Run(against) if against else None
+    folder = run.path.parent / f"{run.path.stem}_report"
+    folder.mkdir(parents=True, exist_ok=True)
+    values = metrics(run, other)
+    figure_hht(run, folder)
+    figure_force(run, other, folder)
+    if run.has_contact():
+        figure_pressure(run, folder)
+        figure_strain(run, folder)
+    (folder / "metrics.json").write_text(json.dumps(values, indent=2) + "\n")
+    (folder / "report.md").write_text(markdown(values, run.path, other.path if other else None))
+    return folder, values

@@ -1,0 +1,28 @@
+# The paper's comparator (§2.4): the same abduction with a 3-DOF ball-and-socket joint
+# (head centre held seated) and the stability constraint in the load sharing: the joint
+# reaction must point into the glenoid within the rim (EPFL VHP cone, 11.9 x 15.6 mm).
+# The contact force of this model is the joint reaction (arm.joint_reaction_force_*).
+name: abduction_3dof
+components:
+  - name: controller
+    fmu: MuscleController
+    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
+                 motion_start_time: 0.0, stability_constraint: true}
+    step_multiple: 5
+  - name: arm
+    fmu: ArmDynamics
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.0,
+                 translations_locked: true, max_substep: 0.005}
+connections:
+  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
+  - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
+  - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
+experiment:
+  stop_time: 7.2
+  algorithm: fixed
+  step: 0.005
+logging:
+  output: logs/abduction_3dof.mcap

@@ -1,0 +1,103 @@
+"""The paper end to end: co-simulation against the monolithic reference, reruns, report."""
+import json
+
+import numpy as np
+import pytest
+
+from orchestrator.mcap_log import read_log
+from orchestrator.report import write_report
+from orchestrator.run import run
+
+SCENARIO = "scenarios/abduction_6dof.yaml"
+# A shortened motion: 60 deg in 2 s (the co-simulation and the reference both take ~20 s
+# and ~80 s here). The first ~0.8 s, with the arm nearly at rest, the lightly loaded head
+# rattles in the fossa (docs/results.md): that phase is chaotic and left out of the
+# comparison; from 1.0 s on the head is loaded and the comparison holds.
+SHORT = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
+         "arm.motion_duration=2.0", "controller.motion_duration=2.0",
+         "experiment.stop_time=1.5"]
+
+
+def series(log, topic):
+    times, values = read_log(log).series(topic)
+    return np.array(times), {k: np.array(v) for k, v in values.items()}
+
+
+@pytest.fixture(scope="module")
+def short_runs(tmp_path_factory, built_fmus):
+    folder = tmp_path_factory.mktemp("paper")
+    cosim = run(SCENARIO, SHORT, folder / "cosim.mcap")
+    reference = run(SCENARIO, SHORT, folder / "reference.mcap", monolithic=True)
+    assert cosim.summary.status == reference.summary.status == "finished"
+    return cosim.log_path, reference.log_path, folder
+
+
+def test_cosimulation_agrees_with_the_monolithic_reference(short_runs):
+    cosim, reference, _ = short_runs
+    times, arm = series(cosim, "/arm/outputs")
+    reference_times, reference_arm = series(reference, "/arm/outputs")
+    assert np.array_equal(times, reference_times)
+    loaded = times >= 1.0
+    for name in ("hht_superior", "hht_anterior", "hht_lateral"):
+        assert np.abs(arm[name] - reference_arm[name])[loaded].max() < 0.02e-3
+    _, contact = series(cosim, "/contact/outputs")
+    _, reference_contact = series(reference, "/contact/outputs")
+    force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
+    expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
+    assert np.all(np.abs(force - expected)[loaded] <= 0.01 * expected[loaded])
+
+
+def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
+    short = ["experiment.stop_time=0.2"]
+    first = read_log(run(SCENARIO, short, tmp_path / "first.mcap").log_path)
+    second = read_log(run(SCENARIO, short, tmp_path / "second.mcap").log_path)
+    for topic in first.messages:
+        if topic.startswith("/master") or topic == "/log":
+            continue                         # wall-clock fields
+        assert first.messages[topic] == second.messages[topic], topic
+    steps = [m[1][:4] for m in first.messages["/master/step"]]
+    assert steps == [m[1][:4] for m in second.messages["/master/step"]]
+
+
+def test_report_writes_figures_metrics_and_table(short_runs):
+    cosim, _, folder = short_runs
+    report_folder, values = write_report(cosim)
+    for name in ("fig4_hht.png", "fig5_contact_force.png", "fig6_pressure_maps.png",
+                 "fig7_peak_strain.png", "metrics.json", "report.md"):
+        assert (report_folder / name).stat().st_size > 0
+    assert json.loads((report_folder / "metrics.json").read_text()) == values
+    times, arm = series(cosim, "/arm/outputs")
+    assert values["max_medial_mm"] == pytest.approx(-1e3 * arm["hht_lateral"][
+        np.argmax(np.degrees(arm["thoracohumeral_elevation"]) > 0.5) - 1:].min())
+    assert "| peak contact force [N] | 660 |" in (report_folder / "report.md").read_text()
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory, built_fmus):
+    """The main job: 150 deg in 7.2 s, 6-DOF and 3-DOF (~60 s), and its report."""
+    folder = tmp_path_factory.mktemp("full")
+    six = run(SCENARIO, (), folder / "abduction_6dof.mcap")
+    three = run("scenarios/abduction_3dof.yaml", (), folder / "abduction_3dof.mcap")
+    assert six.summary.status == three.summary.status == "finished"
+    return write_report(six.log_path, three.log_path)[1]
+
+
+def test_full_motion_tracks_and_stays_in_the_fossa(full_run):
+    assert full_run["head_speed_max_settled_mm_s"] < 20.0        # smooth once loaded
+    assert full_run["max_medial_mm"] < 1.2                        # paper: < 1.2 mm
+    assert 0.15 < full_run["peak_strain_90"] < 0.4
+    assert full_run["force_3dof_difference"] < 1.0
+
+
+@pytest.mark.xfail(strict=True, reason="the paper's Fig. 4a shape (superior migration until "
+                   "90 deg, then inferior) is not reproduced: here the head migrates "
+                   "inferiorly from ~10 deg on (docs/results.md)")
+def test_fig4a_shape_superior_until_90_then_inferior(full_run):
+    assert 70.0 <= full_run["is_peak_angle_deg"] <= 110.0
+
+
+@pytest.mark.xfail(strict=True, reason="with the arm at rest the lightly loaded head rattles "
+                   "in the fossa (0.3-0.9 m/s; DESIGN §7; neither a 10 ms rate filter, more "
+                   "damping nor a 1 ms controller removed it, docs/results.md)")
+def test_head_at_rest_is_still(full_run):
+    assert full_run["head_speed_max_settling_mm_s"] < 20.0
