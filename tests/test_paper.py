@@ -15,7 +15,7 @@ SCENARIO = "scenarios/abduction_6dof.yaml"
 # comparison; from 1.0 s on the head is loaded and the comparison holds.
 SHORT = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
          "arm.motion_duration=2.0", "controller.motion_duration=2.0",
-         "experiment.stop_time=1.5"]
+         "experiment.stop_time=1.2"]
 
 
 def series(log, topic):
@@ -54,6 +54,12 @@ def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
     for topic in first.messages:
         if topic.startswith("/master") or topic == "/log":
             continue                         # wall-clock fields
+        if topic == "/controller/outputs":   # ... and the QP's wall-clock solve time
+            times, one = first.series(topic)
+            _, two = second.series(topic)
+            one.pop("qp_solve_time"), two.pop("qp_solve_time")
+            assert one == two
+            continue
         assert first.messages[topic] == second.messages[topic], topic
     steps = [m[1][:4] for m in first.messages["/master/step"]]
     assert steps == [m[1][:4] for m in second.messages["/master/step"]]
@@ -67,8 +73,8 @@ def test_report_writes_figures_metrics_and_table(short_runs):
         assert (report_folder / name).stat().st_size > 0
     assert json.loads((report_folder / "metrics.json").read_text()) == values
     times, arm = series(cosim, "/arm/outputs")
-    assert values["max_medial_mm"] == pytest.approx(-1e3 * arm["hht_lateral"][
-        np.argmax(np.degrees(arm["thoracohumeral_elevation"]) > 0.5) - 1:].min())
+    settled = np.degrees(arm["thoracohumeral_elevation"]) >= values["settled_from_deg"]
+    assert values["max_medial_mm"] == pytest.approx(-1e3 * arm["hht_lateral"][settled].min())
     assert "| peak contact force [N] | 660 |" in (report_folder / "report.md").read_text()
 
 
