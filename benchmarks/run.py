@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ["contact", "arm", "master"]
+BENCHMARKS = ["contact", "arm", "master", "controller", "paper"]
 
 
 def main(names=None):
