@@ -1,6 +1,6 @@
 """3D scene of a shoulder run for Foxglove: /tf (foxglove.FrameTransform) and /scene
 (foxglove.SceneUpdate): glenoid and humeral head spheres, the contact force arrow, and the
-muscle lines when the controller reports them. Written every `scene_interval` of simulated
+muscle lines (recomputed from the arm's pose when the scenario has a MuscleController). Written every `scene_interval` of simulated
 time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
 """
 from __future__ import annotations
@@ -12,6 +12,7 @@ import numpy as np
 
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
+from components.muscle_controller.muscles import muscle_geometry
 
 from .master import NS
 
@@ -127,5 +128,20 @@ class ShoulderScene:
                     "shaft_length": FORCE_SCALE * magnitude, "shaft_diameter": 0.002,
                     "head_length": 0.006, "head_diameter": 0.005,
                     "color": {"r": 0.9, "g": 0.1, "b": 0.1, "a": 1.0}})
+        if self.controller is not None:
+            entity["lines"] = self.muscle_lines(beta, angles, head)
         logger.write_json("/scene", time_ns, {"deletions": [], "entities": [entity]})
+
+    def muscle_lines(self, beta, angles, head):
+        """Every muscle line's path (origin, via and tangent points, insertion) in J."""
+        geometry = self.geometry
+        muscles = muscle_geometry(geometry, beta, np.asarray(angles), head)
+        to_joint = geometry.joint_axes_in_scapula.T
+        origin = geometry.joint_origin_in_scapula
+        identity = {"position": vector([0, 0, 0]),
+                    "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
+        return [{"type": 0, "pose": identity, "thickness": 0.002, "scale_invariant": False,
+                 "points": [vector(to_joint @ (point - origin)) for _, point in path.points],
+                 "color": {"r": 0.8, "g": 0.2, "b": 0.2, "a": 0.8}, "colors": [],
+                 "indices": []} for path in muscles.paths]
 

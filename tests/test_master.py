@@ -197,3 +197,13 @@ def test_overrides_replace_parameters(tmp_path, fmus):
     assert scenario.component("m2").parameters["stiffness"] == 250
     assert scenario.component("m1").parameters["damping"] == 0.001
     assert scenario.resolved["components"][1]["parameters"]["stiffness"] == 250
+
+
+def test_inspect_and_export_read_the_log(tmp_path, fmus, capsys):
+    from orchestrator.cli import main
+    result = run(two_mass_scenario(tmp_path, fmus, "step: 0.01", name="exported"))
+    assert main(["inspect", str(result.log_path)]) == 0
+    assert "/m1/outputs" in capsys.readouterr().out
+    assert main(["export", str(result.log_path), "--csv", str(tmp_path / "csv")]) == 0
+    rows = (tmp_path / "csv" / "m1__outputs.csv").read_text().splitlines()
+    assert rows[0] == "time_s,position,velocity" and len(rows) == result.summary.accepted_steps + 2

@@ -61,6 +61,9 @@ def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
             assert one == two
             continue
         assert first.messages[topic] == second.messages[topic], topic
+    scene = first.messages["/scene"][-1][1]["entities"][0]
+    assert len(scene["spheres"]) == 2 and len(scene["arrows"]) == 1 and len(scene["lines"]) == 15
+    assert {m[1]["child_frame_id"] for m in first.messages["/tf"]} == {"joint", "humerus"}
     steps = [m[1][:4] for m in first.messages["/master/step"]]
     assert steps == [m[1][:4] for m in second.messages["/master/step"]]
 
