@@ -45,7 +45,7 @@ def main():
         cost = microseconds_per_call(
             lambda: integrate_samples(default, centre, velocity, omega, samples))
         force = integrate_samples(default, centre, velocity, omega, samples).force
-        rows.append((f"brute force, whole head", count, cost, force))
+        rows.append(("brute force, whole head", count, cost, force))
     for label, count, cost, force in rows:
         error = np.linalg.norm(force - converged) / np.linalg.norm(converged)
         print(f"{label:34s} {count:8d} {cost:9.1f} {error:17.2e}")

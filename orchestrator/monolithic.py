@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import time as clock
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 from components.arm_dynamics.fmu import ArmDynamics

@@ -1,5 +1,4 @@
 """Shared shoulder geometry: frames from the data set, rhythm, abduction profile."""
-import math
 
 import numpy as np
 import pytest

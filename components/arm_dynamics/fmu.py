@@ -6,28 +6,20 @@ the state only, except the 3-DOF joint reaction, which depends on the muscle for
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from ..common.rigid_body import ArmInertia
-from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
 from .integrator import IntegrationError
 from .plant import ArmPlant, PlantSettings, StepLoads
 
 AXES = "xyz"
-INERTIA = ArmInertia()
 MUSCLE = tuple(f"muscle_{q}_{a}" for q in ("force", "moment") for a in AXES)
 
 
 def matrix_inputs(prefix, unit, description):
     return tuple(Variable(f"{prefix}_{i}{j}", "input", 0.0, unit, f"{description} ({i}{j})")
                  for i in AXES for j in AXES)
-
-
-def parameter(name, start, unit, description, minimum=None, maximum=None):
-    return Variable(name, "parameter", start, unit, description, minimum, maximum)
 
 
 VARIABLES = (
@@ -65,21 +57,8 @@ VARIABLES = (
              depends_on=()),
     Variable("integrator_substeps", "output", 0, "1", "Accepted RKF45 sub-steps so far",
              depends_on=()),
-    parameter("arm_mass", INERTIA.mass, "kg", "Arm mass (35.7 N / g)", 0.0),
-    parameter("center_of_mass_distance", INERTIA.center_of_mass_distance, "m",
-              "COM distance from HH along the shaft", 0.0),
-    *(parameter(f"inertia_{a}{a}", value, "kg.m2", f"Inertia about the COM, {a}_H axis", 0.0)
-      for a, value in zip(AXES, INERTIA.inertia)),
-    parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration along -y_T"),
-    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
-    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
+    *ARM_MODEL_PARAMETERS,
     parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated"),
-    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
-    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
-        f"{k} = {v}" for k, v in RHYTHMS.items())),
-    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
-    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
-    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
     *(parameter(f"initial_gh_angle_{k}", 0.0, "rad", f"Initial theta_{k}") for k in (1, 2, 3)),
     *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
       for k in (1, 2, 3)),
@@ -97,24 +76,8 @@ class ArmDynamics(ComponentSlave):
     description = "Arm on the glenoid, 3 rotations + 3 translations (Sarshari et al. 2017)"
 
     def configure(self, p):
-        for name in ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy",
-                     "inertia_zz", "motion_duration", "relative_tolerance",
-                     "absolute_tolerance", "max_substep", "humeral_head_radius"):
-            if not (math.isfinite(p[name]) and p[name] > 0.0):
-                raise ComponentError(name, f"must be finite and > 0, got {p[name]}")
-        if not p["glenoid_radius"] > p["humeral_head_radius"]:
-            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
-                                 f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
-        if p["rhythm"] not in RHYTHMS:
-            raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}, got {p['rhythm']}")
-        for name, value in p.items():
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ComponentError(name, f"must be finite, got {value}")
-        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
-        inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
-                             (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
-        profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
-                                   p["rhythm"], p["motion_start_time"])
+        geometry, inertia, profile = arm_model(
+            p, positive=("relative_tolerance", "absolute_tolerance", "max_substep"))
         self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
                                       bool(p["translations_locked"]), p["relative_tolerance"],
                                       p["absolute_tolerance"], p["max_substep"])

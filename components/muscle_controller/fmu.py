@@ -6,24 +6,16 @@ its outputs depend on no input directly (no algebraic loop with the arm or the c
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pythonfmu.enums import Fmi2Status
 
-from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from ..common.rigid_body import ArmInertia
-from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
+from ..common.fmi_adapter import ComponentSlave, Variable, vector
 from .controller import Command, ComputedTorqueController, ControllerSettings
 from .muscles import MUSCLES
-from .static_optimization import FALLBACK, STATUS_NAMES
+from .static_optimization import STATUS_NAMES
 
 AXES = "xyz"
-INERTIA = ArmInertia()
-
-
-def parameter(name, start, unit, description, minimum=None):
-    return Variable(name, "parameter", start, unit, description, minimum)
 
 
 def held(name, start, unit, description):
@@ -51,21 +43,8 @@ VARIABLES = (
     held("torque_residual", 0.0, "N.m", "|W_g f - tau| of the last solution"),
     held("fallback_count", 0, "1", "Samples solved by the least-squares fallback so far"),
     parameter("gain_lambda", 10.0, "1", "Feedback gain lambda of eq. 12 [1/s]", 0.0),
-    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
-    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
-    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
-    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
-        f"{k} = {v}" for k, v in RHYTHMS.items())),
+    *ARM_MODEL_PARAMETERS,
     parameter("stability_constraint", False, "1", "3-DOF mode: keep the reaction in the cone"),
-    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
-    parameter("arm_mass", INERTIA.mass, "kg", "Arm mass of the controller's model", 0.0),
-    parameter("center_of_mass_distance", INERTIA.center_of_mass_distance, "m",
-              "COM distance from HH", 0.0),
-    *(parameter(f"inertia_{a}{a}", value, "kg.m2", f"Inertia about the COM, {a}_H", 0.0)
-      for a, value in zip(AXES, INERTIA.inertia)),
-    parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration"),
-    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
-    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
     parameter("rim_half_axis_superior", 0.0156, "m", "Rim half axes of the stability cone",
               0.0),
     parameter("rim_half_axis_anterior", 0.0119, "m", "Rim half axes of the stability cone",
@@ -83,22 +62,7 @@ class MuscleController(ComponentSlave):
     description = "Muscle controller of Sarshari et al. 2017 (eqs. 9-13)"
 
     def configure(self, p):
-        for name, value in p.items():
-            if isinstance(value, float) and not math.isfinite(value):
-                raise ComponentError(name, f"must be finite, got {value}")
-        for name in ("gain_lambda", "motion_duration", "arm_mass", "max_force_scale",
-                     "humeral_head_radius"):
-            if not p[name] > 0.0:
-                raise ComponentError(name, f"must be > 0, got {p[name]}")
-        if not p["glenoid_radius"] > p["humeral_head_radius"]:
-            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius")
-        if p["rhythm"] not in RHYTHMS:
-            raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}")
-        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
-        inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
-                             (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
-        profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
-                                   p["rhythm"], p["motion_start_time"])
+        geometry, inertia, profile = arm_model(p, positive=("gain_lambda", "max_force_scale"))
         r_h = p["humeral_head_radius"]
         self.controller = ComputedTorqueController(ControllerSettings(
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),

@@ -1,0 +1,58 @@
+"""The arm model's parameters, shared by every FMU that carries a copy of it (the plant
+and the controller's feedforward): declared once, validated once."""
+from __future__ import annotations
+
+import math
+
+from .fmi_adapter import ComponentError, Variable
+from .rigid_body import ArmInertia
+from .shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+
+INERTIA = ArmInertia()
+AXES = "xyz"
+
+
+def parameter(name, start, unit, description, minimum=None):
+    return Variable(name, "parameter", start, unit, description, minimum)
+
+
+ARM_MODEL_PARAMETERS = (
+    parameter("arm_mass", INERTIA.mass, "kg", "Arm mass (35.7 N / g)", 0.0),
+    parameter("center_of_mass_distance", INERTIA.center_of_mass_distance, "m",
+              "COM distance from HH along the shaft", 0.0),
+    *(parameter(f"inertia_{a}{a}", value, "kg.m2", f"Inertia about the COM, {a}_H axis", 0.0)
+      for a, value in zip(AXES, INERTIA.inertia)),
+    parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration along -y_T"),
+    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
+    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
+    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
+    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
+        f"{k} = {v}" for k, v in RHYTHMS.items())),
+    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
+    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
+)
+POSITIVE = ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy", "inertia_zz",
+            "motion_duration", "humeral_head_radius")
+
+
+def arm_model(p: dict, positive=()):
+    """(geometry, inertia, profile) from parameter values; ComponentError naming a bad one.
+    Every float parameter must be finite; those in POSITIVE and `positive` > 0."""
+    for name, value in p.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ComponentError(name, f"must be finite, got {value}")
+    for name in POSITIVE + tuple(positive):
+        if not p[name] > 0.0:
+            raise ComponentError(name, f"must be > 0, got {p[name]}")
+    if not p["glenoid_radius"] > p["humeral_head_radius"]:
+        raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
+                             f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
+    if p["rhythm"] not in RHYTHMS:
+        raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}, got {p['rhythm']}")
+    geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+    inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
+                         (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
+    profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
+                               p["rhythm"], p["motion_start_time"])
+    return geometry, inertia, profile
