@@ -1,0 +1,96 @@
+"""Our FMUs in a second FMI master: libcosim (libcosimpy), against our own master.
+
+libcosim's fixed-step algorithm maps to our `algorithm: fixed, coupling: jacobi`: every
+instance steps from t with the inputs transferred at t. One difference: libcosim transfers
+every connection in one pass, so a direct-feedthrough output is read before its own inputs
+are updated (ours are exchanged in dependency order, graph.py). With state outputs only the
+two schemes are the same; the case below couples two masses through each other's held
+state (both CoupledMass, no feedthrough connection), and the two masters agree to rounding.
+"""
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+
+from orchestrator.mcap_log import read_log
+from orchestrator.run import run
+from tests.master_fixtures import build_test_fmus, write_scenario
+
+
+STEP_NS, STEPS = 1_000_000, 500
+PARAMETERS = {"m1": {"initial_velocity": 1.0, "stiffness": 100.0, "damping": 0.5},
+              "m2": {"stiffness": 100.0, "damping": 0.5, "mass": 2.0}}
+CONNECTIONS = (("m1", "position", "m2", "other_position"), ("m1", "velocity", "m2", "other_velocity"),
+               ("m2", "position", "m1", "other_position"), ("m2", "velocity", "m1", "other_velocity"))
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    return build_test_fmus(tmp_path_factory.mktemp("libcosim_fmus"))
+
+
+def references(path):
+    return {v.name: v.valueReference for v in read_model_description(str(path)).modelVariables}
+
+
+def libcosim_run(fmus):
+    log_output_level(CosimLogLevel.ERROR)
+    paths = {"m1": fmus / "CoupledMass.fmu", "m2": fmus / "CoupledMass.fmu"}
+    refs = {name: references(path) for name, path in paths.items()}
+    execution = CosimExecution.from_step_size(step_size=STEP_NS)
+    index = {name: execution.add_local_slave(CosimLocalSlave(str(path), name))
+             for name, path in paths.items()}
+    for name, values in PARAMETERS.items():
+        for parameter, value in values.items():
+            execution.real_initial_value(index[name], refs[name][parameter], value)
+    for source, output, target, inputs in CONNECTIONS:
+        execution.connect_real_variables(index[source], refs[source][output], index[target],
+                                         refs[target][inputs])
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    rows = []
+    for _ in range(STEPS):
+        execution.step()
+        rows.append(observer.last_real_values(index["m1"], [refs["m1"]["position"],
+                                                             refs["m1"]["velocity"]]))
+    return np.array(rows)
+
+
+def test_libcosim_runs_our_fmus_and_matches_our_jacobi_master(tmp_path, fmus):
+    theirs = libcosim_run(fmus)
+    scenario = write_scenario(tmp_path, "jacobi", f"""
+        components:
+          - {{name: m1, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m1']}}}
+          - {{name: m2, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m2']}}}
+        connections:
+          - m1.{{position,velocity}} -> m2.other_{{position,velocity}}
+          - m2.{{position,velocity}} -> m1.other_{{position,velocity}}
+        experiment: {{stop_time: {STEPS * STEP_NS / 1e9}, step: {STEP_NS / 1e9}, coupling: jacobi}}
+        logging: {{output: {tmp_path / 'jacobi.mcap'}}}
+        """)
+    _, series = read_log(run(scenario).log_path).series("/m1/outputs")
+    ours = np.column_stack([series["position"], series["velocity"]])[1:]
+    assert np.abs(theirs).max() > 0.05
+    np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12)
+
+
+def test_libcosim_runs_the_cartilage_contact_fmu(built_fmus):
+    from components.cartilage_contact.contact import ContactParameters, evaluate_contact
+    log_output_level(CosimLogLevel.ERROR)
+    path = built_fmus / "CartilageContact.fmu"
+    refs = references(path)
+    execution = CosimExecution.from_step_size(step_size=STEP_NS)
+    contact = execution.add_local_slave(CosimLocalSlave(str(path), "contact"))
+    pose = {"head_position_x": 0.3e-3, "head_position_z": -0.0029, "head_velocity_z": -1e-3}
+    for name, value in pose.items():
+        execution.real_initial_value(contact, refs[name], value)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    execution.step(3)
+    force = observer.last_real_values(contact, [refs[f"contact_force_{a}"] for a in "xyz"])
+    expected = evaluate_contact(ContactParameters(), [0.3e-3, 0.0, -0.0029],
+                                [0.0, 0.0, -1e-3], [0.0, 0.0, 0.0]).force
+    np.testing.assert_allclose(force, expected, rtol=1e-12)
