@@ -149,6 +149,24 @@ def command_report(args) -> int:
     return 0
 
 
+def command_replay(args) -> int:
+    from .replay import ReplayError, plot, replay
+    if not Path(args.log).is_file():
+        raise UserError(f"{args.log}: no such log")
+    try:
+        differences, times, pairs = replay(args.log, args.component, args.fmu, args.set or ())
+    except ReplayError as error:
+        raise UserError(str(error)) from None
+    print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
+    for item in differences:
+        print(f"{item.name:34s} {item.max_abs:12.4g} {item.max_rel:10.3g}")
+    figure = Path(args.log).with_name(f"{Path(args.log).stem}_replay_{args.component}.png")
+    plot(times, pairs, differences, figure)
+    identical = sum(1 for d in differences if d.max_abs == 0.0)
+    print(f"{identical} of {len(differences)} outputs bit-identical; plot: {figure}")
+    return 0
+
+
 def command_moment_arms(args) -> int:
     from .figures import plot_moment_arms
     print(f"wrote {plot_moment_arms(args.output)}")
@@ -208,6 +226,14 @@ def parser() -> argparse.ArgumentParser:
     report.add_argument("log")
     report.add_argument("--against", help="the 3-DOF run's log (Fig. 5, force difference)")
     report.set_defaults(run=command_report)
+
+    replay = commands.add_parser("replay", help="drive one component with a log's recorded "
+                                 "inputs and compare its outputs with the recorded ones")
+    replay.add_argument("log")
+    replay.add_argument("--component", required=True, metavar="INSTANCE")
+    replay.add_argument("--fmu", help="replay this FMU in the component's place")
+    replay.add_argument("--set", action="append", metavar="PARAMETER=VALUE")
+    replay.set_defaults(run=command_replay)
 
     arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
     arms.add_argument("-o", "--output", default="docs/moment_arms.png")

@@ -1,0 +1,114 @@
+"""`hht replay LOG --component INSTANCE [--fmu OTHER.fmu] [--set name=value]`.
+
+Drives one component alone with the inputs recorded in a log and compares its outputs
+with the recorded ones: the regression check for a swapped component. For each recorded
+step [t_k-1, t_k] the instance gets the inputs recorded at t_k-1, steps, gets the inputs
+recorded at t_k (so that direct-feedthrough outputs refer to t_k, as in the log) and its
+outputs are compared with those recorded at t_k. That is exact for a stateless component
+and for Jacobi runs; for a stateful instance stepped after others in Gauss-Seidel order the
+inputs it saw inside the step were partly newer, which shows up as small differences.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .instance import FmuInstance
+from .mcap_log import read_log
+from .scenario import parse_override
+
+
+class ReplayError(Exception):
+    """The log lacks the component, or the FMU does not fit the recorded channels."""
+
+
+@dataclass
+class ChannelDifference:
+    name: str
+    max_abs: float
+    max_rel: float        # max |difference| / max |recorded| over the channel
+
+
+def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.ndarray, dict]:
+    """(differences per output, times, {output: (recorded, replayed)})."""
+    contents = read_log(log_path)
+    topics = {c.topic: c for c in contents.channels.values()}
+    inputs_topic, outputs_topic = f"/{instance_name}/inputs", f"/{instance_name}/outputs"
+    if outputs_topic not in topics:
+        known = sorted({t.split("/")[1] for t in topics if t.endswith("/outputs")})
+        raise ReplayError(f"{log_path}: no instance {instance_name!r} in the log "
+                          f"(instances: {', '.join(known)})")
+    resolved = json.loads(contents.attachments["scenario.resolved.json"])
+    spec = next(c for c in resolved["components"] if c["name"] == instance_name)
+    path = Path(fmu) if fmu else Path(spec["fmu"])
+    if not path.is_file():
+        raise ReplayError(f"{path}: no such FMU")
+    times, recorded_inputs = (contents.series(inputs_topic) if inputs_topic in topics
+                              else (contents.series(outputs_topic)[0], {}))
+    _, recorded_outputs = contents.series(outputs_topic)
+    instance = FmuInstance(path, instance_name)
+    variables = instance.variables
+    missing = [n for n in recorded_inputs if n not in variables
+               or variables[n].causality != "input"]
+    if missing:
+        instance.close()
+        raise ReplayError(f"{path}: the FMU has no input(s) {', '.join(missing[:5])} recorded "
+                          f"for {instance_name}")
+    parameters = dict(spec.get("parameters", {}))
+    for text in overrides:
+        _, name, value = parse_override(f"{instance_name}.{text}")
+        parameters[name] = value
+    parameters = {k: v for k, v in parameters.items() if k in variables}
+    outputs = [n for n in recorded_outputs if n in variables]
+    start = resolved["experiment"]["start_time"]
+    instance.initialize(parameters, start, resolved["experiment"]["stop_time"])
+    input_names = list(recorded_inputs)
+    write = instance.writer(input_names) if input_names else (lambda values: None)
+    read = instance.reader(outputs)
+    columns = [np.array(recorded_inputs[n]) for n in input_names]
+    replayed = np.empty((len(times), len(outputs)))
+    try:
+        write([c[0] for c in columns])
+        replayed[0] = read()
+        for k in range(1, len(times)):
+            write([c[k - 1] for c in columns])
+            instance.fmu.doStep(times[k - 1], times[k] - times[k - 1])
+            write([c[k] for c in columns])
+            replayed[k] = read()
+    except Exception as error:  # noqa: BLE001 - the FMU failed: say where
+        raise ReplayError(f"{path}: failed at t = {times[k]:.6g} s: "
+                          + ("; ".join(instance.errors()) or str(error))) from None
+    finally:
+        instance.close()
+    differences, pairs = [], {}
+    for j, name in enumerate(outputs):
+        recorded = np.array(recorded_outputs[name])
+        difference = np.abs(replayed[:, j] - recorded)
+        scale = float(np.abs(recorded).max())
+        differences.append(ChannelDifference(name, float(difference.max()),
+                                             float(difference.max()) / scale if scale else
+                                             float(difference.max())))
+        pairs[name] = (recorded, replayed[:, j])
+    return differences, np.array(times), pairs
+
+
+def plot(times, pairs, differences, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    worst = sorted(differences, key=lambda d: -d.max_rel)[:4]
+    figure, axes = plt.subplots(len(worst) or 1, 1, figsize=(7, 2.2 * max(len(worst), 1)),
+                                squeeze=False)
+    for axis, item in zip(axes[:, 0], worst):
+        recorded, replayed = pairs[item.name]
+        axis.plot(times, recorded, label="recorded")
+        axis.plot(times, replayed, "--", label="replayed")
+        axis.set_ylabel(item.name, fontsize=7)
+        axis.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("time [s]")
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
