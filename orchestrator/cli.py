@@ -167,6 +167,16 @@ def command_replay(args) -> int:
     return 0
 
 
+def command_export_ssp(args) -> int:
+    from .scenario import ScenarioError
+    from .ssp import export_ssp
+    try:
+        print(f"wrote {export_ssp(args.scenario, args.output, args.set or ())}")
+    except ScenarioError as error:
+        raise UserError(str(error)) from None
+    return 0
+
+
 def command_moment_arms(args) -> int:
     from .figures import plot_moment_arms
     print(f"wrote {plot_moment_arms(args.output)}")
@@ -234,6 +244,12 @@ def parser() -> argparse.ArgumentParser:
     replay.add_argument("--fmu", help="replay this FMU in the component's place")
     replay.add_argument("--set", action="append", metavar="PARAMETER=VALUE")
     replay.set_defaults(run=command_replay)
+
+    ssp = commands.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive")
+    ssp.add_argument("scenario")
+    ssp.add_argument("-o", "--output", required=True)
+    ssp.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
+    ssp.set_defaults(run=command_export_ssp)
 
     arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
     arms.add_argument("-o", "--output", default="docs/moment_arms.png")

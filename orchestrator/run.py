@@ -19,7 +19,13 @@ class RunResult:
 
 
 def prepare(scenario_path, overrides=(), output=None) -> Scenario:
-    """Load and check a scenario, including its connection graph (ScenarioError if bad)."""
+    """Load and check a scenario (YAML, or an SSP archive run at a fixed step), including
+    its connection graph; ScenarioError if anything is wrong."""
+    if str(scenario_path).endswith(".ssp"):
+        from .ssp import unpack_for_run
+        if not Path(scenario_path).is_file():
+            raise ScenarioError(f"{scenario_path}: no such SSP archive")
+        scenario_path = unpack_for_run(scenario_path)
     scenario = load_scenario(scenario_path, overrides, output)
     try:
         Master(scenario)

@@ -94,3 +94,42 @@ def test_libcosim_runs_the_cartilage_contact_fmu(built_fmus):
     expected = evaluate_contact(ContactParameters(), [0.3e-3, 0.0, -0.0029],
                                 [0.0, 0.0, -1e-3], [0.0, 0.0, 0.0]).force
     np.testing.assert_allclose(force, expected, rtol=1e-12)
+
+
+def test_exported_ssp_loads_in_libcosim_and_reproduces_our_run(tmp_path, fmus):
+    import zipfile
+
+    from orchestrator.ssp import export_ssp
+    scenario = write_scenario(tmp_path, "pair", f"""
+        components:
+          - {{name: m1, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m1']}}}
+          - {{name: m2, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m2']}}}
+        connections:
+          - m1.{{position,velocity}} -> m2.other_{{position,velocity}}
+          - m2.{{position,velocity}} -> m1.other_{{position,velocity}}
+        experiment: {{stop_time: {STEPS * STEP_NS / 1e9}, step: {STEP_NS / 1e9}, coupling: jacobi}}
+        logging: {{output: {tmp_path / 'pair.mcap'}}}
+        """)
+    archive = export_ssp(scenario, tmp_path / "pair.ssp")
+    with zipfile.ZipFile(archive) as content:
+        assert {"SystemStructure.ssd", "resources/m1.fmu", "resources/m2.fmu"} <= set(
+            content.namelist())
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(archive), step_size=STEP_NS)
+    m1 = execution.slave_index_from_instance_name("m1")
+    refs = references(fmus / "CoupledMass.fmu")
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    theirs = []
+    for _ in range(STEPS):
+        execution.step()
+        theirs.append(observer.last_real_values(m1, [refs["position"], refs["velocity"]]))
+    _, series = read_log(run(scenario).log_path).series("/m1/outputs")
+    ours = np.column_stack([series["position"], series["velocity"]])[1:]
+    np.testing.assert_allclose(np.array(theirs), ours, rtol=1e-9, atol=1e-12)
+    # ... and our master runs the SSP too
+    again = run(archive, ["experiment.coupling=jacobi", f"experiment.step={STEP_NS / 1e9}"],
+                tmp_path / "from_ssp.mcap")
+    _, series = read_log(again.log_path).series("/m1/outputs")
+    np.testing.assert_array_equal(np.column_stack([series["position"], series["velocity"]])[1:],
+                                  ours)
