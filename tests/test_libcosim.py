@@ -133,3 +133,55 @@ def test_exported_ssp_loads_in_libcosim_and_reproduces_our_run(tmp_path, fmus):
     _, series = read_log(again.log_path).series("/m1/outputs")
     np.testing.assert_array_equal(np.column_stack([series["position"], series["velocity"]])[1:],
                                   ours)
+
+
+def libcosim_series(scenario, instance, outputs, steps):
+    """Run a loaded Scenario in libcosim at its fixed step; the outputs after each step."""
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_step_size(step_size=int(round(
+        scenario.experiment["step"] * 1e9)))
+    index, refs = {}, {}
+    for spec in scenario.components:
+        index[spec.name] = execution.add_local_slave(CosimLocalSlave(str(spec.fmu), spec.name))
+        refs[spec.name] = {v.name: v for v in spec.description.modelVariables}
+        for name, value in spec.parameters.items():
+            variable = refs[spec.name][name]
+            setter = {"Real": execution.real_initial_value,
+                      "Integer": execution.integer_initial_value,
+                      "Boolean": execution.boolean_initial_value}[variable.type]
+            setter(index[spec.name], variable.valueReference,
+                   {"Real": float, "Integer": int, "Boolean": bool}[variable.type](value))
+    for c in scenario.connections:
+        execution.connect_real_variables(index[c.source], refs[c.source][c.output].valueReference,
+                                         index[c.target], refs[c.target][c.input].valueReference)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    rows = []
+    for _ in range(steps):
+        execution.step()
+        rows.append(observer.last_real_values(index[instance], [
+            refs[instance][n].valueReference for n in outputs]))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("component, parameters, outputs", [
+    ("ArmDynamics", "{translations_locked: true, initial_gh_angle_1: 0.4}",
+     ["gh_angle_1", "gh_angle_rate_1", "joint_reaction_force_y"]),
+    ("MuscleController", "{stability_constraint: true}",
+     ["force_deltoid_middle", "muscle_force_z", "desired_gh_angle_1"]),
+])
+def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, component,
+                                                       parameters, outputs):
+    from orchestrator.scenario import load_scenario
+    path = write_scenario(tmp_path, "alone", f"""
+        components:
+          - {{name: unit, fmu: {component}, parameters: {parameters}}}
+        experiment: {{stop_time: 0.5, step: 0.005, coupling: jacobi}}
+        logging: {{output: {tmp_path / 'alone.mcap'}}}
+        """)
+    scenario = load_scenario(path)
+    theirs = libcosim_series(scenario, "unit", outputs, 100)
+    _, series = read_log(run(path).log_path).series("/unit/outputs")
+    ours = np.column_stack([series[n] for n in outputs])[1:]
+    assert np.abs(np.diff(ours, axis=0)).max() > 0.0            # something happens
+    np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12)
