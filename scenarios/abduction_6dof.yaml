@@ -20,7 +20,7 @@ components:
   - name: arm
     fmu: ArmDynamics
     parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.0,
-                 max_substep: 0.001}
+                 max_substep: 0.001, contact_point_from_inputs: true}
   - name: contact
     fmu: CartilageContact
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}
@@ -32,6 +32,7 @@ connections:
   - contact.contact_moment_{x,y,z} -> arm.contact_moment_{x,y,z}
   - contact.contact_stiffness_{x,y,z}{x,y,z} -> arm.contact_stiffness_{x,y,z}{x,y,z}
   - contact.contact_damping_{x,y,z}{x,y,z} -> arm.contact_damping_{x,y,z}{x,y,z}
+  - contact.linearization_head_{position,velocity}_{x,y,z} -> arm.contact_head_{position,velocity}_{x,y,z}
   - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
   - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
   - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}

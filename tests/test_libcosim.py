@@ -185,3 +185,27 @@ def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, com
     ours = np.column_stack([series[n] for n in outputs])[1:]
     assert np.abs(np.diff(ours, axis=0)).max() > 0.0            # something happens
     np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12)
+
+
+def test_the_coupled_trio_in_libcosim_agrees_once_the_head_is_loaded(tmp_path, built_fmus):
+    # libcosim's one-pass transfer hands the arm a contact wrench evaluated one step
+    # earlier; the arm linearises it about the head state it belongs to
+    # (contact_point_from_inputs), so the loop stays stable. After the initial unloaded
+    # rattle (chaotic, docs/results.md) the two masters agree.
+    from pathlib import Path
+
+    from orchestrator.scenario import load_scenario
+    text = Path("scenarios/abduction_6dof.yaml").read_text().replace(
+        "step_multiple: 5", "step_multiple: 1")   # libcosim steps every slave at 1 ms
+    path = tmp_path / "trio.yaml"
+    path.write_text(text.replace("logs/abduction_6dof.mcap", str(tmp_path / "trio.mcap")))
+    overrides = ["experiment.stop_time=1.2", "experiment.coupling=jacobi",
+                 "arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
+                 "arm.motion_duration=2.0", "controller.motion_duration=2.0"]
+    outputs = ["hht_superior", "hht_anterior", "hht_lateral", "gh_angle_1"]
+    theirs = libcosim_series(load_scenario(path, overrides), "arm", outputs, 1200)
+    times, series = read_log(run(path, overrides).log_path).series("/arm/outputs")
+    ours = np.column_stack([series[n] for n in outputs])[1:]
+    loaded = np.array(times[1:]) >= 1.0
+    assert np.abs(theirs - ours)[loaded][:, :3].max() < 0.02e-3 * 0.01   # 0.2 um
+    assert np.abs(theirs - ours)[loaded][:, 3].max() < 1e-4              # rad

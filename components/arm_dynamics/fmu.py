@@ -29,6 +29,11 @@ VARIABLES = (
     *vector("contact_moment", "input", "N.m", "Contact moment about HH"),
     *matrix_inputs("contact_stiffness", "N/m", "dF_i/dr_j of the contact"),
     *matrix_inputs("contact_damping", "N.s/m", "dF_i/dv_j of the contact"),
+    *vector("contact_head_position", "input", "m",
+            "Head position the contact wrench and Jacobians belong to (if connected)",
+            start=(0.0, 0.0, -0.002)),
+    *vector("contact_head_velocity", "input", "m/s",
+            "Head velocity the contact wrench and Jacobians belong to (if connected)"),
     *(Variable(f"gh_angle_{k}", "output", 0.0, "rad", f"GH angle theta_{k} (docs/arm_dynamics.md)",
                depends_on=()) for k in (1, 2, 3)),
     *(Variable(f"gh_angle_rate_{k}", "output", 0.0, "rad/s", f"Rate of theta_{k}",
@@ -59,6 +64,9 @@ VARIABLES = (
              depends_on=()),
     *ARM_MODEL_PARAMETERS,
     parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated"),
+    parameter("contact_point_from_inputs", False, "1",
+              "Linearise the contact about contact_head_* (else about the arm's own state at "
+              "the start of the step)"),
     *(parameter(f"initial_gh_angle_{k}", 0.0, "rad", f"Initial theta_{k}") for k in (1, 2, 3)),
     *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
       for k in (1, 2, 3)),
@@ -98,9 +106,13 @@ class ArmDynamics(ComponentSlave):
             return np.array([[inputs[f"{prefix}_{i}{j}"] for j in AXES] for i in AXES])
 
         state = self.plant.state
+        if self.values["contact_point_from_inputs"]:
+            point, rate = vec("contact_head_position"), vec("contact_head_velocity")
+        else:
+            point, rate = state[3:6].copy(), state[9:12].copy()
         return StepLoads(vec("muscle_force"), vec("muscle_moment"), vec("contact_force"),
                          vec("contact_moment"), mat("contact_stiffness"),
-                         mat("contact_damping"), state[3:6].copy(), state[9:12].copy())
+                         mat("contact_damping"), point, rate)
 
     def advance(self, time, step):
         loads = self.loads({name: self.values[name] for name in self.input_names})

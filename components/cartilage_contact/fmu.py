@@ -57,6 +57,11 @@ VARIABLES = (
     Variable("outside_fossa", "output", False, "1",
              "Deepest point beyond the rim: the head has left the fossa",
              depends_on=POSITION),
+    *(Variable(f"linearization_head_{q}_{a}", "output", start, unit,
+               f"Head {q} the outputs were evaluated at ({a}_J): the point of the Jacobians",
+               depends_on=(f"head_{q}_{a}",))
+      for q, unit, values in (("position", "m", SEATED), ("velocity", "m/s", (0.0, 0.0, 0.0)))
+      for a, start in zip(AXES, values)),
     *(Variable(grid_name(i, j), "output", 0.0, "Pa",
                f"Pressure on the glenoid at y_J = {i - GRID_SIZE // 2} x spacing, "
                f"x_J = {j - GRID_SIZE // 2} x spacing")
@@ -111,6 +116,8 @@ class CartilageContact(ComponentSlave):
             "overcompressed": state.overcompressed, "outside_fossa": state.outside_fossa,
         }
         for k, axis in enumerate(AXES):
+            outputs[f"linearization_head_position_{axis}"] = float(position[k])
+            outputs[f"linearization_head_velocity_{axis}"] = float(velocity[k])
             outputs[f"contact_force_{axis}"] = float(state.force[k])
             outputs[f"contact_moment_{axis}"] = float(state.moment[k])
             outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
