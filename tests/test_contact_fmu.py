@@ -53,8 +53,14 @@ def test_contract_names_units_and_dependencies(fmu):
     position_index = str(list(variables).index("head_position_x") + 1)
     unknowns = root.find("ModelStructure/Outputs")
     assert len(unknowns) == sum(1 for c in causality.values() if c == "output")
+    names = list(variables)
     for unknown in unknowns:
-        assert position_index in unknown.get("dependencies").split()
+        output = names[int(unknown.get("index")) - 1]
+        if output.startswith("linearization_head_"):     # echoes its own input only
+            own = output.replace("linearization_", "")
+            assert unknown.get("dependencies") == str(names.index(own) + 1)
+        else:
+            assert position_index in unknown.get("dependencies").split()
     capabilities = root.find("CoSimulation")
     assert capabilities.get("canGetAndSetFMUstate") == "true"
     assert capabilities.get("canSerializeFMUstate") == "true"
