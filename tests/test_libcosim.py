@@ -23,8 +23,6 @@ from tests.master_fixtures import build_test_fmus, write_scenario
 STEP_NS, STEPS = 1_000_000, 500
 PARAMETERS = {"m1": {"initial_velocity": 1.0, "stiffness": 100.0, "damping": 0.5},
               "m2": {"stiffness": 100.0, "damping": 0.5, "mass": 2.0}}
-CONNECTIONS = (("m1", "position", "m2", "other_position"), ("m1", "velocity", "m2", "other_velocity"),
-               ("m2", "position", "m1", "other_position"), ("m2", "velocity", "m1", "other_velocity"))
 
 
 @pytest.fixture(scope="module")
@@ -36,32 +34,9 @@ def references(path):
     return {v.name: v.valueReference for v in read_model_description(str(path)).modelVariables}
 
 
-def libcosim_run(fmus):
-    log_output_level(CosimLogLevel.ERROR)
-    paths = {"m1": fmus / "CoupledMass.fmu", "m2": fmus / "CoupledMass.fmu"}
-    refs = {name: references(path) for name, path in paths.items()}
-    execution = CosimExecution.from_step_size(step_size=STEP_NS)
-    index = {name: execution.add_local_slave(CosimLocalSlave(str(path), name))
-             for name, path in paths.items()}
-    for name, values in PARAMETERS.items():
-        for parameter, value in values.items():
-            execution.real_initial_value(index[name], refs[name][parameter], value)
-    for source, output, target, inputs in CONNECTIONS:
-        execution.connect_real_variables(index[source], refs[source][output], index[target],
-                                         refs[target][inputs])
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer)
-    rows = []
-    for _ in range(STEPS):
-        execution.step()
-        rows.append(observer.last_real_values(index["m1"], [refs["m1"]["position"],
-                                                             refs["m1"]["velocity"]]))
-    return np.array(rows)
-
-
-def test_libcosim_runs_our_fmus_and_matches_our_jacobi_master(tmp_path, fmus):
-    theirs = libcosim_run(fmus)
-    scenario = write_scenario(tmp_path, "jacobi", f"""
+def pair_scenario(folder, fmus, name):
+    """Two masses coupled through each other's held state: no feedthrough connection."""
+    return write_scenario(folder, name, f"""
         components:
           - {{name: m1, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m1']}}}
           - {{name: m2, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m2']}}}
@@ -69,12 +44,21 @@ def test_libcosim_runs_our_fmus_and_matches_our_jacobi_master(tmp_path, fmus):
           - m1.{{position,velocity}} -> m2.other_{{position,velocity}}
           - m2.{{position,velocity}} -> m1.other_{{position,velocity}}
         experiment: {{stop_time: {STEPS * STEP_NS / 1e9}, step: {STEP_NS / 1e9}, coupling: jacobi}}
-        logging: {{output: {tmp_path / 'jacobi.mcap'}}}
+        logging: {{output: {folder / (name + '.mcap')}}}
         """)
-    _, series = read_log(run(scenario).log_path).series("/m1/outputs")
-    ours = np.column_stack([series["position"], series["velocity"]])[1:]
+
+
+def our_positions(path, overrides=(), output=None):
+    _, series = read_log(run(path, overrides, output).log_path).series("/m1/outputs")
+    return np.column_stack([series["position"], series["velocity"]])[1:]
+
+
+def test_libcosim_runs_our_fmus_and_matches_our_jacobi_master(tmp_path, fmus):
+    from orchestrator.scenario import load_scenario
+    path = pair_scenario(tmp_path, fmus, "jacobi")
+    theirs = libcosim_series(load_scenario(path), "m1", ["position", "velocity"], STEPS)
     assert np.abs(theirs).max() > 0.05
-    np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(theirs, our_positions(path), rtol=1e-9, atol=1e-12)
 
 
 def test_libcosim_runs_the_cartilage_contact_fmu(built_fmus):
@@ -100,16 +84,7 @@ def test_exported_ssp_loads_in_libcosim_and_reproduces_our_run(tmp_path, fmus):
     import zipfile
 
     from orchestrator.ssp import export_ssp
-    scenario = write_scenario(tmp_path, "pair", f"""
-        components:
-          - {{name: m1, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m1']}}}
-          - {{name: m2, fmu: {fmus / 'CoupledMass.fmu'}, parameters: {PARAMETERS['m2']}}}
-        connections:
-          - m1.{{position,velocity}} -> m2.other_{{position,velocity}}
-          - m2.{{position,velocity}} -> m1.other_{{position,velocity}}
-        experiment: {{stop_time: {STEPS * STEP_NS / 1e9}, step: {STEP_NS / 1e9}, coupling: jacobi}}
-        logging: {{output: {tmp_path / 'pair.mcap'}}}
-        """)
+    scenario = pair_scenario(tmp_path, fmus, "pair")
     archive = export_ssp(scenario, tmp_path / "pair.ssp")
     with zipfile.ZipFile(archive) as content:
         assert {"SystemStructure.ssd", "resources/m1.fmu", "resources/m2.fmu"} <= set(
@@ -124,15 +99,12 @@ def test_exported_ssp_loads_in_libcosim_and_reproduces_our_run(tmp_path, fmus):
     for _ in range(STEPS):
         execution.step()
         theirs.append(observer.last_real_values(m1, [refs["position"], refs["velocity"]]))
-    _, series = read_log(run(scenario).log_path).series("/m1/outputs")
-    ours = np.column_stack([series["position"], series["velocity"]])[1:]
+    ours = our_positions(scenario)
     np.testing.assert_allclose(np.array(theirs), ours, rtol=1e-9, atol=1e-12)
     # ... and our master runs the SSP too
-    again = run(archive, ["experiment.coupling=jacobi", f"experiment.step={STEP_NS / 1e9}"],
-                tmp_path / "from_ssp.mcap")
-    _, series = read_log(again.log_path).series("/m1/outputs")
-    np.testing.assert_array_equal(np.column_stack([series["position"], series["velocity"]])[1:],
-                                  ours)
+    again = our_positions(archive, ["experiment.coupling=jacobi",
+                                    f"experiment.step={STEP_NS / 1e9}"], tmp_path / "ssp.mcap")
+    np.testing.assert_array_equal(again, ours)
 
 
 def libcosim_series(scenario, instance, outputs, steps):
