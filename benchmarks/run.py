@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ["contact", "arm", "master", "controller", "paper"]
+BENCHMARKS = ["contact", "arm", "master", "controller", "sweep", "paper"]
 
 
 def main(names=None):

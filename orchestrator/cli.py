@@ -177,6 +177,18 @@ def command_export_ssp(args) -> int:
     return 0
 
 
+def command_sweep(args) -> int:
+    from .scenario import ScenarioError
+    from .sweep import run_sweep
+    try:
+        table, rows = run_sweep(args.sweep, args.scheduler, args.dask_workers)
+    except ScenarioError as error:
+        raise UserError(str(error)) from None
+    failed = sum(1 for r in rows if r.get("status") != "finished")
+    print(f"{len(rows)} points ({failed} failed): {table}")
+    return 0
+
+
 def command_moment_arms(args) -> int:
     from .figures import plot_moment_arms
     print(f"wrote {plot_moment_arms(args.output)}")
@@ -250,6 +262,13 @@ def parser() -> argparse.ArgumentParser:
     ssp.add_argument("-o", "--output", required=True)
     ssp.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
     ssp.set_defaults(run=command_export_ssp)
+
+    sweep = commands.add_parser("sweep", help="run a scenario over many parameter points")
+    sweep.add_argument("sweep")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
+    sweep.add_argument("--dask-workers", type=int, metavar="N",
+                       help="start a local Dask cluster of N worker processes")
+    sweep.set_defaults(run=command_sweep)
 
     arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
     arms.add_argument("-o", "--output", default="docs/moment_arms.png")

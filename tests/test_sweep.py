@@ -1,0 +1,84 @@
+"""Parameter sweeps: local pool and Dask give the same table, resume, failed points."""
+import csv
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from orchestrator.sweep import load_sweep, point_hash, run_point, run_sweep
+from tests.master_fixtures import build_test_fmus, two_mass_scenario
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    return build_test_fmus(tmp_path_factory.mktemp("sweep_fmus"))
+
+
+def sweep_file(folder, fmus, output, stop=0.2, masses="[1.0, 2.0]", step=0.001):
+    two_mass_scenario(folder, fmus, f"step: {step}", name="base", stop=stop)
+    path = folder / "sweep.yaml"
+    path.write_text(f"""
+name: test
+base: base.yaml
+axes:
+  - {{parameter: m2.mass, values: {masses}}}
+  - {{parameter: m2.damping, values: [0.1, 0.2, 0.3, 0.4]}}
+metrics:
+  - {{channel: m1.position, stat: max}}
+  - {{channel: m1.position, stat: final}}
+  - {{channel: m2.coupling_force, stat: at_time, time: 0.1, name: force_at_0.1}}
+output: {output}
+""")
+    return path
+
+
+def table(path):
+    with open(path, newline="") as stream:
+        return [{k: v for k, v in row.items() if k != "wall_time"} for row in csv.DictReader(stream)]
+
+
+def test_local_pool_dask_and_single_runs_give_the_same_table(tmp_path, fmus):
+    local, _ = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "local"))
+    dask, _ = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "dask"), dask_workers=2)
+    rows = table(local)
+    assert len(rows) == 8 and all(r["status"] == "finished" for r in rows)
+    assert rows == table(dask)
+    sweep = load_sweep(sweep_file(tmp_path, fmus, tmp_path / "alone"))
+    for point, row in zip(sweep.points, rows):
+        alone = run_point((sweep, point, point_hash(sweep, point)))
+        assert repr(alone["m1.position:max"]) == row["m1.position:max"]
+        assert repr(alone["force_at_0.1"]) == row["force_at_0.1"]
+    assert (tmp_path / "local" / "axis_m2_mass.png").exists()
+
+
+def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
+    path = sweep_file(tmp_path, fmus, tmp_path / "resumed", stop=4.0, step=0.0002)
+    results = tmp_path / "resumed" / "results.csv"
+    process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not results.exists() or len(table(results)) < 2):
+        time.sleep(0.2)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    subprocess.run(["pkill", "-9", "-f", "orchestrator.cli sweep"], check=False)
+    first = table(results)
+    assert 2 <= len(first) < 8
+    completed = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
+                               capture_output=True, text=True)
+    assert completed.returncode == 0
+    assert f"{len(first)} already done, {8 - len(first)} to run" in completed.stderr
+    final = table(results)
+    assert len(final) == 8 and len({r["hash"] for r in final}) == 8
+    kept = {r["hash"]: r for r in first}
+    assert all(kept[r["hash"]] == r for r in final if r["hash"] in kept)
+
+
+def test_a_failing_point_is_a_row_with_its_error(tmp_path, fmus):
+    _, rows = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "failing", masses="[0.0, 1.0]"))
+    failed = [r for r in rows if r["status"] != "finished"]
+    assert len(failed) == 4 and all(r["error"] for r in failed)
+    assert all(float(r["m2.mass"]) == 0.0 for r in failed)
+    assert sum(1 for r in rows if r["status"] == "finished") == 4
