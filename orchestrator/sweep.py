@@ -2,7 +2,8 @@
 
 A sweep file names a base scenario, parameter axes (lists, ranges; a full grid, or seeded
 random / Latin-hypercube samples over bounds), fixed overrides, the metrics to collect
-(the report's metrics and channel statistics) and whether to keep each run's MCAP. Every
+(`report`: the report's metrics; `{channel: inst.var, stat: min|max|mean|final|at_time|
+at_angle}`) and whether to keep each run's MCAP. Every
 point is one `run(scenario, overrides)`; its identity is the sha256 of its resolved
 scenario, so a rerun skips the points already in the results table (resume). A failed run
 is a row with its error. Points run on a local process pool (one process per core: the
@@ -116,6 +117,13 @@ def channel_metric(log, spec) -> tuple[str, float]:
     values = np.array(series[variable])
     if stat == "at_time":
         value = float(np.interp(spec["time"], times, values))
+    elif stat == "at_angle":         # at a thoracohumeral elevation of the arm [deg]
+        arm = next(c.topic.split("/")[1] for c in log.channels.values()
+                   if c.topic.endswith("/outputs") and "thoracohumeral_elevation" in c.metadata.get(
+                       "variables", ""))
+        elevation = np.degrees(np.array(log.series(f"/{arm}/outputs")[1][
+            "thoracohumeral_elevation"]))
+        value = float(values[int(np.argmin(np.abs(elevation - spec["angle"])))])
     else:
         value = float({"min": values.min, "max": values.max, "mean": values.mean,
                        "final": lambda: values[-1]}[stat]())

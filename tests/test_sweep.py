@@ -82,3 +82,17 @@ def test_a_failing_point_is_a_row_with_its_error(tmp_path, fmus):
     assert len(failed) == 4 and all(r["error"] for r in failed)
     assert all(float(r["m2.mass"]) == 0.0 for r in failed)
     assert sum(1 for r in rows if r["status"] == "finished") == 4
+
+
+def test_value_at_angle_metric(tmp_path, built_fmus):
+    from orchestrator.mcap_log import read_log
+    from orchestrator.run import run
+    from orchestrator.sweep import channel_metric
+    result = run("scenarios/abduction_3dof.yaml", ["experiment.stop_time=3.6"],
+                 tmp_path / "short.mcap")
+    log = read_log(result.log_path)
+    name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation",
+                                       "stat": "at_angle", "angle": 75.0})
+    import math
+    assert name == "arm.scapula_upward_rotation:at_angle"
+    assert math.degrees(value) == pytest.approx(15.0, abs=0.2)     # (75 - 30) / 3, Inman
