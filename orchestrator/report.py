@@ -200,14 +200,17 @@ def figure_pressure(run, folder):
     figure, axes = plt.subplots(1, len(FIGURE_ANGLES), figsize=(3.2 * len(FIGURE_ANGLES), 3.4))
     spacing = 4.0                                       # mm, the contact's default grid
     extent = spacing * (size - 1) / 2 + spacing / 2
-    peak = max(run.contact("peak_pressure").max() / 1e6, 1e-9)
+    grids = {angle: np.array([[run.at(run.contact(f"pressure_grid_r{i}_c{j}"), angle)
+                               for j in range(size)] for i in range(size)]) / 1e6
+             for angle in FIGURE_ANGLES}
+    peak = max(max(grid.max() for grid in grids.values()), 1e-9)
     for axis, angle in zip(axes, FIGURE_ANGLES):
-        grid = np.array([[run.at(run.contact(f"pressure_grid_r{i}_c{j}"), angle)
-                          for j in range(size)] for i in range(size)]) / 1e6
-        image = axis.imshow(grid, origin="lower", extent=(-extent, extent, -extent, extent),
-                            vmin=0.0, vmax=peak, cmap="viridis")
+        image = axis.imshow(grids[angle], origin="lower", vmin=0.0, vmax=peak, cmap="viridis",
+                            extent=(-extent, extent, -extent, extent))
+        axis.set_xlim(-extent, extent)
+        axis.set_ylim(-extent, extent)
         cop = [1e3 * run.at(run.contact(f"center_of_pressure_{a}"), angle) for a in "xy"]
-        axis.plot(*cop, "kx", markersize=9)
+        axis.plot(*np.clip(cop, -extent, extent), "kx", markersize=9)   # on the edge if beyond
         area = run.at(run.contact("contact_area"), angle) * 1e4
         axis.set_title(f"{angle} deg, area {area:.1f} cm$^2$", fontsize=9)
         axis.set_xlabel("posterior - anterior [mm]", fontsize=8)
