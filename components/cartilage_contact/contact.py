@@ -127,10 +127,11 @@ class ContactState:
     outside_fossa: bool                 # deepest point beyond the rim: dislocation
 
 
-def no_contact(outside: bool) -> ContactState:
+def no_contact() -> ContactState:
+    """The head does not reach the glenoid sphere: nothing loaded."""
     zero = np.zeros(3)
     return ContactState(zero, zero.copy(), np.zeros((3, 3)), np.zeros((3, 3)), 0.0, 0.0, 0.0,
-                        zero.copy(), 0, False, outside)
+                        zero.copy(), 0, False, False)
 
 
 def evaluate_contact(params: ContactParameters, head_position, head_velocity,
@@ -147,7 +148,7 @@ def evaluate_contact(params: ContactParameters, head_position, head_velocity,
     distance = math.sqrt(centre @ centre)
     half_angle = cap_half_angle(distance, r_h, r_g)
     if half_angle == 0.0:
-        return no_contact(False)
+        return no_contact()
     axis = centre / distance
     outside = not inside_fossa(axis, r_g, params.rim_half_axis_anterior,
                                params.rim_half_axis_superior)
