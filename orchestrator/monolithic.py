@@ -19,6 +19,7 @@ from components.cartilage_contact.contact import evaluate_contact
 from components.cartilage_contact.fmu import CartilageContact
 from components.muscle_controller.fmu import MuscleController
 
+from .graph import analyse
 from .master import NS, RunSummary, StepRecord, to_ns
 from .scenario import ScenarioError
 
@@ -73,6 +74,10 @@ class MonolithicRun:
                         if v.causality == "output" and scenario.logged(spec.name, v.name)]}
             for spec in scenario.components}
         self.summary = RunSummary(component_time={s.name: 0.0 for s in scenario.components})
+        levels, _ = analyse(scenario.components, scenario.connections)
+        by_name = {self.specs[k].name: slave for k, slave in self.slaves.items()}
+        self.transfers = [(c, by_name[c.source], by_name[c.target])
+                          for c in sorted(scenario.connections, key=levels.get)]
 
     def notify(self, event, *args):
         start = clock.perf_counter()
@@ -81,14 +86,11 @@ class MonolithicRun:
         self.summary.observer_time += clock.perf_counter() - start
 
     def exchange(self):
-        """Inputs of every slave from the others' outputs, along the scenario connections."""
-        by_name = {self.specs[k].name: slave for k, slave in self.slaves.items()}
-        arm = self.slaves["ArmDynamics"]
-        arm.outputs_stale = True
-        for _ in range(2):                       # arm -> contact -> controller/arm
-            for connection in self.scenario.connections:
-                source, target = by_name[connection.source], by_name[connection.target]
-                target._write(connection.input, source._read(connection.output))
+        """Inputs of every slave from the others' outputs, in the master's dependency
+        order (graph.analyse), so every direct-feedthrough output is current."""
+        self.slaves["ArmDynamics"].outputs_stale = True     # its state was set directly
+        for connection, source, target in self.transfers:
+            target._write(connection.input, source._read(connection.output))
 
     def snapshot(self):
         values = {}

@@ -221,11 +221,9 @@ def run_sweep(path, scheduler=None, dask_workers=None, stream=sys.stderr,
     table = sweep.output / "results.csv"
     rows = read_rows(table)
     done = {row["hash"] for row in rows}
-    tasks = []
-    for point in sweep.points:
-        digest = point_hash(sweep, point)
-        if digest not in done:
-            tasks.append((sweep, point, digest))
+    digests = [point_hash(sweep, point) for point in sweep.points]
+    tasks = [(sweep, point, digest) for point, digest in zip(sweep.points, digests)
+             if digest not in done]
     stream.write(f"{sweep.name}: {len(sweep.points)} points, {len(sweep.points) - len(tasks)} "
                  f"already done, {len(tasks)} to run\n")
     if tasks:
@@ -242,7 +240,7 @@ def run_sweep(path, scheduler=None, dask_workers=None, stream=sys.stderr,
                              f"elapsed {elapsed:6.1f} s  ETA {eta:6.1f} s\n")
         finally:
             close()
-    order = {point_hash(sweep, p): k for k, p in enumerate(sweep.points)}
+    order = {digest: k for k, digest in enumerate(digests)}
     rows.sort(key=lambda r: order.get(r["hash"], math.inf))
     write_rows(table, rows)
     plot_axes(sweep, rows)

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.rigid_body import mechanical_energy
 from .integrator import IntegrationError
 from .plant import ArmPlant, PlantSettings, StepLoads
 
@@ -125,7 +126,7 @@ class ArmDynamics(ComponentSlave):
         plant = self.plant
         state = plant.state
         kinematics = plant.kinematics(plant.time, state)
-        kinetic, potential = plant.energy()
+        kinetic, potential = mechanical_energy(self.settings.inertia, kinematics)
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
                     else np.zeros(3))
         offset = state[3:6] - self.seated

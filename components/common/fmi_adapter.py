@@ -138,8 +138,10 @@ class ComponentSlave(Fmi2Slave):
         return self.values[name]
 
     def _write(self, name, value):
-        self.values[name] = value
-        self.outputs_stale = True
+        # A master re-setting an unchanged input (every exchange does) costs no recompute.
+        if self.values.get(name) != value:
+            self.values[name] = value
+            self.outputs_stale = True
 
     def _refresh_outputs(self):
         inputs = {name: self.values[name] for name in self.input_names}
