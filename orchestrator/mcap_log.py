@@ -111,6 +111,7 @@ class McapLogger(Observer):
         self.decimation = scenario.logging["decimation"]
         self.scene = scene
         self.steps_seen = 0
+        self.last_ns = 0               # log time of the latest accepted step
         self.counts = {}
 
     def start(self, master):
@@ -199,6 +200,7 @@ class McapLogger(Observer):
 
     def step(self, record, values):
         end = record.time_ns + record.step_ns
+        self.last_ns = end
         self.steps_seen += 1
         if record.kind != "initial" and (self.steps_seen - 1) % self.decimation:
             return
@@ -225,11 +227,12 @@ class McapLogger(Observer):
             return
         if summary.message:
             level = 4 if summary.status == "failed" else 3
-            self.write_json("/log", getattr(summary, "end_ns", 0), {
-                "timestamp": {"sec": 0, "nsec": 0}, "level": level,
+            self.write_json("/log", self.last_ns, {
+                "timestamp": {"sec": self.last_ns // NS, "nsec": self.last_ns % NS},
+                "level": level,
                 "message": f"run {summary.status}: {summary.message}", "name": "master",
                 "file": "", "line": 0})
-        self.write_json("/events", int(summary.simulated_time * NS),
+        self.write_json("/events", self.last_ns,
                         {"event": summary.status, "time": summary.simulated_time,
                          "message": summary.message})
         self.writer.add_metadata("summary", {

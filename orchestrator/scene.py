@@ -87,7 +87,6 @@ class ShoulderScene:
         if time_ns < self.next_ns:
             return
         self.next_ns = time_ns + self.interval
-        names = {spec.name: spec for spec in self.scenario.components}
 
         def output(instance, name):
             outputs = logger.output_names(instance)
@@ -119,7 +118,7 @@ class ShoulderScene:
                        "size": vector([2 * r_g] * 3), "color": {"r": 0.3, "g": 0.5, "b": 0.9, "a": 0.25}},
                       {"pose": {"position": vector(head), "orientation": identity},
                        "size": vector([2 * r_h] * 3), "color": {"r": 0.9, "g": 0.8, "b": 0.6, "a": 0.6}}]}
-        if self.contact is not None and self.contact in names:
+        if self.contact is not None:
             force = np.array([output(self.contact, f"contact_force_{a}") for a in "xyz"])
             magnitude = float(np.linalg.norm(force))
             if magnitude > 0.0:
