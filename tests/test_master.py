@@ -137,15 +137,22 @@ def test_a_log_cut_short_by_sigkill_is_read_up_to_its_last_chunk(tmp_path, fmus)
     assert inspected.returncode == 0 and "TRUNCATED" in inspected.stdout
 
 
-def test_a_failing_component_stops_the_run_with_status_1_and_a_readable_log(tmp_path, fmus):
-    scenario = write_scenario(tmp_path, "failing", f"""
+def integrating_one(folder, fmus, name, sink, experiment):
+    """A FailingComponent instance (YAML fields `sink`) integrating a constant 1."""
+    instance = sink.split(",")[0].split(":")[1].strip()
+    return write_scenario(folder, name, f"""
         components:
-          - {{name: bad, fmu: {fmus / 'FailingComponent.fmu'}, parameters: {{fail_at: 0.5}}}}
+          - {{{sink}, fmu: {fmus / 'FailingComponent.fmu'}}}
           - {{name: source, fmu: {fmus / 'Passthrough.fmu'}, parameters: {{offset: 1.0}}}}
-        connections: ["source.y -> bad.u"]
-        experiment: {{stop_time: 1.0, step: 0.01}}
-        logging: {{output: {tmp_path / 'failing.mcap'}}}
+        connections: ["source.y -> {instance}.u"]
+        experiment: {{{experiment}}}
+        logging: {{output: {folder / (name + '.mcap')}}}
         """)
+
+
+def test_a_failing_component_stops_the_run_with_status_1_and_a_readable_log(tmp_path, fmus):
+    scenario = integrating_one(tmp_path, fmus, "failing", "name: bad, parameters: {fail_at: 0.5}",
+                               "stop_time: 1.0, step: 0.01")
     completed = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(scenario),
                                 "--quiet"], capture_output=True, text=True)
     assert completed.returncode == 1
@@ -160,14 +167,9 @@ def test_a_failing_component_stops_the_run_with_status_1_and_a_readable_log(tmp_
 
 
 def test_variable_step_retries_a_discarded_step_smaller(tmp_path, fmus):
-    scenario = write_scenario(tmp_path, "discarding", f"""
-        components:
-          - {{name: picky, fmu: {fmus / 'FailingComponent.fmu'}, parameters: {{max_step: 0.003}}}}
-          - {{name: source, fmu: {fmus / 'Passthrough.fmu'}, parameters: {{offset: 1.0}}}}
-        connections: ["source.y -> picky.u"]
-        experiment: {{stop_time: 0.1, step: 0.01, algorithm: variable, max_step: 0.01}}
-        logging: {{output: {tmp_path / 'discarding.mcap'}}}
-        """)
+    scenario = integrating_one(tmp_path, fmus, "discarding",
+                               "name: picky, parameters: {max_step: 0.003}",
+                               "stop_time: 0.1, step: 0.01, algorithm: variable, max_step: 0.01")
     result = run(scenario)
     assert result.summary.status == "finished" and result.summary.rejected_steps > 0
     times, series = read_log(result.log_path).series("/picky/outputs")
@@ -175,14 +177,8 @@ def test_variable_step_retries_a_discarded_step_smaller(tmp_path, fmus):
 
 
 def test_multi_rate_component_steps_at_its_multiple(tmp_path, fmus):
-    scenario = write_scenario(tmp_path, "multirate", f"""
-        components:
-          - {{name: source, fmu: {fmus / 'Passthrough.fmu'}, parameters: {{offset: 1.0}}}}
-          - {{name: slow, fmu: {fmus / 'FailingComponent.fmu'}, step_multiple: 5}}
-        connections: ["source.y -> slow.u"]
-        experiment: {{stop_time: 0.1, step: 0.001}}
-        logging: {{output: {tmp_path / 'multirate.mcap'}}}
-        """)
+    scenario = integrating_one(tmp_path, fmus, "multirate", "name: slow, step_multiple: 5",
+                               "stop_time: 0.1, step: 0.001")
     result = run(scenario)
     times, series = read_log(result.log_path).series("/slow/outputs")
     values = np.array(series["y"])
