@@ -14,6 +14,7 @@ import importlib
 import inspect
 import json
 import shutil
+import sys
 import tempfile
 import zipfile
 from dataclasses import dataclass
@@ -139,9 +140,9 @@ def build_component(component: Component, force: bool = False) -> bool:
             raise BuildError(f"{component.model_identifier}: pythonfmu build failed: "
                              f"{error}") from error
         finally:
-            for name in list(importlib.sys.modules):
+            for name in list(sys.modules):
                 if name == script.stem or name.startswith(f"hht_{component.model_identifier}"):
-                    del importlib.sys.modules[name]
+                    del sys.modules[name]
         problems = validate_fmu(str(output))
         if problems:
             raise BuildError(f"{component.model_identifier}: fmpy validation failed: "
