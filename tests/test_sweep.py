@@ -1,5 +1,6 @@
 """Parameter sweeps: local pool and Dask give the same table, resume, failed points."""
 import csv
+import os
 import signal
 import subprocess
 import sys
@@ -57,13 +58,13 @@ def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
     path = sweep_file(tmp_path, fmus, tmp_path / "resumed", stop=4.0, step=0.0002)
     results = tmp_path / "resumed" / "results.csv"
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and (not results.exists() or len(table(results)) < 2):
         time.sleep(0.2)
-    process.send_signal(signal.SIGKILL)
+    os.killpg(process.pid, signal.SIGKILL)        # the sweep and its worker processes
     process.wait()
-    subprocess.run(["pkill", "-9", "-f", "orchestrator.cli sweep"], check=False)
     first = table(results)
     assert 2 <= len(first) < 8
     completed = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
