@@ -2,16 +2,18 @@
 # (head centre held seated) and the stability constraint in the load sharing: the joint
 # reaction must point into the glenoid within the rim (EPFL VHP cone, 11.9 x 15.6 mm).
 # The contact force of this model is the joint reaction (arm.joint_reaction_force_*).
+# Muscle tone, rate filter, axial-rotation profile and rest period as abduction_6dof.yaml.
 name: abduction_3dof
 components:
   - name: controller
     fmu: MuscleController
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.0, stability_constraint: true}
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.01,
+                 axial_rotation_per_elevation: -0.2, stability_constraint: true}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
-    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.0,
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
                  translations_locked: true, max_substep: 0.005}
 connections:
   - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
@@ -21,7 +23,7 @@ connections:
   - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}
   - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
 experiment:
-  stop_time: 7.2
+  stop_time: 7.7
   algorithm: fixed
   step: 0.005
 logging:

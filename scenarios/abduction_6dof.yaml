@@ -10,16 +10,30 @@
 #                                ~critical damping 2 sqrt(k m) over the loaded area (§5)
 #   gain_lambda 10 1/s         - DESIGN §7 (lambda = 20 chattered with light damping)
 #   surface_resolution 6 rings - 1e-9 relative quadrature error (docs/architecture.md §4)
+#   min_activation 0.01        - resting muscle tone, f_min = 1 % f_max in eq. 13 (OpenSim's
+#                                Thelen 2003 / Millard 2012 muscles default to a minimum
+#                                activation of 0.01). With f_min = 0 the hanging arm needs no
+#                                muscle force, the joint is unloaded and the head rattles in
+#                                the fossa at 0.3-0.9 m/s (DESIGN §7, docs/results.md)
+#   rate_filter_time_constant 10 ms - DESIGN §7's low-pass on the feedback rates
+#   axial_rotation_per_elevation -0.2 - external GH rotation of 30 deg at 150 deg elevation
+#                                (in vivo: 27 +- 11 deg maximal external rotation in lateral
+#                                elevation, Acta Orthop 2009, doi:10.3109/17453670903171867);
+#                                with axial rotation held at 0 the adductors co-contract above
+#                                120 deg (DESIGN §7) and the force peaks at 143 deg
+#   motion_start_time 0.5 s    - the arm rests 0.5 s (the head settles from its seated start)
+#                                before the paper's 7.2-s motion
 name: abduction_6dof
 components:
   - name: controller
     fmu: MuscleController
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.0}
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.01,
+                 axial_rotation_per_elevation: -0.2}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
-    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.0,
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
                  max_substep: 0.001, contact_point_from_inputs: true}
   - name: contact
     fmu: CartilageContact
@@ -42,7 +56,7 @@ connections:
   - contact.contact_force_{x,y,z} -> controller.contact_force_{x,y,z}
   - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
 experiment:
-  stop_time: 7.2
+  stop_time: 7.7
   algorithm: fixed
   step: 0.001
 logging:

@@ -9,13 +9,11 @@ from orchestrator.report import write_report
 from orchestrator.run import run
 
 SCENARIO = "scenarios/abduction_6dof.yaml"
-# A shortened motion: 60 deg in 2 s (the co-simulation and the reference both take ~20 s
-# and ~80 s here). The first ~0.8 s, with the arm nearly at rest, the lightly loaded head
-# rattles in the fossa (docs/results.md): that phase is chaotic and left out of the
-# comparison; from 1.0 s on the head is loaded and the comparison holds.
+# A shortened motion: the scenario's 0.5-s rest, then 60 deg in 2 s, stopped at 1.5 s (the
+# co-simulation and the reference take ~20 s and ~90 s here).
 SHORT = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
          "arm.motion_duration=2.0", "controller.motion_duration=2.0",
-         "experiment.stop_time=1.2"]
+         "experiment.stop_time=1.5"]
 
 
 def series(log, topic):
@@ -37,14 +35,38 @@ def test_cosimulation_agrees_with_the_monolithic_reference(short_runs):
     times, arm = series(cosim, "/arm/outputs")
     reference_times, reference_arm = series(reference, "/arm/outputs")
     assert np.array_equal(times, reference_times)
-    loaded = times >= 1.0
+    assert np.degrees(arm["thoracohumeral_elevation"][-1]) > 10.0     # the motion is under way
     for name in ("hht_superior", "hht_anterior", "hht_lateral"):
-        assert np.abs(arm[name] - reference_arm[name])[loaded].max() < 0.02e-3
+        assert np.abs(arm[name] - reference_arm[name]).max() < 0.02e-3
     _, contact = series(cosim, "/contact/outputs")
     _, reference_contact = series(reference, "/contact/outputs")
     force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
     expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
-    assert np.all(np.abs(force - expected)[loaded] <= 0.01 * expected[loaded])
+    # the force over the whole motion (from 0.5 s); during the first ~0.13 s the head drops
+    # from its seated start onto the cartilage and the 1-ms exchange resolves that impact
+    # to a few per cent only (it is not part of the motion)
+    moving = times >= 0.5
+    assert np.all(np.abs(force - expected)[moving] <= 0.01 * expected[moving])
+
+
+def head_speed(log):
+    times, arm = series(log, "/arm/outputs")
+    return times, np.sqrt(sum(arm[f"head_velocity_{a}"] ** 2 for a in "xyz"))
+
+
+def test_the_head_settles_at_rest_with_muscle_tone(short_runs):
+    times, speed = head_speed(short_runs[0])
+    early, late = (times >= 0.1) & (times < 0.3), (times >= 0.3) & (times <= 0.5)
+    assert speed[late].max() < 0.05                         # m/s (no tone: > 0.1, below)
+    assert speed[late].max() < 0.5 * speed[early].max()     # a decaying settling
+
+
+def test_without_muscle_tone_the_unloaded_head_rattles(tmp_path, built_fmus):
+    """DESIGN §7: f_min = 0 leaves the hanging arm's joint unloaded; the head bounces."""
+    log = run(SCENARIO, ["controller.min_activation=0", "experiment.stop_time=0.5"],
+              tmp_path / "no_tone.mcap").log_path
+    times, speed = head_speed(log)
+    assert speed[times >= 0.3].max() > 0.1                  # m/s
 
 
 def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
@@ -105,8 +127,5 @@ def test_fig4a_shape_superior_until_90_then_inferior(full_run):
     assert 70.0 <= full_run["is_peak_angle_deg"] <= 110.0
 
 
-@pytest.mark.xfail(strict=True, reason="with the arm at rest the lightly loaded head rattles "
-                   "in the fossa (0.3-0.9 m/s; DESIGN §7; neither a 10 ms rate filter, more "
-                   "damping nor a 1 ms controller removed it, docs/results.md)")
 def test_head_at_rest_is_still(full_run):
     assert full_run["head_speed_max_settling_mm_s"] < 20.0

@@ -12,8 +12,8 @@ INERTIA = ArmInertia()
 AXES = "xyz"
 
 
-def parameter(name, start, unit, description, minimum=None):
-    return Variable(name, "parameter", start, unit, description, minimum)
+def parameter(name, start, unit, description, minimum=None, maximum=None):
+    return Variable(name, "parameter", start, unit, description, minimum, maximum)
 
 
 ARM_MODEL_PARAMETERS = (

@@ -36,6 +36,8 @@ class ControllerSettings:
     cone_tangent_anterior: float = 0.0119 / 0.030   # rim half axis / head radius
     cone_tangent_superior: float = 0.0156 / 0.030
     rate_filter_time_constant: float = 0.0    # s, first-order low-pass on q'_r in eq. 12
+    min_activation: float = 0.0               # f_min / f_max of eq. 13 (muscle tone)
+    axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
 
 
 @dataclass
@@ -54,7 +56,7 @@ class ComputedTorqueController:
     def __init__(self, settings: ControllerSettings):
         self.settings = settings
         pcsa, max_force, self.share = muscle_properties()
-        self.optimization = StaticOptimization(pcsa, max_force)
+        self.optimization = StaticOptimization(pcsa, max_force, settings.min_activation)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
 
@@ -71,9 +73,9 @@ class ComputedTorqueController:
         return self.filtered_rates
 
     def desired(self, time):
-        elevation = self.settings.profile.gh_elevation(time)
-        angles, rates, accelerations = (np.array([value, 0.0, 0.0]) for value in elevation)
-        return angles, rates, accelerations
+        profile, ratio = self.settings.profile, self.settings.axial_rotation_per_elevation
+        return tuple(np.array([gh, 0.0, ratio * ht]) for gh, ht in
+                     zip(profile.gh_elevation(time), profile.elevation(time)))
 
     def command(self, time, q, q_rate, contact_force, contact_moment) -> Command:
         settings = self.settings

@@ -10,6 +10,7 @@ import numpy as np
 from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
+from ..common.fmi_adapter import ComponentError
 from ..common.fmi_adapter import ComponentSlave, Variable, vector
 from .controller import Command, ComputedTorqueController, ControllerSettings
 from .muscles import MUSCLES
@@ -50,6 +51,10 @@ VARIABLES = (
     parameter("rim_half_axis_anterior", 0.0119, "m", "Rim half axes of the stability cone",
               0.0),
     parameter("max_force_scale", 1.0, "1", "Scales every muscle's maximal force", 0.0),
+    parameter("min_activation", 0.0, "1",
+              "Lower bound f_min / f_max of every muscle in eq. 13 (resting tone)", 0.0, 1.0),
+    parameter("axial_rotation_per_elevation", 0.0, "1",
+              "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
 )
@@ -64,10 +69,13 @@ class MuscleController(ComponentSlave):
     def configure(self, p):
         geometry, inertia, profile = arm_model(p, positive=("gain_lambda", "max_force_scale"))
         r_h = p["humeral_head_radius"]
+        if not 0.0 <= p["min_activation"] < 1.0:
+            raise ComponentError("min_activation", f"must be in [0, 1), got {p['min_activation']}")
         self.controller = ComputedTorqueController(ControllerSettings(
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
-            p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"]))
+            p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
+            p["min_activation"], p["axial_rotation_per_elevation"]))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
         self.time = 0.0

@@ -54,11 +54,10 @@ def stability_cone(reaction_offset, force_map, tan_anterior, tan_superior):
 
 
 class StaticOptimization:
-    def __init__(self, pcsa, max_force, min_force=None):
+    def __init__(self, pcsa, max_force, min_activation=0.0):
         self.pcsa = np.asarray(pcsa, dtype=float)
         self.max_force = np.asarray(max_force, dtype=float)
-        self.min_force = np.zeros_like(self.max_force) if min_force is None else np.asarray(
-            min_force, dtype=float)
+        self.min_force = min_activation * self.max_force       # f_min of eq. 13
         stress_weight = (self.max_force / self.pcsa) ** 2          # cost in activations
         self.scale = stress_weight.max()
         self.hessian = 2.0 * np.diag(stress_weight / self.scale)

@@ -4,7 +4,10 @@ A single cylinder constrains the path between two points P and S to one side: wi
 signed radius R (> 0: the path turns counter-clockwise about the axis, < 0: clockwise) the
 straight line is kept if it passes the axis on the allowed side at a distance >= |R|;
 otherwise the path wraps: P -> tangent point Q -> helix on the cylinder -> T -> S, the
-geodesic (shortest path), found by unrolling the cylinder. A double cylinder (two
+geodesic (shortest path), found by unrolling the cylinder. A wrap of more than half a turn
+means the line has passed the obstacle on its far side: the path is then taken straight
+(continuous at lift-off; before, the modulo 2 pi arc made a near-full turn and the middle
+deltoid's length jumped from 0.14 to 0.25 m under external rotation). A double cylinder (two
 obstacles on one segment) is solved by alternating single wraps until the tangent points
 stop moving, which converges to the shortest path over both. The data set's "stub" is
 treated as its cylinder (its end cap is not modelled).
@@ -63,7 +66,9 @@ def wrap_cylinder(start, end, cylinder: Cylinder) -> Wrap:
         return Wrap(False, start, end, straight)
     angle_q = math.atan2(p[1], p[0]) + math.acos(radius / dp)
     angle_t = math.atan2(s[1], s[0]) - math.acos(radius / ds)
-    arc = (angle_t - angle_q) % (2.0 * math.pi)
+    arc = (angle_t - angle_q + math.pi) % (2.0 * math.pi) - math.pi
+    if arc <= 0.0:     # lifted off, or the line cuts the far side: no wrap beyond half a turn
+        return Wrap(False, start, end, straight)
     tangent_p = math.sqrt(dp * dp - radius * radius)
     tangent_s = math.sqrt(ds * ds - radius * radius)
     planar = tangent_p + radius * arc + tangent_s
