@@ -89,7 +89,7 @@ def test_value_at_angle_metric(tmp_path, built_fmus):
     from orchestrator.mcap_log import read_log
     from orchestrator.run import run
     from orchestrator.sweep import channel_metric
-    result = run("scenarios/abduction_3dof.yaml", ["experiment.stop_time=3.6"],
+    result = run("scenarios/abduction_3dof.yaml", ["experiment.stop_time=4.1"],
                  tmp_path / "short.mcap")
     log = read_log(result.log_path)
     name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation",
