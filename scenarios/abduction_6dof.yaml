@@ -21,6 +21,9 @@
 #                                elevation, Acta Orthop 2009, doi:10.3109/17453670903171867);
 #                                with axial rotation held at 0 the adductors co-contract above
 #                                120 deg (DESIGN §7) and the force peaks at 143 deg
+#   arm tolerances 1e-5 / 1e-7 - RKF45 local error; against the FMU defaults (1e-8 / 1e-10)
+#                                the HHT move by 2e-5 mm and the force by 1e-5 relative over
+#                                1.5 s, with 1.6 instead of 4 sub-steps per 1 ms macro step
 #   motion_start_time 0.5 s    - the arm rests 0.5 s (the head settles from its seated start)
 #                                before the paper's 7.2-s motion
 name: abduction_6dof
@@ -34,7 +37,8 @@ components:
   - name: arm
     fmu: ArmDynamics
     parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
-                 max_substep: 0.001, contact_point_from_inputs: true}
+                 max_substep: 0.001, contact_point_from_inputs: true,
+                 relative_tolerance: 1.0e-5, absolute_tolerance: 1.0e-7}
   - name: contact
     fmu: CartilageContact
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}

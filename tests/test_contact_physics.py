@@ -6,7 +6,7 @@ import pytest
 from scipy.integrate import quad
 
 from components.cartilage_contact.contact import (ContactParameterError, ContactParameters,
-                                                  evaluate_contact, pressure_grid)
+                                                  PressureGrid, evaluate_contact)
 from components.cartilage_contact.patch import cap_half_angle
 from components.cartilage_contact.pressure import elastic_pressure
 
@@ -187,7 +187,7 @@ def test_no_contact_when_seated_or_lifted():
 
 def test_pressure_grid_peaks_at_the_deepest_point():
     depth = 0.9e-3
-    grid = pressure_grid(DEFAULT, pushed(depth), ZERO, ZERO, 0.004, 9)
+    grid = PressureGrid(DEFAULT, 0.004, 9)(pushed(depth), ZERO, ZERO)
     state = evaluate_contact(DEFAULT, pushed(depth), ZERO, ZERO)
     assert grid[4, 4] == pytest.approx(state.peak_pressure, rel=1e-12)
     np.testing.assert_allclose(grid, grid.T, rtol=1e-12)

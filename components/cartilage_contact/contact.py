@@ -211,27 +211,39 @@ def integrate_samples(params: ContactParameters, centre, velocity, omega, sample
     )
 
 
-def pressure_grid(params: ContactParameters, head_position, head_velocity, angular_velocity,
-                  spacing: float, size: int):
+class PressureGrid:
     """Pressure [Pa] on a size x size grid of glenoid points, spaced `spacing` in x_J, y_J.
 
     Row i runs inferior -> superior (y_J), column j posterior -> anterior (x_J), both
     centred on the fossa's deepest point; points off the glenoid sphere read 0. The head
     surface point on each glenoid normal is found by intersecting the ray with the head.
+    The grid's normals and rim coverage depend on the parameters only: computed once.
     """
-    centre = np.asarray(head_position, dtype=float)
-    offsets = spacing * (np.arange(size) - (size - 1) / 2.0)
-    anterior, superior = np.meshgrid(offsets, offsets)        # [i, j] = (x_j, y_i)
-    r_g, r_h = params.glenoid_radius, params.humeral_head_radius
-    depth_sq = (r_g ** 2 - anterior ** 2 - superior ** 2).reshape(-1)
-    on_sphere = depth_sq > 0.0
-    normals = np.stack([anterior.reshape(-1), superior.reshape(-1),
-                        -np.sqrt(np.where(on_sphere, depth_sq, 0.0))]) / r_g
-    along = centre @ normals
-    reach = along + np.sqrt(np.maximum(along ** 2 - centre @ centre + r_h ** 2, 0.0))
-    arm = reach * normals - centre[:, None]
-    material_velocity = (np.asarray(head_velocity, float)[:, None]
-                         + np.cross(np.asarray(angular_velocity, float), arm, axis=0))
-    pressure, _, _ = params.pressure(reach - r_g, (normals * material_velocity).sum(axis=0))
-    coverage, _ = params.coverage(normals)
-    return np.where(on_sphere, pressure * coverage, 0.0).reshape(size, size)
+
+    def __init__(self, params: ContactParameters, spacing: float, size: int):
+        self.params, self.size = params, size
+        offsets = spacing * (np.arange(size) - (size - 1) / 2.0)
+        anterior, superior = np.meshgrid(offsets, offsets)        # [i, j] = (x_j, y_i)
+        r_g = params.glenoid_radius
+        depth_sq = (r_g ** 2 - anterior ** 2 - superior ** 2).reshape(-1)
+        self.on_sphere = depth_sq > 0.0
+        self.normals = np.stack([anterior.reshape(-1), superior.reshape(-1),
+                                 -np.sqrt(np.where(self.on_sphere, depth_sq, 0.0))]) / r_g
+        self.coverage, _ = params.coverage(self.normals)
+
+    def __call__(self, head_position, head_velocity, angular_velocity) -> np.ndarray:
+        params, normals = self.params, self.normals
+        centre = np.asarray(head_position, dtype=float)
+        along = centre @ normals
+        reach = along + np.sqrt(np.maximum(along ** 2 - centre @ centre
+                                           + params.humeral_head_radius ** 2, 0.0))
+        arm = reach * normals - centre[:, None]
+        velocity, omega = np.asarray(head_velocity, float), np.asarray(angular_velocity, float)
+        material_velocity = np.stack([                                # v + omega x arm
+            velocity[0] + omega[1] * arm[2] - omega[2] * arm[1],
+            velocity[1] + omega[2] * arm[0] - omega[0] * arm[2],
+            velocity[2] + omega[0] * arm[1] - omega[1] * arm[0]])
+        pressure, _, _ = params.pressure(reach - params.glenoid_radius,
+                                         (normals * material_velocity).sum(axis=0))
+        return np.where(self.on_sphere, pressure * self.coverage, 0.0).reshape(self.size,
+                                                                               self.size)

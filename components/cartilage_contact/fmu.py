@@ -10,7 +10,7 @@ from dataclasses import fields
 from pythonfmu.enums import Fmi2Status
 
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from .contact import ContactParameterError, ContactParameters, evaluate_contact, pressure_grid
+from .contact import ContactParameterError, ContactParameters, PressureGrid, evaluate_contact
 
 AXES = "xyz"
 GRID_SIZE = 9
@@ -23,6 +23,11 @@ SEATED = (0.0, 0.0, -(DEFAULTS.glenoid_radius - DEFAULTS.humeral_head_radius))
 
 def grid_name(row: int, column: int) -> str:
     return f"pressure_grid_r{row}_c{column}"
+
+
+GRID_NAMES = tuple(grid_name(i, j) for i in range(GRID_SIZE) for j in range(GRID_SIZE))
+STIFFNESS = tuple(f"contact_stiffness_{a}{b}" for a in AXES for b in AXES)
+DAMPING = tuple(f"contact_damping_{a}{b}" for a in AXES for b in AXES)
 
 
 def parameter(name, unit, description, minimum=None, maximum=None):
@@ -102,7 +107,8 @@ class CartilageContact(ComponentSlave):
             raise ComponentError(error.parameter, str(error).split(": ", 1)[1]) from None
         if not parameters["pressure_grid_spacing"] > 0.0:
             raise ComponentError("pressure_grid_spacing", "must be > 0")
-        self.grid_spacing = parameters["pressure_grid_spacing"]
+        self.pressure_grid = PressureGrid(self.contact, parameters["pressure_grid_spacing"],
+                                          GRID_SIZE)
         self.warned_overcompressed = False
 
     def compute_outputs(self, inputs):
@@ -121,14 +127,10 @@ class CartilageContact(ComponentSlave):
             outputs[f"contact_force_{axis}"] = float(state.force[k])
             outputs[f"contact_moment_{axis}"] = float(state.moment[k])
             outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
-            for m, other in enumerate(AXES):
-                outputs[f"contact_stiffness_{axis}{other}"] = float(state.stiffness[k, m])
-                outputs[f"contact_damping_{axis}{other}"] = float(state.damping[k, m])
-        grid = pressure_grid(self.contact, position, velocity, omega, self.grid_spacing,
-                             GRID_SIZE)
-        for i in range(GRID_SIZE):
-            for j in range(GRID_SIZE):
-                outputs[grid_name(i, j)] = float(grid[i, j])
+        outputs.update(zip(STIFFNESS, state.stiffness.ravel().tolist()))
+        outputs.update(zip(DAMPING, state.damping.ravel().tolist()))
+        outputs.update(zip(GRID_NAMES, self.pressure_grid(position, velocity, omega).ravel()
+                           .tolist()))
         return outputs
 
     def advance(self, time, step):

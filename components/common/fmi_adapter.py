@@ -96,6 +96,7 @@ class ComponentSlave(Fmi2Slave):
         self.failure: Optional[str] = None
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
+        self.real_names = {vr: var.name for vr, var in self.vars.items() if isinstance(var, Real)}
 
     # ----- hooks for subclasses --------------------------------------------------------
     def configure(self, parameters: dict) -> None:
@@ -131,6 +132,22 @@ class ComponentSlave(Fmi2Slave):
         if variable.causality == "output":
             options["initial"] = Fmi2Initial.exact
         return variable.kind(variable.name, **options)
+
+    def get_real(self, vrs):
+        """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics)."""
+        if self.outputs_stale and self.configured and self.failure is None:
+            self._guarded("compute outputs", self._refresh_outputs)
+        try:
+            return [float(self.values[self.real_names[vr]]) for vr in vrs]
+        except KeyError as error:
+            raise TypeError(f"Variable with valueReference={error} is not of type Real!") from None
+
+    def set_real(self, vrs, values):
+        try:
+            for vr, value in zip(vrs, values):
+                self._write(self.real_names[vr], value)
+        except KeyError as error:
+            raise TypeError(f"Variable with valueReference={error} is not of type Real!") from None
 
     def _read(self, name):
         if self.outputs_stale and self.configured and self.failure is None:
