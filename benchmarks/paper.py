@@ -1,8 +1,8 @@
 """The main job's speed: co-simulation vs the monolithic reference, in the same run.
 
 Uses the full 150 deg scenario for the co-simulation and, to keep the benchmark short,
-the first 1.0 s of both for the head-to-head ratio (the monolithic run takes ~35 s per
-simulated second here)."""
+the first 1.5 s of both (0.5 s rest, 1 s of motion) for the head-to-head ratio (the
+monolithic run takes ~16 s per simulated second here)."""
 from __future__ import annotations
 
 import tempfile
@@ -21,10 +21,10 @@ def main():
     parts = ", ".join(f"{name} {seconds:.1f} s" for name, seconds in full.component_time.items())
     master = full.wall_time - sum(full.component_time.values()) - full.observer_time
     print(f"  split: {parts}, logging {full.observer_time:.1f} s, master {master:.1f} s")
-    short = ["experiment.stop_time=1.0"]
+    short = ["experiment.stop_time=1.5"]
     cosim = run(SCENARIO, short, folder / "cosim.mcap").summary
     reference = run(SCENARIO, short, folder / "reference.mcap", monolithic=True).summary
-    print(f"first 1.0 s: co-simulation {cosim.wall_time:.1f} s, monolithic {reference.wall_time:.1f}"
+    print(f"first 1.5 s: co-simulation {cosim.wall_time:.1f} s, monolithic {reference.wall_time:.1f}"
           f" s: co-simulation / monolithic = {cosim.wall_time / reference.wall_time:.2f}")
 
 
