@@ -10,12 +10,18 @@
 #                                ~critical damping 2 sqrt(k m) over the loaded area (§5)
 #   gain_lambda 10 1/s         - DESIGN §7 (lambda = 20 chattered with light damping)
 #   surface_resolution 6 rings - 1e-9 relative quadrature error (docs/architecture.md §4)
+#   rate_filter_time_constant 30 ms - low-pass on the rates in the eq. 12 feedback. The rest
+#                                rattle of the head is driven by this feedback (with lambda
+#                                -> 0 it vanishes): head accelerations rotate the arm through
+#                                the inertial coupling m rho, the rate feedback answers with
+#                                muscle forces ~ M11 2 lambda / (2 cm moment arm) that exceed
+#                                the shell's tangential stiffness |F| / (r_g - r_h) at the
+#                                head's 25-90 Hz. DESIGN §7's 10 ms left no margin (s = 3 MPa,
+#                                lambda = 20 or r_g - r_h = 3 mm rattled); 30 ms keeps the
+#                                tracking poles at -5.4 and -14 +- 20j 1/s (0.09 deg RMS)
 #   min_activation 0.01        - resting muscle tone, f_min = 1 % f_max in eq. 13 (OpenSim's
 #                                Thelen 2003 / Millard 2012 muscles default to a minimum
-#                                activation of 0.01). With f_min = 0 the hanging arm needs no
-#                                muscle force, the joint is unloaded and the head rattles in
-#                                the fossa at 0.3-0.9 m/s (DESIGN §7, docs/results.md)
-#   rate_filter_time_constant 10 ms - DESIGN §7's low-pass on the feedback rates
+#                                activation of 0.01); ~120 N on the joint at rest
 #   axial_rotation_per_elevation -0.2 - external GH rotation of 30 deg at 150 deg elevation
 #                                (in vivo: 27 +- 11 deg maximal external rotation in lateral
 #                                elevation, Acta Orthop 2009, doi:10.3109/17453670903171867);
@@ -31,7 +37,7 @@ components:
   - name: controller
     fmu: MuscleController
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.01,
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.03,
                  axial_rotation_per_elevation: -0.2}
     step_multiple: 5
   - name: arm

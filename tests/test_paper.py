@@ -61,12 +61,20 @@ def test_the_head_settles_at_rest_with_muscle_tone(short_runs):
     assert speed[late].max() < 0.5 * speed[early].max()     # a decaying settling
 
 
-def test_without_muscle_tone_the_unloaded_head_rattles(tmp_path, built_fmus):
-    """DESIGN §7: f_min = 0 leaves the hanging arm's joint unloaded; the head bounces."""
-    log = run(SCENARIO, ["controller.min_activation=0", "experiment.stop_time=0.5"],
-              tmp_path / "no_tone.mcap").log_path
-    times, speed = head_speed(log)
-    assert speed[times >= 0.3].max() > 0.1                  # m/s
+def resting_speed(folder, name, overrides):
+    log = run(SCENARIO, [*overrides, "experiment.stop_time=0.5"], folder / f"{name}.mcap")
+    times, speed = head_speed(log.log_path)
+    return speed[times >= 0.3].max()                         # m/s, arm at rest
+
+
+def test_the_rest_rattle_is_driven_by_the_rate_feedback(tmp_path, built_fmus):
+    """DESIGN §7 / docs/parameters.md: without tone and with a 10 ms rate filter the head
+    bounces at rest; without feedback (lambda -> 0) it does not; the 30 ms filter holds."""
+    no_tone = ["controller.min_activation=0"]
+    assert resting_speed(tmp_path, "rattle", [*no_tone,
+                                              "controller.rate_filter_time_constant=0.01"]) > 0.1
+    assert resting_speed(tmp_path, "open_loop", [*no_tone, "controller.gain_lambda=0.01"]) < 0.01
+    assert resting_speed(tmp_path, "filtered", no_tone) < 0.05
 
 
 def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
