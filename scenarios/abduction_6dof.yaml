@@ -29,9 +29,16 @@
 #                                120 deg (DESIGN §7) and the force peaks at 143 deg
 #   arm tolerances 1e-5 / 1e-7 - RKF45 local error; against the FMU defaults (1e-8 / 1e-10)
 #                                the HHT move by 2e-5 mm and the force by 1e-5 relative over
-#                                1.5 s, with 1.6 instead of 4 sub-steps per 1 ms macro step
-#   motion_start_time 0.5 s    - the arm rests 0.5 s (the head settles from its seated start)
-#                                before the paper's 7.2-s motion
+#                                1.5 s, with 1.6 instead of 4 RKF45 sub-steps per ms
+#   macro step 2.5 ms          - arm and contact exchange every 2.5 ms, the controller samples
+#                                every 5 ms (step_multiple 2); against a 1 ms exchange the
+#                                HHT move by 3e-4 mm and the force by 9e-5 relative (the arm
+#                                integrates the contact linearised by its K and D in a step)
+#   initial_hht (-0.119, 1.806, 0.417) mm - the head's resting place: where it settles within
+#                                0.5 s from the seated position under tone and gravity (the
+#                                monolithic reference at t = 0.5 s); started seated, it
+#                                drops onto the cartilage with a 0.05 mm / 140 % transient
+#   motion_start_time 0.5 s    - the arm rests 0.5 s before the paper's 7.2-s motion
 name: abduction_6dof
 components:
   - name: controller
@@ -39,12 +46,13 @@ components:
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
                  motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.03,
                  axial_rotation_per_elevation: -0.2}
-    step_multiple: 5
+    step_multiple: 2
   - name: arm
     fmu: ArmDynamics
     parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
-                 max_substep: 0.001, contact_point_from_inputs: true,
-                 relative_tolerance: 1.0e-5, absolute_tolerance: 1.0e-7}
+                 max_substep: 0.0025, contact_point_from_inputs: true,
+                 relative_tolerance: 1.0e-5, absolute_tolerance: 1.0e-7,
+                 initial_hht_x: -0.119e-3, initial_hht_y: 1.806e-3, initial_hht_z: 0.417e-3}
   - name: contact
     fmu: CartilageContact
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}
@@ -68,7 +76,7 @@ connections:
 experiment:
   stop_time: 7.7
   algorithm: fixed
-  step: 0.001
+  step: 0.0025
 logging:
   output: logs/abduction_6dof.mcap
   scene: true

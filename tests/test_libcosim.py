@@ -159,16 +159,18 @@ def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, com
     np.testing.assert_allclose(theirs, ours, rtol=1e-9, atol=1e-12)
 
 
-def test_the_coupled_trio_in_libcosim_agrees_once_the_head_is_loaded(tmp_path, built_fmus):
+def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmus):
     # libcosim's one-pass transfer hands the arm a contact wrench evaluated one step
     # earlier; the arm linearises it about the head state it belongs to
-    # (contact_point_from_inputs), so the loop stays stable. After the initial unloaded
-    # rattle (chaotic, docs/results.md) the two masters agree.
+    # (contact_point_from_inputs), so the loop stays stable. The head's landing from its
+    # seated start differs by < 1 um and decays; over the motion (from 0.5 s) they agree.
     from pathlib import Path
 
     from orchestrator.scenario import load_scenario
-    text = Path("scenarios/abduction_6dof.yaml").read_text().replace(
-        "step_multiple: 5", "step_multiple: 1")   # libcosim steps every slave at 1 ms
+    text = Path("scenarios/abduction_6dof.yaml").read_text()
+    assert "step_multiple: 2" in text and "step: 0.0025" in text
+    text = text.replace("step_multiple: 2", "step_multiple: 1").replace(
+        "step: 0.0025", "step: 0.001")            # libcosim steps every slave at 1 ms
     path = tmp_path / "trio.yaml"
     path.write_text(text.replace("logs/abduction_6dof.mcap", str(tmp_path / "trio.mcap")))
     overrides = ["experiment.stop_time=1.2", "experiment.coupling=jacobi",
@@ -178,6 +180,6 @@ def test_the_coupled_trio_in_libcosim_agrees_once_the_head_is_loaded(tmp_path, b
     theirs = libcosim_series(load_scenario(path, overrides), "arm", outputs, 1200)
     times, series = read_log(run(path, overrides).log_path).series("/arm/outputs")
     ours = np.column_stack([series[n] for n in outputs])[1:]
-    loaded = np.array(times[1:]) >= 1.0
+    loaded = np.array(times[1:]) >= 0.5          # the motion
     assert np.abs(theirs - ours)[loaded][:, :3].max() < 0.02e-3 * 0.01   # 0.2 um
     assert np.abs(theirs - ours)[loaded][:, 3].max() < 1e-4              # rad

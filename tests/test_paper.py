@@ -10,7 +10,7 @@ from orchestrator.run import run
 
 SCENARIO = "scenarios/abduction_6dof.yaml"
 # A shortened motion: the scenario's 0.5-s rest, then 60 deg in 2 s, stopped at 1.5 s (the
-# co-simulation and the reference take ~20 s and ~90 s here).
+# co-simulation and the reference take ~18 s together here).
 SHORT = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
          "arm.motion_duration=2.0", "controller.motion_duration=2.0",
          "experiment.stop_time=1.5"]
@@ -36,17 +36,14 @@ def test_cosimulation_agrees_with_the_monolithic_reference(short_runs):
     reference_times, reference_arm = series(reference, "/arm/outputs")
     assert np.array_equal(times, reference_times)
     assert np.degrees(arm["thoracohumeral_elevation"][-1]) > 10.0     # the motion is under way
+    # every sample, the 0.5-s rest included (the head starts at its resting place)
     for name in ("hht_superior", "hht_anterior", "hht_lateral"):
         assert np.abs(arm[name] - reference_arm[name]).max() < 0.02e-3
     _, contact = series(cosim, "/contact/outputs")
     _, reference_contact = series(reference, "/contact/outputs")
     force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
     expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
-    # the force over the whole motion (from 0.5 s); during the first ~0.13 s the head drops
-    # from its seated start onto the cartilage and the 1-ms exchange resolves that impact
-    # to a few per cent only (it is not part of the motion)
-    moving = times >= 0.5
-    assert np.all(np.abs(force - expected)[moving] <= 0.01 * expected[moving])
+    assert np.all(np.abs(force - expected) <= 0.01 * expected)
 
 
 def head_speed(log):
@@ -54,11 +51,9 @@ def head_speed(log):
     return times, np.sqrt(sum(arm[f"head_velocity_{a}"] ** 2 for a in "xyz"))
 
 
-def test_the_head_settles_at_rest_with_muscle_tone(short_runs):
+def test_the_head_rests_still_before_the_motion(short_runs):
     times, speed = head_speed(short_runs[0])
-    early, late = (times >= 0.1) & (times < 0.3), (times >= 0.3) & (times <= 0.5)
-    assert speed[late].max() < 0.05                         # m/s (no tone: > 0.1, below)
-    assert speed[late].max() < 0.5 * speed[early].max()     # a decaying settling
+    assert speed[times < 0.5].max() < 1e-3                  # m/s
 
 
 def resting_speed(folder, name, overrides):

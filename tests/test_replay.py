@@ -16,7 +16,7 @@ def log(tmp_path_factory, built_fmus):
 
 def test_replaying_the_contact_reproduces_its_outputs_bit_identically(log):
     differences, times, _ = replay(log, "contact")
-    assert len(times) == 301 and len(differences) > 100
+    assert len(times) == 121 and len(differences) > 100          # 0.3 s in 2.5 ms steps
     assert all(d.max_abs == 0.0 for d in differences)
 
 
