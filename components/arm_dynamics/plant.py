@@ -12,6 +12,7 @@ pressure), with (r0, v0) the head state at the start of the step.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -37,8 +38,9 @@ class StepLoads:
     head_position: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # r0
     head_velocity: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # v0
 
-    @property
+    @cached_property
     def coupled(self) -> bool:
+        """Jacobians given (evaluated once: the loads are fixed over a step)."""
         return bool(np.any(self.contact_stiffness) or np.any(self.contact_damping))
 
     def contact(self, position, velocity, kinematics=None):

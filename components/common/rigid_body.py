@@ -112,7 +112,7 @@ def arm_kinematics(geometry: ShoulderGeometry, inertia: ArmInertia, base: BaseMo
     scapula, joint = base.scapula_orientation, base.joint_orientation
     omega_base = base.angular_velocity
 
-    e_matrix = scapula @ np.column_stack([u1, u2, u3])            # omega_rel = E theta'
+    e_matrix = scapula @ np.array([u1, u2, u3]).T                 # omega_rel = E theta'
     relative_omega_s = rates[0] * u1 + rates[1] * u2 + rates[2] * u3
     relative_omega = scapula @ relative_omega_s
     omega = omega_base + relative_omega
