@@ -58,20 +58,20 @@ def test_cylinder_wrap_is_the_analytic_geodesic():
     assert not near.active and near.length == pytest.approx(np.linalg.norm(end - start))
 
 
-def test_middle_deltoid_path_is_continuous_under_external_rotation():
+def test_muscle_paths_are_continuous_under_external_rotation():
     """With theta_3 = -0.2 HT the modulo-2-pi arc once made the DeltAcrom path jump from
-    0.14 to 0.25 m at 92 deg; the length must change by less than 1 mm per 0.1 deg."""
+    0.14 to 0.25 m at 92 deg; every line's length must change by < 1 mm per 0.1 deg."""
     from components.common.shoulder import INMAN, scapula_rotation
     from components.muscle_controller.muscles import muscle_lines
     geometry = shoulder_geometry(0.032, 0.030)
-    line = [line.name for line in muscle_lines()].index("DeltAcrom")
+    assert "DeltAcrom" in [line.name for line in muscle_lines()]
     lengths = []
     for elevation in np.radians(np.arange(0.0, 150.01, 0.1)):
         beta = scapula_rotation(elevation, INMAN)[0]
         angles = np.array([elevation - beta, 0.0, -0.2 * elevation])
         lengths.append(muscle_geometry(geometry, beta, angles,
-                                       geometry.seated_head_in_joint).lengths[line])
-    assert np.abs(np.diff(lengths)).max() < 1e-3
+                                       geometry.seated_head_in_joint).lengths)
+    assert np.abs(np.diff(lengths, axis=0)).max() < 1e-3
 
 
 @pytest.mark.parametrize("elevation_deg", [0.0, 45.0, 90.0, 110.0])

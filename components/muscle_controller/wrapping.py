@@ -4,10 +4,11 @@ A single cylinder constrains the path between two points P and S to one side: wi
 signed radius R (> 0: the path turns counter-clockwise about the axis, < 0: clockwise) the
 straight line is kept if it passes the axis on the allowed side at a distance >= |R|;
 otherwise the path wraps: P -> tangent point Q -> helix on the cylinder -> T -> S, the
-geodesic (shortest path), found by unrolling the cylinder. A wrap of more than half a turn
-means the line has passed the obstacle on its far side: the path is then taken straight
-(continuous at lift-off; before, the modulo 2 pi arc made a near-full turn and the middle
-deltoid's length jumped from 0.14 to 0.25 m under external rotation). A double cylinder (two
+geodesic (shortest path), found by unrolling the cylinder. An arc beyond three quarters
+of a turn is the modulo-2-pi arc flipping past 0 when an end lies on the surface (the
+middle deltoid's insertion on its stub): the path has lifted off and is taken straight
+(before, its length jumped from 0.14 to 0.25 m under external rotation). The data set's
+real wraps stay below 180 deg over the abduction (latissimus around the humerus). A double cylinder (two
 obstacles on one segment) is solved by alternating single wraps until the tangent points
 stop moving, which converges to the shortest path over both. The data set's "stub" is
 treated as its cylinder (its end cap is not modelled).
@@ -20,6 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..common.rigid_body import cross
+
+MAX_WRAP_ARC = 1.5 * math.pi
 
 
 class Cylinder:
@@ -66,8 +69,8 @@ def wrap_cylinder(start, end, cylinder: Cylinder) -> Wrap:
         return Wrap(False, start, end, straight)
     angle_q = math.atan2(p[1], p[0]) + math.acos(radius / dp)
     angle_t = math.atan2(s[1], s[0]) - math.acos(radius / ds)
-    arc = (angle_t - angle_q + math.pi) % (2.0 * math.pi) - math.pi
-    if arc <= 0.0:     # lifted off, or the line cuts the far side: no wrap beyond half a turn
+    arc = (angle_t - angle_q) % (2.0 * math.pi)
+    if arc > MAX_WRAP_ARC:      # an end on the surface, the arc flipped past 0: lifted off
         return Wrap(False, start, end, straight)
     tangent_p = math.sqrt(dp * dp - radius * radius)
     tangent_s = math.sqrt(ds * ds - radius * radius)
