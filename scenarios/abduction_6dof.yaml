@@ -16,9 +16,10 @@
 #                                the inertial coupling m rho, the rate feedback answers with
 #                                muscle forces ~ M11 2 lambda / (2 cm moment arm) that exceed
 #                                the shell's tangential stiffness |F| / (r_g - r_h) at the
-#                                head's 25-90 Hz. DESIGN §7's 10 ms left no margin (s = 3 MPa,
-#                                lambda = 20 or r_g - r_h = 3 mm rattled); 30 ms keeps the
-#                                tracking poles at -5.4 and -14 +- 20j 1/s (0.09 deg RMS)
+#                                head's 25-90 Hz. DESIGN §7's 10 ms left no margin (started
+#                                seated, s = 3 MPa, lambda = 20 or r_g - r_h = 3 mm rattled
+#                                on); 30 ms keeps the tracking poles at -5.4 and
+#                                -14 +- 20j 1/s (0.09 deg RMS)
 #   min_activation 0.01        - resting muscle tone, f_min = 1 % f_max in eq. 13 (OpenSim's
 #                                Thelen 2003 / Millard 2012 muscles default to a minimum
 #                                activation of 0.01); ~120 N on the joint at rest
