@@ -70,6 +70,12 @@ def test_the_rest_rattle_is_driven_by_the_rate_feedback(tmp_path, built_fmus):
                                               "controller.rate_filter_time_constant=0.01"]) > 0.1
     assert resting_speed(tmp_path, "open_loop", [*no_tone, "controller.gain_lambda=0.01"]) < 0.01
     assert resting_speed(tmp_path, "filtered", no_tone) < 0.05
+    # the margin: dropped from the seated position onto stiffer cartilage (s = 3 MPa)
+    seated_stiff = ["arm.initial_hht_x=0", "arm.initial_hht_y=0", "arm.initial_hht_z=0",
+                    "contact.aggregate_modulus=3e6"]
+    short_filter = [*seated_stiff, "controller.rate_filter_time_constant=0.01"]
+    assert resting_speed(tmp_path, "stiff_10ms", short_filter) > 0.05
+    assert resting_speed(tmp_path, "stiff_30ms", seated_stiff) < 0.01
 
 
 def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):

@@ -8,9 +8,9 @@ geodesic (shortest path), found by unrolling the cylinder. An arc beyond three q
 of a turn is the modulo-2-pi arc flipping past 0 when an end lies on the surface (the
 middle deltoid's insertion on its stub): the path has lifted off and is taken straight
 (before, its length jumped from 0.14 to 0.25 m under external rotation). The data set's
-real wraps stay below 180 deg over the abduction (latissimus around the humerus). A double cylinder (two
-obstacles on one segment) is solved by alternating single wraps until the tangent points
-stop moving, which converges to the shortest path over both. The data set's "stub" is
+real wraps stay below 180 deg over the abduction (latissimus around the humerus). A double
+cylinder (two obstacles on one segment) is solved by alternating single wraps until the
+tangent points stop moving, which converges to the shortest path over both. The data set's "stub" is
 treated as its cylinder (its end cap is not modelled).
 """
 from __future__ import annotations
