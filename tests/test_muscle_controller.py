@@ -117,6 +117,30 @@ def test_abduction_moment_arms_lie_in_published_ranges():
         assert abduction_moment_arm(muscle, 15.0) < 0.0
 
 
+def test_desired_axial_rotation_follows_the_elevation_and_its_derivatives():
+    """theta_3d = ratio x HT(t): value, rate and acceleration against central differences."""
+    profile = AbductionProfile(start_time=0.5)
+    controller = ComputedTorqueController(ControllerSettings(
+        GEOMETRY, ArmInertia(), profile, axial_rotation_per_elevation=-0.2))
+    time, h = 3.0, 1e-5
+    angles, rates, accelerations = controller.desired(time)
+    assert angles[2] == pytest.approx(-0.2 * profile.elevation(time)[0], rel=1e-14)
+    before, after = controller.desired(time - h), controller.desired(time + h)
+    assert rates == pytest.approx((after[0] - before[0]) / (2 * h), rel=1e-7, abs=1e-12)
+    assert accelerations == pytest.approx((after[1] - before[1]) / (2 * h), rel=1e-6,
+                                          abs=1e-10)
+    assert controller.desired(0.2)[0] == pytest.approx(np.zeros(3))    # at rest before 0.5 s
+
+
+def test_muscle_tone_is_a_lower_bound_of_every_force():
+    optimization = StaticOptimization(PCSA, MAX_FORCE, min_activation=0.01)
+    for moment_map, torque in random_cases(50):
+        solution = optimization.solve(moment_map, torque)
+        assert solution.status == OPTIMAL
+        assert np.all(solution.forces >= 0.01 * MAX_FORCE * (1 - 1e-9))
+        assert np.linalg.norm(moment_map @ solution.forces - torque) < 1e-8
+
+
 def random_cases(count, seed=3):
     rng = np.random.default_rng(seed)
     for _ in range(count):

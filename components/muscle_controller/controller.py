@@ -1,16 +1,18 @@
 """Computed-torque muscle controller (paper §2.3, eqs. 9-13, Fig. 3).
 
 The rotations follow the desired trajectory q_rd(t) (`AbductionProfile`: 150 deg of
-scapular-plane thoracohumeral elevation mapped to GH angles by the rhythm, axial rotation
-and plane angle held at 0):
+scapular-plane thoracohumeral elevation HT mapped to GH angles by the rhythm, plane angle
+held at 0, axial rotation theta_3 = `axial_rotation_per_elevation` x HT):
 
     v      = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)            (eq. 12)
     tau_r  = [M(q) (v, 0) + h(q, q') - Q_contact]_r   = M11 v + L_r               (eqs. 9-10)
     W_g f  = tau_r,  f from the static optimisation                              (eq. 13)
 
 with the controller's own copy of the arm model (`common.rigid_body`) and the measured
-contact wrench. The translations are left free (q''_t = 0 in the feedforward). In 3-DOF
-mode the head is seated and the joint reaction is kept inside the stability cone.
+contact wrench. The translations are left free (q''_t = 0 in the feedforward: head
+accelerations reach the rotations through the inertial coupling, which is why the rates in
+the feedback are low-passed, docs/parameters.md). In 3-DOF mode the head is seated and the
+joint reaction is kept inside the stability cone.
 """
 from __future__ import annotations
 
