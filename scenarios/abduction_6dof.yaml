@@ -38,7 +38,9 @@
 #   initial_hht (-0.119, 1.806, 0.417) mm - the head's resting place: where it settles within
 #                                0.5 s from the seated position under tone and gravity (the
 #                                monolithic reference at t = 0.5 s); started seated, it
-#                                drops onto the cartilage with a 0.05 mm / 140 % transient
+#                                drops onto the cartilage with a 0.05 mm / 140 % transient.
+#                                For other radii or cartilage the 0.5-s rest settles the head
+#                                from there (or start seated: --set arm.initial_hht_y=0 ...)
 #   motion_start_time 0.5 s    - the arm rests 0.5 s before the paper's 7.2-s motion
 name: abduction_6dof
 components:
