@@ -16,10 +16,11 @@ from functools import cached_property
 
 import numpy as np
 
-from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, cross,
-                                 equations_of_motion, generalized_force, joint_reaction,
-                                 mechanical_energy, solve_accelerations)
+from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
+                                 generalized_force, joint_reaction, mechanical_energy,
+                                 solve_accelerations)
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from ..common.vectors import cross
 from .integrator import IntegrationStats, integrate
 
 ZERO3 = np.zeros(3)

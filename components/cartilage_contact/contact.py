@@ -22,8 +22,9 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..common.vectors import cross
 from .fossa import cartilage_coverage, inside_fossa
-from .patch import CapSamples, cap_half_angle, cross, sample_cap
+from .patch import CapSamples, cap_half_angle, sample_cap
 from .pressure import contact_pressure
 
 MINIMUM_RESOLUTION = 3
@@ -167,10 +168,7 @@ def integrate_samples(params: ContactParameters, centre, velocity, omega, sample
     radius = np.sqrt(points[0] ** 2 + points[1] ** 2 + points[2] ** 2)
     normals = points / radius
     penetration = radius - r_g
-    material_velocity = np.stack([                                    # v + omega x arm
-        velocity[0] + omega[1] * arm[2] - omega[2] * arm[1],
-        velocity[1] + omega[2] * arm[0] - omega[0] * arm[2],
-        velocity[2] + omega[0] * arm[1] - omega[1] * arm[0]])
+    material_velocity = velocity[:, None] + cross(omega, arm)        # v + omega x arm
     rate = (normals * material_velocity).sum(axis=0)
     pressure, dp_du, dp_drate = params.pressure(penetration, rate)
     coverage, coverage_gradient = params.coverage(normals)
@@ -238,11 +236,8 @@ class PressureGrid:
         reach = along + np.sqrt(np.maximum(along ** 2 - centre @ centre
                                            + params.humeral_head_radius ** 2, 0.0))
         arm = reach * normals - centre[:, None]
-        velocity, omega = np.asarray(head_velocity, float), np.asarray(angular_velocity, float)
-        material_velocity = np.stack([                                # v + omega x arm
-            velocity[0] + omega[1] * arm[2] - omega[2] * arm[1],
-            velocity[1] + omega[2] * arm[0] - omega[0] * arm[2],
-            velocity[2] + omega[0] * arm[1] - omega[1] * arm[0]])
+        material_velocity = (np.asarray(head_velocity, float)[:, None]       # v + omega x arm
+                             + cross(np.asarray(angular_velocity, float), arm))
         pressure, _, _ = params.pressure(reach - params.glenoid_radius,
                                          (normals * material_velocity).sum(axis=0))
         return np.where(self.on_sphere, pressure * self.coverage, 0.0).reshape(self.size,

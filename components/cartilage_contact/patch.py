@@ -19,6 +19,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..common.vectors import cross
+
 
 @dataclass(frozen=True)
 class CapSamples:
@@ -62,12 +64,6 @@ def orthonormal_frame(axis):
         norm = math.sqrt(x * x + z * z)
         first = np.array([-z / norm, 0.0, x / norm])
     return first, cross(axis, first)
-
-
-def cross(a, b):
-    """Cross product of two 3-vectors (np.cross costs ~15 us on 3-vectors)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 def sample_cap(axis, half_angle, humeral_head_radius, rings, azimuths) -> CapSamples:

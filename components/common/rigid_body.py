@@ -23,14 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .shoulder import UPWARD_AXIS_S, ShoulderGeometry, rotation_x, rotation_y, rotation_z
+from .vectors import cross
 
 X_AXIS = np.array([1.0, 0.0, 0.0])
-
-
-def cross(a, b):
-    """Cross product of 3-vectors (np.cross costs ~15 us on 3-vectors)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 def skew(a):

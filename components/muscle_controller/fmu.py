@@ -10,8 +10,7 @@ import numpy as np
 from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
-from ..common.fmi_adapter import ComponentError
-from ..common.fmi_adapter import ComponentSlave, Variable, vector
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from .controller import Command, ComputedTorqueController, ControllerSettings
 from .muscles import MUSCLES
 from .static_optimization import STATUS_NAMES

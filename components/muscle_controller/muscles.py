@@ -16,8 +16,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..common.rigid_body import cross, humerus_orientation
+from ..common.rigid_body import humerus_orientation
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
+from ..common.vectors import cross
 from .wrapping import Cylinder, wrap_cylinder, wrap_double
 
 MUSCLES = ("deltoid_anterior", "deltoid_middle", "deltoid_posterior", "supraspinatus",

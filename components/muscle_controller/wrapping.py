@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..common.rigid_body import cross
+from ..common.vectors import cross
 
 MAX_WRAP_ARC = 1.5 * math.pi
 
