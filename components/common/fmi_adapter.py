@@ -135,23 +135,25 @@ class ComponentSlave(Fmi2Slave):
 
     def get_real(self, vrs):
         """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics)."""
-        if self.outputs_stale and self.configured and self.failure is None:
-            self._guarded("compute outputs", self._refresh_outputs)
-        try:
-            return [float(self.values[self.real_names[vr]]) for vr in vrs]
-        except KeyError as error:
-            raise TypeError(f"Variable with valueReference={error} is not of type Real!") from None
+        self._refresh_if_stale()
+        return [float(self.values[name]) for name in self._real_names(vrs)]
 
     def set_real(self, vrs, values):
+        for name, value in zip(self._real_names(vrs), values):
+            self._write(name, value)
+
+    def _real_names(self, vrs):
         try:
-            for vr, value in zip(vrs, values):
-                self._write(self.real_names[vr], value)
+            return [self.real_names[vr] for vr in vrs]
         except KeyError as error:
             raise TypeError(f"Variable with valueReference={error} is not of type Real!") from None
 
-    def _read(self, name):
+    def _refresh_if_stale(self):
         if self.outputs_stale and self.configured and self.failure is None:
             self._guarded("compute outputs", self._refresh_outputs)
+
+    def _read(self, name):
+        self._refresh_if_stale()
         return self.values[name]
 
     def _write(self, name, value):
@@ -184,9 +186,12 @@ class ComponentSlave(Fmi2Slave):
                        + traceback.format_exc(limit=4))
         return False
 
+    def _configure_from_parameters(self):
+        self.configure({name: self.values[name] for name in self.parameter_names})
+
     def exit_initialization_mode(self):
         def setup():
-            self.configure({name: self.values[name] for name in self.parameter_names})
+            self._configure_from_parameters()
             self.configured = True
             self._refresh_outputs()
         self._guarded("initialisation", setup)
@@ -218,7 +223,7 @@ class ComponentSlave(Fmi2Slave):
             self.failure = data["failure"]
             self.outputs_stale = data["stale"]
             if self.configured:      # physics objects derive from the parameters
-                self.configure({name: self.values[name] for name in self.parameter_names})
+                self._configure_from_parameters()
             self.restore_internal_state(data["internal"])
         self._guarded("restore state", restore)
 

@@ -188,7 +188,4 @@ class AbductionProfile:
 
     def gh_elevation(self, time: float):
         """Desired GH elevation HT - beta(HT) and its first two time derivatives."""
-        elevation, rate, curvature = self.elevation(time)
-        beta, slope, bend = scapula_rotation(elevation, self.rhythm)
-        return (elevation - beta, (1.0 - slope) * rate,
-                (1.0 - slope) * curvature - bend * rate ** 2)
+        return tuple(ht - beta for ht, beta in zip(self.elevation(time), self.scapula(time)))
