@@ -40,6 +40,14 @@ def to_ns(seconds: float) -> int:
     return int(round(seconds * NS))
 
 
+def group(connections, key) -> dict:
+    """{key(c): [connections with that key]}, in first-seen order."""
+    groups = {}
+    for connection in connections:
+        groups.setdefault(key(connection), []).append(connection)
+    return groups
+
+
 @dataclass
 class StepRecord:
     time_ns: int          # start of the step
@@ -78,6 +86,14 @@ class Observer:
     def finish(self, summary: RunSummary) -> None: ...
 
 
+def notify(observers, summary: RunSummary, event, *args):
+    """Call `event` on every observer, timing it into `summary.observer_time`."""
+    start = clock.perf_counter()
+    for observer in observers:
+        getattr(observer, event)(*args)
+    summary.observer_time += clock.perf_counter() - start
+
+
 class Master:
     def __init__(self, scenario, observers=()):
         self.scenario = scenario
@@ -94,10 +110,7 @@ class Master:
 
     # ----- observers -------------------------------------------------------------------
     def notify(self, event, *args):
-        start = clock.perf_counter()
-        for observer in self.observers:
-            getattr(observer, event)(*args)
-        self.summary.observer_time += clock.perf_counter() - start
+        notify(self.observers, self.summary, event, *args)
 
     def drain_messages(self, time_ns):
         failures = []
@@ -112,9 +125,7 @@ class Master:
     # ----- value exchange ----------------------------------------------------------------
     def compile_transfers(self, connections) -> list:
         """[(read outputs, write inputs)] per (source, target) pair of `connections`."""
-        pairs = {}
-        for connection in connections:
-            pairs.setdefault((connection.source, connection.target), []).append(connection)
+        pairs = group(connections, lambda c: (c.source, c.target))
         return [(self.instances[source].reader([c.output for c in items]),
                  self.instances[target].writer([c.input for c in items]))
                 for (source, target), items in pairs.items()]
@@ -128,18 +139,12 @@ class Master:
                                           if c.target == name]) for name in self.order}
         self.coupling_readers = [
             (self.instances[source].reader([c.output for c in items]), items)
-            for source, items in self.group_by_source(self.scenario.connections)]
+            for source, items in group(self.scenario.connections,
+                                       lambda c: c.source).items()]
         self.snapshot_readers = {
             name: (self.instances[name].reader(self.logged[name]["inputs"]
                                                + self.logged[name]["outputs"]),
                    len(self.logged[name]["inputs"])) for name in self.instances}
-
-    @staticmethod
-    def group_by_source(connections):
-        groups = {}
-        for connection in connections:
-            groups.setdefault(connection.source, []).append(connection)
-        return groups.items()
 
     def exchange(self, transfers=None):
         """Set inputs from outputs in level order (consistent direct feedthrough)."""
@@ -172,13 +177,14 @@ class Master:
         self.summary.component_time[name] += clock.perf_counter() - start
         return status <= 1
 
-    def step_all(self, time_ns, step_ns, base_index=None) -> bool:
-        """One communication step of every instance due; False if any discarded."""
+    def step_all(self, time_ns, step_ns, multirate=False) -> bool:
+        """One communication step of every instance due (multi-rate: those whose own step,
+        `step_multiple` base steps, starts now); False if any discarded."""
         # Inputs are consistent at `time_ns` (exchanged at the end of the last step, or
         # restored with the FMU state after a rollback).
         jacobi = self.experiment["coupling"] == "jacobi"
         for name in self.order:
-            if base_index is not None:
+            if multirate:
                 if time_ns < self.next_step_time.get(name, 0):
                     continue
                 own = min(step_ns * self.multiples[name], self.stop_ns - time_ns)
@@ -214,7 +220,6 @@ class Master:
             worst = max(worst, abs(value - guess) / (atol + rtol * abs(value)))
         return worst
 
-
     # ----- main loop ------------------------------------------------------------------------
     def setup(self):
         start_time = self.experiment["start_time"]
@@ -222,14 +227,7 @@ class Master:
             instance = FmuInstance(spec.fmu, spec.name, description=spec.description)
             self.instances[spec.name] = instance
             instance.initialize(spec.parameters, start_time, self.experiment["stop_time"])
-        self.logged = {}
-        for spec in self.scenario.components:
-            self.logged[spec.name] = {
-                "inputs": [v.name for v in spec.description.modelVariables
-                           if v.causality == "input" and self.scenario.logged(spec.name, v.name)],
-                "outputs": [v.name for v in spec.description.modelVariables
-                            if v.causality == "output" and self.scenario.logged(spec.name, v.name)],
-            }
+        self.logged = self.scenario.logged_variables()
         self.compile()
         self.exchange()
 
@@ -239,9 +237,7 @@ class Master:
         self.stop_ns = to_ns(self.experiment["stop_time"])
         try:
             self.setup()
-            failures = self.drain_messages(self.time_ns)
-            if failures:
-                raise ComponentFailure(failures[0])
+            self.fail_if_errors(self.time_ns, None)
             self.notify("start", self)
             self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
                         self.snapshot())
@@ -278,16 +274,14 @@ class Master:
 
     def run_fixed(self):
         step_ns = to_ns(self.experiment["step"])
-        index = 0
         multirate = any(m > 1 for m in self.multiples.values())
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             h = min(step_ns, self.stop_ns - self.time_ns)
-            ok = self.step_all(self.time_ns, h, index if multirate else None)
+            ok = self.step_all(self.time_ns, h, multirate)
             self.fail_if_errors(self.time_ns, None if ok else
                                 f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s")
             self.accept(StepRecord(self.time_ns, h, 0.0, True, clock.perf_counter() - start))
-            index += 1
 
     def propose(self, h, error, previous_error):
         error = max(error, 1e-10)

@@ -20,7 +20,7 @@ from components.cartilage_contact.fmu import CartilageContact
 from components.muscle_controller.fmu import MuscleController
 
 from .graph import analyse
-from .master import NS, RunSummary, StepRecord, to_ns
+from .master import NS, RunSummary, StepRecord, notify, to_ns
 from .scenario import ScenarioError
 
 CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
@@ -67,12 +67,7 @@ class MonolithicRun:
             if slave.failure:
                 raise ScenarioError(slave.failure)
             self.slaves[identifier] = slave
-        self.logged = {spec.name: {
-            "inputs": [v.name for v in spec.description.modelVariables
-                       if v.causality == "input" and scenario.logged(spec.name, v.name)],
-            "outputs": [v.name for v in spec.description.modelVariables
-                        if v.causality == "output" and scenario.logged(spec.name, v.name)]}
-            for spec in scenario.components}
+        self.logged = scenario.logged_variables()
         self.summary = RunSummary(component_time={s.name: 0.0 for s in scenario.components})
         levels, _ = analyse(scenario.components, scenario.connections)
         by_name = {self.specs[k].name: slave for k, slave in self.slaves.items()}
@@ -80,10 +75,7 @@ class MonolithicRun:
                           for c in sorted(scenario.connections, key=levels.get)]
 
     def notify(self, event, *args):
-        start = clock.perf_counter()
-        for observer in self.observers:
-            getattr(observer, event)(*args)
-        self.summary.observer_time += clock.perf_counter() - start
+        notify(self.observers, self.summary, event, *args)
 
     def exchange(self):
         """Inputs of every slave from the others' outputs, in the master's dependency

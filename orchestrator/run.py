@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .graph import AlgebraicLoopError
+from .graph import AlgebraicLoopError, analyse
 from .master import Master, RunSummary
 from .mcap_log import McapLogger
 from .progress import ProgressBar
@@ -28,7 +28,7 @@ def prepare(scenario_path, overrides=(), output=None) -> Scenario:
         scenario_path = unpack_for_run(scenario_path)
     scenario = load_scenario(scenario_path, overrides, output)
     try:
-        Master(scenario)
+        analyse(scenario.components, scenario.connections)
     except AlgebraicLoopError as error:
         raise ScenarioError(f"{scenario.path}: connections: {error}") from None
     return scenario

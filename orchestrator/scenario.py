@@ -154,6 +154,14 @@ class Scenario:
         return (any(fnmatch.fnmatchcase(name, p) for p in self.logging["include"])
                 and not any(fnmatch.fnmatchcase(name, p) for p in self.logging["exclude"]))
 
+    def logged_variables(self) -> dict:
+        """{instance: {"inputs": [names], "outputs": [names]}} of the logged variables, in
+        modelDescription order."""
+        return {spec.name: {kind: [v.name for v in spec.description.modelVariables
+                                   if v.causality == causality and self.logged(spec.name, v.name)]
+                            for kind, causality in (("inputs", "input"), ("outputs", "output"))}
+                for spec in self.components}
+
 
 class _Located:
     """Maps a JSON-path-like key sequence to the YAML line it came from."""
