@@ -79,11 +79,7 @@ class FmuInstance:
             return lambda: []
         if {self.variables[n].type for n in names} != {"Real"}:
             return lambda: self.get_many(names)
-        count = len(names)
-        references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
-                                                    for n in names])
-        buffer = (fmi2Real * count)()
-        function, component = self.fmu._functions["fmi2GetReal"], self.fmu.component
+        function, component, references, count, buffer = self._real_call("fmi2GetReal", names)
 
         def read():
             status = function(component, references, count, buffer)
@@ -97,11 +93,7 @@ class FmuInstance:
         names = list(names)
         if not names or {self.variables[n].type for n in names} != {"Real"}:
             return lambda values: self.set(dict(zip(names, values)))
-        count = len(names)
-        references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
-                                                    for n in names])
-        buffer = (fmi2Real * count)()
-        function, component = self.fmu._functions["fmi2SetReal"], self.fmu.component
+        function, component, references, count, buffer = self._real_call("fmi2SetReal", names)
 
         def write(values):
             buffer[:] = values
@@ -109,6 +101,15 @@ class FmuInstance:
             if status > 1:
                 raise FMICallException(function="fmi2SetReal", status=status)
         return write
+
+    def _real_call(self, function_name, names):
+        """(C function, component, value references, count, value buffer) for a direct
+        fmi2Get/SetReal of `names` on preallocated ctypes arrays."""
+        count = len(names)
+        references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
+                                                    for n in names])
+        return (self.fmu._functions[function_name], self.fmu.component, references, count,
+                (fmi2Real * count)())
 
     def stepper(self):
         """A function do_step(t, h) -> fmi2Status calling fmi2DoStep directly."""

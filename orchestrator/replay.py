@@ -66,7 +66,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     start = resolved["experiment"]["start_time"]
     instance.initialize(parameters, start, resolved["experiment"]["stop_time"])
     input_names = list(recorded_inputs)
-    write = instance.writer(input_names) if input_names else (lambda values: None)
+    write = instance.writer(input_names)
     read = instance.reader(outputs)
     columns = [np.array(recorded_inputs[n]) for n in input_names]
     replayed = np.empty((len(times), len(outputs)))

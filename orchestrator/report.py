@@ -47,8 +47,9 @@ UPPER_BOUNDS = {"pa_range_mm", "max_medial_mm", "force_3dof_difference"}
 class Run:
     """The channels of one log the report needs, restricted to the motion."""
 
-    def __init__(self, path):
-        contents = read_log(path)
+    def __init__(self, path, contents=None):
+        """`contents`: the log as `read_log(path)` already returned it (else read here)."""
+        contents = read_log(path) if contents is None else contents
         self.path = Path(path)
         self.instances = {}
         for channel in contents.channels.values():

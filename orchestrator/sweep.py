@@ -149,7 +149,7 @@ def run_point(task) -> dict:
             log = read_log(log_path)
             for spec in sweep.metrics:
                 if spec == "report":
-                    values = metrics(Run(log_path), None)
+                    values = metrics(Run(log_path, log), None)
                     row.update({k: v for k, v in values.items() if isinstance(v, float)})
                 else:
                     name, value = channel_metric(log, spec)
