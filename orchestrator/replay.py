@@ -70,6 +70,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     read = instance.reader(outputs)
     columns = [np.array(recorded_inputs[n]) for n in input_names]
     replayed = np.empty((len(times), len(outputs)))
+    k = 0                                       # the sample a failure is reported at
     try:
         write([c[0] for c in columns])
         replayed[0] = read()
