@@ -5,9 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-
-class UserError(Exception):
-    """A mistake in what the user asked for: reported in one line, exit status 2."""
+from .errors import UserError
 
 
 def command_build(args) -> int:
@@ -38,12 +36,8 @@ def command_validate(args) -> int:
 def command_run(args) -> int:
     from .progress import summary_lines
     from .run import run
-    from .scenario import ScenarioError
-    try:
-        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
-                     monolithic=args.monolithic)
-    except ScenarioError as error:
-        raise UserError(str(error)) from None
+    result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
+                 monolithic=args.monolithic)
     for line in summary_lines(result.summary):
         print(line)
     print(f"log: {result.log_path}")
@@ -114,14 +108,10 @@ def command_paper(args) -> int:
     from .progress import summary_lines
     from .report import write_report
     from .run import run
-    from .scenario import ScenarioError
     results = []
     for scenario, progress in (("scenarios/abduction_6dof.yaml", True),
                                ("scenarios/abduction_3dof.yaml", False)):
-        try:
-            result = run(scenario, args.set or (), progress=progress and not args.quiet)
-        except ScenarioError as error:
-            raise UserError(str(error)) from None
+        result = run(scenario, args.set or (), progress=progress and not args.quiet)
         print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
         if result.summary.status != "finished":
             return 1
@@ -150,13 +140,10 @@ def command_report(args) -> int:
 
 
 def command_replay(args) -> int:
-    from .replay import ReplayError, plot, replay
+    from .replay import plot, replay
     if not Path(args.log).is_file():
         raise UserError(f"{args.log}: no such log")
-    try:
-        differences, times, pairs = replay(args.log, args.component, args.fmu, args.set or ())
-    except ReplayError as error:
-        raise UserError(str(error)) from None
+    differences, times, pairs = replay(args.log, args.component, args.fmu, args.set or ())
     print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
         print(f"{item.name:34s} {item.max_abs:12.4g} {item.max_rel:10.3g}")
@@ -168,22 +155,14 @@ def command_replay(args) -> int:
 
 
 def command_export_ssp(args) -> int:
-    from .scenario import ScenarioError
     from .ssp import export_ssp
-    try:
-        print(f"wrote {export_ssp(args.scenario, args.output, args.set or ())}")
-    except ScenarioError as error:
-        raise UserError(str(error)) from None
+    print(f"wrote {export_ssp(args.scenario, args.output, args.set or ())}")
     return 0
 
 
 def command_sweep(args) -> int:
-    from .scenario import ScenarioError
     from .sweep import run_sweep
-    try:
-        table, rows = run_sweep(args.sweep, args.scheduler, args.dask_workers)
-    except ScenarioError as error:
-        raise UserError(str(error)) from None
+    table, rows = run_sweep(args.sweep, args.scheduler, args.dask_workers)
     failed = sum(1 for r in rows if r.get("status") != "finished")
     print(f"{len(rows)} points ({failed} failed): {table}")
     return 0

@@ -17,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from .instance import FmuInstance
+from .errors import UserError
 from .mcap_log import read_log
 from .scenario import parse_override
 
 
-class ReplayError(Exception):
+class ReplayError(UserError):
     """The log lacks the component, or the FMU does not fit the recorded channels."""
 
 

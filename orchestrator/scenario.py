@@ -20,6 +20,7 @@ from fmpy import read_model_description
 from jsonschema import Draft202012Validator
 
 from .build import BuildError, discover, ensure_built
+from .errors import UserError
 
 NUMBER = {"type": "number"}
 POSITIVE = {"type": "number", "exclusiveMinimum": 0}
@@ -111,7 +112,7 @@ def safe_load(text):
     return yaml.load(text, Loader=ScenarioLoader)  # noqa: S506 - a SafeLoader subclass
 
 
-class ScenarioError(Exception):
+class ScenarioError(UserError):
     """An invalid scenario: the message is one line naming file, line and field."""
 
 

@@ -1,0 +1,6 @@
+"""The base of every error that is the user's mistake: `hht` prints it in one line and
+exits with status 2, without a traceback."""
+
+
+class UserError(Exception):
+    """A mistake in what the user asked for (scenario, log, component, FMU path)."""
