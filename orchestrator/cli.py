@@ -23,8 +23,7 @@ def command_validate(args) -> int:
     from fmpy.validation import validate_fmu
     status = 0
     for path in args.fmu:
-        if not Path(path).is_file():
-            raise UserError(f"{path}: no such FMU")
+        require_file(path, "FMU")
         problems = validate_fmu(path)
         print(f"{path}: {'valid' if not problems else f'{len(problems)} problem(s)'}")
         for problem in problems:
@@ -94,9 +93,13 @@ def command_schema(args) -> int:
     return 0
 
 
-def open_log(path, reader):
+def require_file(path, kind):
     if not Path(path).is_file():
-        raise UserError(f"{path}: no such log")
+        raise UserError(f"{path}: no such {kind}")
+
+
+def open_log(path, reader):
+    require_file(path, "log")
     try:
         return reader(path)
     except Exception as error:  # noqa: BLE001 - not an MCAP file at all
@@ -127,8 +130,8 @@ def command_paper(args) -> int:
 def command_report(args) -> int:
     from .report import write_report
     for path in (args.log, args.against):
-        if path and not Path(path).is_file():
-            raise UserError(f"{path}: no such log")
+        if path:
+            require_file(path, "log")
     try:
         folder, _ = write_report(args.log, args.against)
     except ValueError as error:
@@ -141,8 +144,7 @@ def command_report(args) -> int:
 
 def command_replay(args) -> int:
     from .replay import plot, replay
-    if not Path(args.log).is_file():
-        raise UserError(f"{args.log}: no such log")
+    require_file(args.log, "log")
     differences, times, pairs = replay(args.log, args.component, args.fmu, args.set or ())
     print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
