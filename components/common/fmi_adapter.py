@@ -76,6 +76,11 @@ def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0,
                  for axis, value in zip(axes, start))
 
 
+def not_real(missing: KeyError) -> TypeError:
+    """pythonfmu's error for a value reference that is not a Real variable."""
+    return TypeError(f"Variable with valueReference={missing} is not of type Real!")
+
+
 class ComponentSlave(Fmi2Slave):
     """Base of every hht-cosim FMU; subclasses set VARIABLES and the three hooks."""
 
@@ -136,17 +141,19 @@ class ComponentSlave(Fmi2Slave):
     def get_real(self, vrs):
         """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics)."""
         self._refresh_if_stale()
-        return [float(self.values[name]) for name in self._real_names(vrs)]
+        names, values = self.real_names, self.values
+        try:
+            return [float(values[names[vr]]) for vr in vrs]
+        except KeyError as error:
+            raise not_real(error) from None
 
     def set_real(self, vrs, values):
-        for name, value in zip(self._real_names(vrs), values):
-            self._write(name, value)
-
-    def _real_names(self, vrs):
+        names = self.real_names
         try:
-            return [self.real_names[vr] for vr in vrs]
+            for vr, value in zip(vrs, values):
+                self._write(names[vr], value)
         except KeyError as error:
-            raise TypeError(f"Variable with valueReference={error} is not of type Real!") from None
+            raise not_real(error) from None
 
     def _refresh_if_stale(self):
         if self.outputs_stale and self.configured and self.failure is None:
