@@ -21,9 +21,9 @@ def plot_moment_arms(path, glenoid_radius=0.032, humeral_head_radius=0.030):
         axes.plot(elevations, 1e3 * arms[:, k], label=muscle.replace("_", " "),
                   linestyle="-" if k < 6 else "--")
     axes.axhline(0.0, color="k", linewidth=0.6)
-    axes.set_xlabel("thoracohumeral elevation in the scapular plane [deg]")
+    axes.set_xlabel("thoracohumeral elevation in the scapular plane of the thorax [deg]")
     axes.set_ylabel("abduction moment arm [mm]  (> 0: abductor)")
-    axes.set_title("Moment arms about the GH elevation axis (path-length derivative = r x F)")
+    axes.set_title("Moment arms about the elevation axis (normal of the elevation plane)")
     axes.legend(fontsize=7, ncol=2)
     axes.grid(alpha=0.3)
     figure.tight_layout()

@@ -229,7 +229,8 @@ class Master:
             instance.initialize(spec.parameters, start_time, self.experiment["stop_time"])
         self.logged = self.scenario.logged_variables()
         self.compile()
-        self.exchange()
+        for _ in self.instances:          # initial values through every chain of connections
+            self.exchange()
 
     def run(self) -> RunSummary:
         wall_start = clock.perf_counter()

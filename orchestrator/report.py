@@ -67,7 +67,7 @@ class Run:
             raise ValueError(f"{path}: no ArmDynamics instance in the log")
         times, arm = self.instances[self.identifiers["ArmDynamics"]]
         elevation = np.degrees(np.array(arm["thoracohumeral_elevation"]))
-        moving = np.flatnonzero(elevation > 0.5)
+        moving = np.flatnonzero(elevation > elevation[0] + 0.5)
         self.start = max(int(moving[0]) - 1, 0) if moving.size else 0
         self.time = np.array(times)[self.start:]
         self.elevation = elevation[self.start:]

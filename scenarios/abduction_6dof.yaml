@@ -35,12 +35,16 @@
 #                                every 5 ms (step_multiple 2); against a 1 ms exchange the
 #                                HHT move by 3e-4 mm and the force by 9e-5 relative (the arm
 #                                integrates the contact linearised by its K and D in a step)
-#   initial_hht (-0.119, 1.806, 0.417) mm - the head's resting place: where it settles within
-#                                0.5 s from the seated position under tone and gravity (the
-#                                monolithic reference at t = 0.5 s); started seated, it
-#                                drops onto the cartilage with a 0.05 mm / 140 % transient.
+#   initial_hht (-0.068, 0.506, -0.219) mm - the head's resting place: where it settles
+#                                from the seated position under tone and gravity (12 s of
+#                                rest; a ~1 Hz sliding mode on the shell decays over ~5 s).
 #                                For other radii or cartilage the 0.5-s rest settles the head
-#                                from there (or start seated: --set arm.initial_hht_y=0 ...)
+#                                only partly (or start seated: --set arm.initial_hht_y=0 ...)
+#   elevation_plane 0 (default) - the arm is elevated in the thorax's scapular plane, the
+#                                vertical plane 28.5 deg anterior of the frontal plane, and
+#                                hangs vertically at rest (the arm's default initial angles);
+#                                1 = about the data set's tilted scapular-plane normal
+#                                (docs/results.md, sensitivity)
 #   motion_start_time 0.5 s    - the arm rests 0.5 s before the paper's 7.2-s motion
 name: abduction_6dof
 components:
@@ -55,7 +59,7 @@ components:
     parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
                  max_substep: 0.0025, contact_point_from_inputs: true,
                  relative_tolerance: 1.0e-5, absolute_tolerance: 1.0e-7,
-                 initial_hht_x: -0.119e-3, initial_hht_y: 1.806e-3, initial_hht_z: 0.417e-3}
+                 initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact
     fmu: CartilageContact
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}

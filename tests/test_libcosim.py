@@ -162,8 +162,10 @@ def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, com
 def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmus):
     # libcosim's one-pass transfer hands the arm a contact wrench evaluated one step
     # earlier; the arm linearises it about the head state it belongs to
-    # (contact_point_from_inputs), so the loop stays stable. The head's landing from its
-    # seated start differs by < 1 um and decays; over the motion (from 0.5 s) they agree.
+    # (contact_point_from_inputs), so the loop stays stable. Both masters propagate the
+    # initial values through the connections (libcosim in initialization mode, where our
+    # FMUs compute their outputs), so they agree from the first step: measured 1e-8 mm at
+    # rest, 7.8e-4 mm where the head moves fastest (0.7 s), 5 % of the 0.02 mm budget.
     from pathlib import Path
 
     from orchestrator.scenario import load_scenario
@@ -180,6 +182,5 @@ def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmu
     theirs = libcosim_series(load_scenario(path, overrides), "arm", outputs, 1200)
     times, series = read_log(run(path, overrides).log_path).series("/arm/outputs")
     ours = np.column_stack([series[n] for n in outputs])[1:]
-    loaded = np.array(times[1:]) >= 0.5          # the motion
-    assert np.abs(theirs - ours)[loaded][:, :3].max() < 0.02e-3 * 0.01   # 0.2 um
-    assert np.abs(theirs - ours)[loaded][:, 3].max() < 1e-4              # rad
+    assert np.abs(theirs - ours)[:, :3].max() < 0.02e-3 * 0.05   # 1 um
+    assert np.abs(theirs - ours)[:, 3].max() < 1e-5              # rad

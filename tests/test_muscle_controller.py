@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.common.motion import HANGING_GH_ANGLES
 from components.common.rigid_body import ArmInertia, humerus_orientation
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
@@ -129,7 +130,8 @@ def test_desired_axial_rotation_follows_the_elevation_and_its_derivatives():
     assert rates == pytest.approx((after[0] - before[0]) / (2 * h), rel=1e-7, abs=1e-12)
     assert accelerations == pytest.approx((after[1] - before[1]) / (2 * h), rel=1e-6,
                                           abs=1e-10)
-    assert controller.desired(0.2)[0] == pytest.approx(np.zeros(3))    # at rest before 0.5 s
+    # at rest before 0.5 s: the arm hangs vertically
+    assert controller.desired(0.2)[0] == pytest.approx(np.array(HANGING_GH_ANGLES), abs=1e-15)
 
 
 def test_muscle_tone_is_a_lower_bound_of_every_force():
@@ -192,7 +194,7 @@ def closed_loop(stability_constraint, duration=7.2, step=0.005):
     inertia, profile = ArmInertia(), AbductionProfile()
     plant = ArmPlant(PlantSettings(GEOMETRY, inertia, profile, translations_locked=True,
                                    max_substep=step),
-                     np.concatenate([[0.0, 0.0, 0.0], SEATED, np.zeros(6)]))
+                     np.concatenate([HANGING_GH_ANGLES, SEATED, np.zeros(6)]))
     controller = ComputedTorqueController(ControllerSettings(
         GEOMETRY, inertia, profile, stability_constraint=stability_constraint))
     errors, statuses, forces, cone_margins = [], [], [], []
@@ -215,7 +217,8 @@ def test_closed_loop_tracks_the_abduction_within_half_a_degree():
     errors, statuses, forces, _ = closed_loop(False)
     assert math.degrees(math.sqrt(np.mean(errors ** 2))) < 0.5
     assert np.all(statuses == OPTIMAL)
-    assert np.all(forces >= -1e-9) and np.all(forces <= MAX_FORCE * (1 + 1e-9))
+    # bounds hold to DAQP's primal tolerance (~1e-6 in activation f / f_max)
+    assert np.all(forces >= -1e-6 * MAX_FORCE) and np.all(forces <= MAX_FORCE * (1 + 1e-6))
 
 
 def test_three_dof_mode_keeps_the_reaction_inside_the_stability_cone():

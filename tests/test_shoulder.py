@@ -3,8 +3,6 @@
 import numpy as np
 import pytest
 
-from components.arm_dynamics.plant import ArmPlant, PlantSettings
-from components.common.rigid_body import ArmInertia
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, AbductionProfile,
                                         scapula_rotation, shoulder_data, shoulder_geometry)
 
@@ -62,13 +60,3 @@ def test_profile_has_zero_rate_and_acceleration_at_both_ends():
         beta = lambda t: profile.scapula(t)[1]
         assert profile.scapula(time)[2] == pytest.approx(
             (beta(time + h) - beta(time - h)) / (2 * h), rel=1e-5, abs=1e-9)
-
-
-def test_thoracohumeral_elevation_is_scapula_plus_gh_elevation():
-    profile = AbductionProfile()
-    plant = ArmPlant(PlantSettings(GEOMETRY, ArmInertia(), profile), np.zeros(12))
-    for time in (1.0, 3.6, 7.2):
-        plant.time = time
-        plant.state[0] = profile.gh_elevation(time)[0]
-        plant.state[3:6] = GEOMETRY.seated_head_in_joint
-        assert plant.elevation() == pytest.approx(profile.elevation(time)[0], abs=1e-12)

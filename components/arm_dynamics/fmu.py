@@ -10,6 +10,7 @@ import numpy as np
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.motion import HANGING_GH_ANGLES, shaft_elevation
 from ..common.rigid_body import mechanical_energy
 from .integrator import IntegrationError
 from .plant import ArmPlant, PlantSettings, StepLoads
@@ -50,7 +51,7 @@ VARIABLES = (
     Variable("hht_lateral", "output", 0.0, "m", "HHT along +z_J (lateral; medial < 0)",
              depends_on=()),
     Variable("thoracohumeral_elevation", "output", 0.0, "rad",
-             "Arm elevation in the scapular plane: scapula upward rotation + theta_1",
+             "Angle of the humeral shaft from the downward vertical of the thorax",
              depends_on=()),
     Variable("scapula_upward_rotation", "output", 0.0, "rad",
              "Prescribed scapula upward rotation (rhythm)", depends_on=()),
@@ -68,7 +69,9 @@ VARIABLES = (
     parameter("contact_point_from_inputs", False, "1",
               "Linearise the contact about contact_head_* (else about the arm's own state at "
               "the start of the step)"),
-    *(parameter(f"initial_gh_angle_{k}", 0.0, "rad", f"Initial theta_{k}") for k in (1, 2, 3)),
+    *(parameter(f"initial_gh_angle_{k}", start, "rad", f"Initial theta_{k} (default: the arm "
+                "hanging vertically, HT = 0 of common.motion)")
+      for k, start in zip((1, 2, 3), HANGING_GH_ANGLES)),
     *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
       for k in (1, 2, 3)),
     *vector("initial_hht", "parameter", "m", "Initial head offset from the seated position"),
@@ -132,7 +135,7 @@ class ArmDynamics(ComponentSlave):
         offset = state[3:6] - self.seated
         outputs = {
             "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
-            "hht_lateral": float(offset[2]), "thoracohumeral_elevation": plant.elevation(),
+            "hht_lateral": float(offset[2]), "thoracohumeral_elevation": shaft_elevation(kinematics.humerus_orientation),
             "scapula_upward_rotation": plant.scapula_rotation(), "kinetic_energy": float(kinetic),
             "potential_energy": float(potential),
             "integrator_substeps": int(plant.stats.accepted),

@@ -127,8 +127,3 @@ class ArmPlant:
     def scapula_rotation(self) -> float:
         settings = self.settings
         return settings.profile.scapula(self.time)[0] if settings.scapula_moves else 0.0
-
-    def elevation(self) -> float:
-        """Thoracohumeral elevation in the scapular plane: beta + theta_1 [rad] (both rotate
-        about the scapular-plane normal; the rhythm and the desired motion use this angle)."""
-        return self.scapula_rotation() + float(self.state[0])

@@ -95,9 +95,11 @@ class ComponentSlave(Fmi2Slave):
         self.values = {v.name: v.start for v in self.VARIABLES}
         self.input_names = [v.name for v in self.VARIABLES if v.causality == "input"]
         self.parameter_names = [v.name for v in self.VARIABLES if v.causality == "parameter"]
+        self.parameter_set = frozenset(self.parameter_names)
         self.output_names = [v.name for v in self.VARIABLES if v.causality == "output"]
         self.outputs_stale = True
         self.configured = False
+        self.initializing = False
         self.failure: Optional[str] = None
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
@@ -156,8 +158,14 @@ class ComponentSlave(Fmi2Slave):
             raise not_real(error) from None
 
     def _refresh_if_stale(self):
-        if self.outputs_stale and self.configured and self.failure is None:
+        if not self.outputs_stale or self.failure is not None:
+            return
+        if self.configured:
             self._guarded("compute outputs", self._refresh_outputs)
+        elif self.initializing:
+            # initialization mode: outputs follow the parameters and inputs set so far, so
+            # a master can propagate initial values through the connections
+            self._guarded("initialisation", self._setup)
 
     def _read(self, name):
         self._refresh_if_stale()
@@ -168,6 +176,8 @@ class ComponentSlave(Fmi2Slave):
         if self.values.get(name) != value:
             self.values[name] = value
             self.outputs_stale = True
+            if self.initializing and name in self.parameter_set:
+                self.configured = False          # rebuilt from the new value when next read
 
     def _refresh_outputs(self):
         inputs = {name: self.values[name] for name in self.input_names}
@@ -196,12 +206,20 @@ class ComponentSlave(Fmi2Slave):
     def _configure_from_parameters(self):
         self.configure({name: self.values[name] for name in self.parameter_names})
 
+    def _setup(self):
+        self._configure_from_parameters()
+        self.configured = True
+        self._refresh_outputs()
+
+    def enter_initialization_mode(self):
+        self.initializing = True
+
     def exit_initialization_mode(self):
-        def setup():
-            self._configure_from_parameters()
-            self.configured = True
-            self._refresh_outputs()
-        self._guarded("initialisation", setup)
+        self.initializing = False
+        if not self.configured:
+            self._guarded("initialisation", self._setup)
+        else:
+            self._refresh_if_stale()
 
     def do_step(self, current_time, step_size):
         if self.failure is not None:

@@ -1,8 +1,8 @@
 """Computed-torque muscle controller (paper §2.3, eqs. 9-13, Fig. 3).
 
-The rotations follow the desired trajectory q_rd(t) (`AbductionProfile`: 150 deg of
-scapular-plane thoracohumeral elevation HT mapped to GH angles by the rhythm, plane angle
-held at 0, axial rotation theta_3 = `axial_rotation_per_elevation` x HT):
+The rotations follow the desired trajectory q_rd(t) (`common.motion.DesiredMotion`: 150 deg
+of thoracohumeral elevation HT in the thorax's scapular plane, the scapula on the rhythm,
+axial rotation theta_3 = `axial_rotation_per_elevation` x HT):
 
     v      = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)            (eq. 12)
     tau_r  = [M(q) (v, 0) + h(q, q') - Q_contact]_r   = M11 v + L_r               (eqs. 9-10)
@@ -22,6 +22,7 @@ import numpy as np
 
 from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
                                  generalized_force)
+from ..common.motion import THORAX_SCAPULAR_PLANE, DesiredMotion
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
 from .muscles import muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
@@ -40,6 +41,7 @@ class ControllerSettings:
     rate_filter_time_constant: float = 0.0    # s, first-order low-pass on q'_r in eq. 12
     min_activation: float = 0.0               # f_min / f_max of eq. 13 (muscle tone)
     axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
+    elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
 
 
 @dataclass
@@ -59,6 +61,9 @@ class ComputedTorqueController:
         self.settings = settings
         pcsa, max_force, self.share = muscle_properties()
         self.optimization = StaticOptimization(pcsa, max_force, settings.min_activation)
+        self.desired = DesiredMotion(settings.geometry, settings.profile,
+                                     settings.axial_rotation_per_elevation,
+                                     settings.elevation_plane)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
 
@@ -73,11 +78,6 @@ class ComputedTorqueController:
         self.filtered_rates = self.filtered_rates + weight * (np.asarray(rates) - self.filtered_rates)
         self.filter_time = time
         return self.filtered_rates
-
-    def desired(self, time):
-        profile, ratio = self.settings.profile, self.settings.axial_rotation_per_elevation
-        return tuple(np.array([gh, 0.0, ratio * ht]) for gh, ht in
-                     zip(profile.gh_elevation(time), profile.elevation(time)))
 
     def command(self, time, q, q_rate, contact_force, contact_moment) -> Command:
         settings = self.settings

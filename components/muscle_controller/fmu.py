@@ -11,6 +11,7 @@ from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
 from .controller import Command, ComputedTorqueController, ControllerSettings
 from .muscles import MUSCLES
 from .static_optimization import STATUS_NAMES
@@ -54,6 +55,8 @@ VARIABLES = (
               "Lower bound f_min / f_max of every muscle in eq. 13 (resting tone)", 0.0, 1.0),
     parameter("axial_rotation_per_elevation", 0.0, "1",
               "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
+    parameter("elevation_plane", THORAX_SCAPULAR_PLANE, "1", "Plane of the abduction: " + ", ".join(
+        f"{k} = {v}" for k, v in ELEVATION_PLANES.items())),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
 )
@@ -70,13 +73,17 @@ class MuscleController(ComponentSlave):
         r_h = p["humeral_head_radius"]
         if not 0.0 <= p["min_activation"] < 1.0:
             raise ComponentError("min_activation", f"must be in [0, 1), got {p['min_activation']}")
+        if p["elevation_plane"] not in ELEVATION_PLANES:
+            raise ComponentError("elevation_plane", f"must be one of {sorted(ELEVATION_PLANES)}, "
+                                 f"got {p['elevation_plane']}")
         self.controller = ComputedTorqueController(ControllerSettings(
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
             p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
-            p["min_activation"], p["axial_rotation_per_elevation"]))
+            p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"]))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
+        self.stepped = False
         self.time = 0.0
         self.fallbacks = 0
 
@@ -101,7 +108,11 @@ class MuscleController(ComponentSlave):
         return command
 
     def compute_outputs(self, inputs):
-        if self.command is None:
+        if not self.stepped:
+            # before the first step the held sample follows the inputs at the start time, so
+            # a master that propagates the initial values (in any order) hands the arm the
+            # forces of the consistent initial state
+            self.controller.filtered_rates = None
             self.command = self.sample(self.time, inputs)
         command = self.command
         outputs = {f"force_{m}": float(f) for m, f in zip(MUSCLES, command.forces)}
@@ -117,13 +128,14 @@ class MuscleController(ComponentSlave):
     def advance(self, time, step):
         self.command = self.sample(time, {n: self.values[n] for n in self.input_names})
         self.time = time + step
+        self.stepped = True
 
     def internal_state(self):
         if not self.configured:
             return {}
         command = self.command
         rates = self.controller.filtered_rates
-        return {"time": self.time, "fallbacks": self.fallbacks,
+        return {"time": self.time, "fallbacks": self.fallbacks, "stepped": self.stepped,
                 "filter": None if rates is None else [rates.tolist(), self.controller.filter_time],
                 "command": None if command is None
                 else [command.forces.tolist(), command.force.tolist(), command.moment.tolist(),
@@ -134,6 +146,7 @@ class MuscleController(ComponentSlave):
         if not state:
             return
         self.time, self.fallbacks = state["time"], state["fallbacks"]
+        self.stepped = state["stepped"]
         if state["filter"] is not None:
             self.controller.filtered_rates = np.array(state["filter"][0])
             self.controller.filter_time = state["filter"][1]

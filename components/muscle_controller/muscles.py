@@ -16,8 +16,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..common.motion import UP, DesiredMotion, elevation_direction
 from ..common.rigid_body import humerus_orientation
-from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
+from ..common.shoulder import (T_FROM_DATA_THORAX, ShoulderGeometry, scapula_rotation,
+                              shoulder_data)
 from ..common.vectors import cross
 from .wrapping import Cylinder, wrap_cylinder, wrap_double
 
@@ -170,15 +172,16 @@ def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, transla
 
 
 def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations):
-    """Moment arm [m] of every muscle about the elevation axis (d theta_1) along the
-    desired scapular-plane abduction, at thoracohumeral elevations `elevations` [rad]:
-    rows = elevations, columns = MUSCLES (positive = abductor)."""
-    from ..common.shoulder import scapula_rotation
+    """Moment arm [m] of every muscle about the horizontal normal of the elevation plane
+    (`common.motion`) along the desired abduction, at thoracohumeral elevations
+    `elevations` [rad]: rows = elevations, columns = MUSCLES (positive = abductor)."""
+    motion = DesiredMotion(geometry, profile)
+    axis_in_thorax = np.cross(-UP, elevation_direction(geometry))
     rows = []
     for elevation in elevations:
         beta = scapula_rotation(elevation, profile.rhythm)[0]
-        angles = np.array([elevation - beta, 0.0, 0.0])
+        angles = motion.angles_at(elevation)
         muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint)
-        _, elevation_axis, _, _ = humerus_orientation(geometry, angles)
-        rows.append(elevation_axis @ (geometry.joint_axes_in_scapula @ muscles.moment_map))
+        axis = geometry.scapula_orientation(beta).T @ axis_in_thorax
+        rows.append(axis @ (geometry.joint_axes_in_scapula @ muscles.moment_map))
     return np.array(rows)
