@@ -7,6 +7,7 @@ from scipy.optimize import minimize
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
 from components.cartilage_contact.contact import ContactParameters, evaluate_contact
+from components.common.motion import DesiredMotion
 from components.common.rigid_body import (ArmInertia, arm_kinematics, base_motion,
                                           equations_of_motion, gh_angle_jacobian_condition,
                                           mechanical_energy)
@@ -150,15 +151,16 @@ def test_equations_agree_with_independent_newton_euler(seed):
 
 def test_mass_matrix_is_spd_and_the_angles_regular_over_the_abduction():
     rng = np.random.default_rng(7)
+    motion = DesiredMotion(GEOMETRY, PROFILE, -0.2)          # the scenario's trajectory
     for time in np.linspace(0.0, PROFILE.duration, 73):
-        angles = [PROFILE.gh_elevation(time)[0], 0.0, 0.0]
+        angles = motion(time)[0]
         state = np.concatenate([angles, SEATED, rng.normal(size=6)])
         _, (mass_matrix, _) = primary(time, state)
         assert np.array_equal(mass_matrix, mass_matrix.T) or np.allclose(
             mass_matrix, mass_matrix.T, rtol=0, atol=1e-15)
         eigenvalues = np.linalg.eigvalsh(mass_matrix)
         assert eigenvalues.min() > 1e-3 and eigenvalues.max() / eigenvalues.min() < 1e4
-        assert gh_angle_jacobian_condition(GEOMETRY, angles) > 0.99
+        assert gh_angle_jacobian_condition(GEOMETRY, angles) > 0.98    # ~ cos(theta_2)
     # ... the sequence degenerates only as the middle angle nears 90 deg, outside the motion
     # (not exactly: the shaft axis is 3 deg off Z_S in the rest pose).
     middle = np.linspace(0.0, math.pi, 1801)
