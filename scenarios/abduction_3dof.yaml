@@ -8,7 +8,7 @@ components:
   - name: controller
     fmu: MuscleController
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.03,
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2, stability_constraint: true}
     step_multiple: 5
   - name: arm

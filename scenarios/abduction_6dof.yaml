@@ -10,16 +10,18 @@
 #                                ~critical damping 2 sqrt(k m) over the loaded area (§5)
 #   gain_lambda 10 1/s         - DESIGN §7 (lambda = 20 chattered with light damping)
 #   surface_resolution 6 rings - 1e-9 relative quadrature error (docs/architecture.md §4)
-#   rate_filter_time_constant 30 ms - low-pass on the rates in the eq. 12 feedback. The rest
+#   rate_filter_time_constant 50 ms - low-pass on the rates in the eq. 12 feedback. The rest
 #                                rattle of the head is driven by this feedback (with lambda
 #                                -> 0 it vanishes): head accelerations rotate the arm through
 #                                the inertial coupling m rho, the rate feedback answers with
 #                                muscle forces ~ M11 2 lambda / (2 cm moment arm) that exceed
 #                                the shell's tangential stiffness |F| / (r_g - r_h) at the
-#                                head's 25-90 Hz. DESIGN §7's 10 ms left no margin (started
-#                                seated, s = 3 MPa, lambda = 20 or r_g - r_h = 3 mm rattled
-#                                on); 30 ms keeps the tracking poles at -5.4 and
-#                                -14 +- 20j 1/s (0.09 deg RMS)
+#                                head's 25-90 Hz. The hanging arm loads the joint lightly
+#                                (65 N): with DESIGN §7's 10 ms the head bounces at 56 mm/s,
+#                                with 30 ms it rests but c = 2 MPa s/m, r_g - r_h = 3 mm or
+#                                s = 3 MPa rattle on at 60-80 mm/s; 50 ms settles them
+#                                (lambda = 20 still rattles, 35 mm/s). Tracking poles
+#                                -4.7 and -7.7 +- 19j 1/s
 #   min_activation 0.01        - resting muscle tone, f_min = 1 % f_max in eq. 13 (OpenSim's
 #                                Thelen 2003 / Millard 2012 muscles default to a minimum
 #                                activation of 0.01); ~120 N on the joint at rest
@@ -51,7 +53,7 @@ components:
   - name: controller
     fmu: MuscleController
     parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.03,
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2}
     step_multiple: 2
   - name: arm

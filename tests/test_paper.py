@@ -56,23 +56,35 @@ def test_the_head_rests_still_before_the_motion(short_runs):
     assert speed[times < 0.5].max() < 1e-3                  # m/s
 
 
-def resting_speed(folder, name, overrides):
-    log = run(SCENARIO, [*overrides, "experiment.stop_time=0.5"], folder / f"{name}.mcap")
+def resting_speed(folder, name, overrides, stop_time=0.5):
+    """Largest head speed [m/s] over the last 0.2 s of a rest of `stop_time` seconds."""
+    log = run(SCENARIO, [*overrides, f"experiment.stop_time={stop_time}",
+                         "arm.motion_start_time=10", "controller.motion_start_time=10"],
+              folder / f"{name}.mcap")
     times, speed = head_speed(log.log_path)
-    return speed[times >= 0.3].max()                         # m/s, arm at rest
+    return speed[times >= stop_time - 0.2].max()
 
 
 def test_the_rest_rattle_is_driven_by_the_rate_feedback(tmp_path, built_fmus):
     """DESIGN §7 / docs/parameters.md: from its resting place the head bounces with the
     unfiltered or 10-ms-filtered rate feedback, not without feedback (lambda -> 0), and
-    not with the scenario's 30 ms filter (measured: 0.32, 0.056, 4e-6, < 1e-3 m/s)."""
+    not with the scenario's 50 ms filter (measured: 0.32, 0.056, 4e-6, < 1e-4 m/s)."""
     assert resting_speed(tmp_path, "unfiltered",
                          ["controller.rate_filter_time_constant=0"]) > 0.1
     assert resting_speed(tmp_path, "filter_10ms",
                          ["controller.rate_filter_time_constant=0.01"]) > 0.02
     assert resting_speed(tmp_path, "open_loop", ["controller.gain_lambda=0.01",
                                                  "controller.rate_filter_time_constant=0"]) < 1e-4
-    assert resting_speed(tmp_path, "filter_30ms", []) < 1e-3
+    assert resting_speed(tmp_path, "filter_50ms", []) < 1e-3
+
+
+def test_the_50_ms_rate_filter_keeps_a_margin_where_30_ms_does_not(tmp_path, built_fmus):
+    """With lighter contact damping (c = 2 MPa s/m) the head rattles on with a 30 ms filter
+    (measured 81 mm/s after 2 s) and settles with the scenario's 50 ms (0.01 mm/s)."""
+    light = ["contact.damping_coefficient=2e6"]
+    assert resting_speed(tmp_path, "light_30ms",
+                         [*light, "controller.rate_filter_time_constant=0.03"], 2.0) > 0.02
+    assert resting_speed(tmp_path, "light_50ms", light, 2.0) < 1e-3
 
 
 def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):

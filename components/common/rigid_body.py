@@ -62,11 +62,10 @@ class BaseMotion:
 def base_motion(geometry: ShoulderGeometry, beta: float, beta_rate: float,
                 beta_acceleration: float) -> BaseMotion:
     scapula = geometry.scapula_orientation(beta)
-    origin = geometry.scapula_point_in_thorax(geometry.joint_origin_in_scapula, beta)
-    pivot = geometry.scapula_point_in_thorax(geometry.pivot_in_scapula, beta)
+    lever = scapula @ geometry.joint_origin_from_pivot              # o_J - AC, in T
+    origin = geometry.pivot_in_thorax + lever
     axis = geometry.upward_axis_in_thorax
     omega, omega_dot = beta_rate * axis, beta_acceleration * axis
-    lever = origin - pivot
     velocity = cross(omega, lever)
     return BaseMotion(scapula @ geometry.joint_axes_in_scapula, scapula, origin, velocity,
                       cross(omega_dot, lever) + cross(omega, velocity), omega, omega_dot)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -86,6 +86,11 @@ class ShoulderGeometry:
         """Glenoid sphere centre GC + r_g n."""
         return self.glenoid_centre_in_scapula + self.glenoid_radius * self.glenoid_normal_in_scapula
 
+    @cached_property
+    def joint_origin_from_pivot(self) -> np.ndarray:
+        """Glenoid sphere centre relative to the AC pivot, S coordinates."""
+        return self.joint_origin_in_scapula - self.pivot_in_scapula
+
     @property
     def seated_head_in_joint(self) -> np.ndarray:
         """Seated head centre -(r_g - r_h) z_J."""
@@ -95,13 +100,17 @@ class ShoulderGeometry:
         """R_TS after an upward rotation (rad) about -Y_S."""
         return self.scapula_rest_in_thorax @ rotation_y(-upward_rotation)
 
+    @cached_property
+    def pivot_in_thorax(self) -> np.ndarray:
+        """The AC pivot in T (fixed: the upward rotation turns about it)."""
+        return self.gh_rest_in_thorax + self.scapula_rest_in_thorax @ self.pivot_in_scapula
+
     def scapula_point_in_thorax(self, point_in_scapula, upward_rotation: float) -> np.ndarray:
         """Position in T of a scapula-fixed point (S coordinates) for a given rotation."""
-        pivot = self.gh_rest_in_thorax + self.scapula_rest_in_thorax @ self.pivot_in_scapula
-        return pivot + self.scapula_orientation(upward_rotation) @ (
+        return self.pivot_in_thorax + self.scapula_orientation(upward_rotation) @ (
             np.asarray(point_in_scapula) - self.pivot_in_scapula)
 
-    @property
+    @cached_property
     def upward_axis_in_thorax(self) -> np.ndarray:
         """Axis of the upward rotation in T (fixed in T and in S)."""
         return self.scapula_rest_in_thorax @ UPWARD_AXIS_S
