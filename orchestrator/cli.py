@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -275,5 +276,17 @@ def main(argv=None) -> int:
         return 130
 
 
+def console_main():
+    """The `hht` command: main(), then an exit that skips the interpreter's teardown. The
+    pythonfmu FMUs run in this process, and once in ~45 full runs here the teardown after a
+    finished run aborted with "corrupted double-linked list" (the log already complete;
+    pythonfmu issue #228 reports the same after fmpy simulations). Everything is written and
+    closed by then, so nothing is lost by skipping it."""
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()

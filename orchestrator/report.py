@@ -95,6 +95,10 @@ class Run:
 
 def metrics(run: Run, other: Run | None) -> dict:
     settled = run.elevation >= SETTLED_ELEVATION_DEG
+    if not settled.any():
+        reached = float(run.elevation.max()) if run.elevation.size else 0.0
+        raise ValueError(f"{run.path}: the arm reaches {reached:.1f} deg only; the paper's "
+                         f"numbers are taken over elevations >= {SETTLED_ELEVATION_DEG:g} deg")
     elevation = run.elevation[settled]
     superior = 1e3 * run.arm("hht_superior")[settled]
     anterior = 1e3 * run.arm("hht_anterior")[settled]

@@ -1,5 +1,7 @@
 """The paper end to end: co-simulation against the monolithic reference, reruns, report."""
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -106,6 +108,16 @@ def test_a_rerun_gives_bit_identical_channels(tmp_path, built_fmus):
     assert {m[1]["child_frame_id"] for m in first.messages["/tf"]} == {"joint", "humerus"}
     steps = [m[1][:4] for m in first.messages["/master/step"]]
     assert steps == [m[1][:4] for m in second.messages["/master/step"]]
+
+
+def test_report_of_a_log_without_the_motion_says_so(tmp_path, built_fmus):
+    log = run(SCENARIO, ["experiment.stop_time=0.1"], tmp_path / "rest.mcap").log_path
+    with pytest.raises(ValueError, match="reaches 0.0 deg only"):
+        write_report(log)
+    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "report", str(log)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "reaches 0.0 deg only" in result.stderr
 
 
 def test_report_writes_figures_metrics_and_table(short_runs):
