@@ -89,3 +89,27 @@ def test_bad_parameters_give_an_error_status_naming_them(fmu, name, value):
         arm.fmu.doStep(0.0, 0.005)
     assert arm.errors() and all(name in e for e in arm.errors())
     arm.close()
+
+
+def test_outputs_follow_parameters_and_inputs_in_initialization_mode(fmu, built_fmus):
+    """FMI 2.0: a master may read outputs in initialization mode to propagate initial
+    values; they follow what it has set so far (and a later parameter rebuilds them)."""
+    arm = FmuInstance(fmu, "arm")
+    arm.fmu.setupExperiment(startTime=0.0)
+    arm.fmu.enterInitializationMode()
+    arm.set({"initial_gh_angle_1": 0.3})
+    assert arm.get("gh_angle_1") == 0.3
+    arm.set({"initial_gh_angle_1": 0.5})
+    assert arm.get("gh_angle_1") == 0.5
+    arm.fmu.exitInitializationMode()
+    assert arm.get("gh_angle_1") == 0.5
+    arm.close()
+    controller = FmuInstance(built_fmus / "MuscleController.fmu", "controller")
+    controller.fmu.setupExperiment(startTime=0.0)
+    controller.fmu.enterInitializationMode()
+    unloaded = controller.get("force_deltoid_middle")
+    controller.set({"gh_angle_1": 0.4})          # the arm raised 23 deg above its target
+    raised = controller.get("force_deltoid_middle")
+    controller.fmu.exitInitializationMode()
+    assert raised != unloaded and controller.get("force_deltoid_middle") == raised
+    controller.close()
