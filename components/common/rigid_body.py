@@ -14,7 +14,7 @@ Orientation of the humerus in the scapula (docs/arm_dynamics.md §1):
     R_SH = R_y(-theta_1) R_x(theta_2) R_SH0 R_z(theta_3)
 theta_1: elevation about the scapular-plane normal -Y_S; theta_2: about the elevated
 X_S axis; theta_3: axial rotation about the humeral shaft. The sequence is singular only at
-theta_2 = +-90 deg, far from scapular-plane abduction (theta_2 ~ 0).
+theta_2 = +-90 deg, far from scapular-plane abduction (|theta_2| < 10 deg).
 """
 from __future__ import annotations
 

@@ -21,7 +21,9 @@ normal of the scapular plane (-Y_S) through the acromioclavicular joint, by
   finite (shifted so that beta(0) = 0; beta(150 deg) = 39.996 deg);
 * DE_GROOT_BRAND: beta = 0.396 HT, the lateral-rotation slope of de Groot & Brand 2001
   (their protraction and tilt terms are not applied).
-The humerus and the scapula rotate about the same axis, so HT = beta + GH elevation.
+The desired motion (common.motion) keeps the shaft in the thorax's scapular plane at HT;
+rotating the humerus about the scapula's own axis instead gives HT = beta + theta_1
+(`AbductionProfile.gh_elevation`, the data-set-plane option).
 """
 from __future__ import annotations
 
