@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from components.common.motion import (DATA_SCAPULAR_PLANE, HANGING_GH_ANGLES, UP,
+from components.common.motion import (DATA_SCAPULAR_PLANE, HANGING_GH_ANGLES,
+                                      TERRIER_SCAPULAR_PLANE, UP,
                                       DesiredMotion, elevation_direction, shaft_elevation)
 from components.common.rigid_body import ArmInertia, humerus_orientation
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, AbductionProfile,
@@ -91,3 +92,14 @@ def test_rates_and_accelerations_match_central_differences():
         np.testing.assert_allclose(accelerations, (after[1] - before[1]) / (2 * h),
                                    rtol=1e-6, atol=1e-8)
     np.testing.assert_allclose(motion(0.2)[0], HANGING_GH_ANGLES, atol=1e-15)
+
+
+def test_the_terrier_plane_option_is_the_vertical_plane_51_deg_anterior():
+    direction = elevation_direction(GEOMETRY, TERRIER_SCAPULAR_PLANE)
+    assert np.degrees(np.arctan2(direction[0], direction[2])) == pytest.approx(51.0, abs=0.1)
+    motion = DesiredMotion(GEOMETRY, AbductionProfile(), 0.0, TERRIER_SCAPULAR_PLANE)
+    normal = np.cross(UP, direction)
+    for elevation in np.radians([30.0, 90.0, 150.0]):
+        humerus = humerus_in_thorax(motion.angles_at(elevation), elevation)
+        assert humerus[:, 2] @ normal == pytest.approx(0.0, abs=1e-12)
+        assert shaft_elevation(humerus) == pytest.approx(elevation, abs=1e-12)

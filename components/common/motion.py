@@ -11,7 +11,9 @@ arm moves in a vertical plane and hangs vertically at HT = 0.
 The data set's scapular-plane normal Y_S is tilted 8.9 deg from the horizontal; rotating
 about it (`DATA_SCAPULAR_PLANE`, theta_2 = 0, the VHP rest pose at HT = 0) moves the arm in
 a tilted plane, where gravity keeps a constant 1.8 N m out-of-plane torque that the
-posterior deltoid has to hold. It is kept as an option to compare with.
+posterior deltoid has to hold. It is kept as an option to compare with, and so is the
+vertical plane through the Terrier et al. 2014 scapular plane (S1-AI-TS, the frame of the
+data set's glenoid version; `TERRIER_SCAPULAR_PLANE`, 51 deg anterior of the frontal plane).
 """
 from __future__ import annotations
 
@@ -22,17 +24,22 @@ import numpy as np
 from .shoulder import (AbductionProfile, ShoulderGeometry, rotation_x, scapula_rotation,
                        shoulder_geometry)
 
-THORAX_SCAPULAR_PLANE, DATA_SCAPULAR_PLANE = 0, 1
-ELEVATION_PLANES = {THORAX_SCAPULAR_PLANE: "vertical plane through the scapular plane's "
-                    "horizontal line", DATA_SCAPULAR_PLANE: "about the data set's scapular-"
-                    "plane normal (tilted 8.9 deg), theta_2 = 0"}
+THORAX_SCAPULAR_PLANE, DATA_SCAPULAR_PLANE, TERRIER_SCAPULAR_PLANE = 0, 1, 2
+ELEVATION_PLANES = {
+    THORAX_SCAPULAR_PLANE: "vertical plane through the scapular plane's horizontal line",
+    DATA_SCAPULAR_PLANE: "about the data set's scapular-plane normal (tilted 8.9 deg)",
+    TERRIER_SCAPULAR_PLANE: "vertical plane through the Terrier 2014 scapular plane"}
 UP = np.array([0.0, 1.0, 0.0])               # y_T, superior
 STENCIL_STEP = 1e-3                          # rad of HT, 5-point derivatives (error < 1e-9)
 
 
-def elevation_direction(geometry: ShoulderGeometry) -> np.ndarray:
-    """Horizontal, lateral unit vector of the scapular plane at rest, in T."""
-    normal = geometry.scapula_rest_in_thorax @ np.array([0.0, 1.0, 0.0])
+def elevation_direction(geometry: ShoulderGeometry,
+                        plane: int = THORAX_SCAPULAR_PLANE) -> np.ndarray:
+    """Horizontal, lateral unit vector of a scapular plane at rest, in T: the data set's
+    (X_S-Z_S, i.e. TS-AA-AI) or, for TERRIER_SCAPULAR_PLANE, S1-AI-TS."""
+    normal = geometry.scapula_rest_in_thorax @ (
+        geometry.terrier_plane_normal_in_scapula if plane == TERRIER_SCAPULAR_PLANE
+        else np.array([0.0, 1.0, 0.0]))
     direction = np.cross(UP, normal)
     direction /= np.linalg.norm(direction)
     return direction if direction[2] > 0.0 else -direction
@@ -46,11 +53,14 @@ def shaft_elevation(humerus_in_thorax) -> float:
 
 
 def gh_angles_for_elevation(geometry: ShoulderGeometry, elevation: float,
-                            upward_rotation: float) -> tuple:
-    """(theta_1, theta_2) that put the shaft at `elevation` in the thorax's scapular plane,
-    the scapula rotated upward by `upward_rotation` (sequence of docs/arm_dynamics.md:
-    theta_3 turns about the shaft and leaves it in place)."""
-    proximal = math.cos(elevation) * UP - math.sin(elevation) * elevation_direction(geometry)
+                            upward_rotation: float, direction=None) -> tuple:
+    """(theta_1, theta_2) that put the shaft at `elevation` in the vertical plane through
+    the horizontal `direction` (default: the thorax's scapular plane), the scapula rotated
+    upward by `upward_rotation` (sequence of docs/arm_dynamics.md: theta_3 turns about the
+    shaft and leaves it in place)."""
+    if direction is None:
+        direction = elevation_direction(geometry)
+    proximal = math.cos(elevation) * UP - math.sin(elevation) * direction
     target = geometry.scapula_orientation(upward_rotation).T @ proximal        # Z_H in S
     rest = geometry.humerus_rest_in_scapula[:, 2]
     # R_x(theta_2) keeps x and sets y = r cos(theta_2 + phi); R_y(-theta_1) keeps y
@@ -73,6 +83,7 @@ class DesiredMotion:
             raise ValueError(f"plane must be one of {sorted(ELEVATION_PLANES)}, got {plane}")
         self.geometry, self.profile = geometry, profile
         self.axial_ratio, self.plane = axial_rotation_per_elevation, plane
+        self.direction = elevation_direction(geometry, plane)
 
     def angles_at(self, elevation: float) -> np.ndarray:
         """(theta_1, theta_2, theta_3) for a thoracohumeral elevation [rad]."""
@@ -80,7 +91,8 @@ class DesiredMotion:
         if self.plane == DATA_SCAPULAR_PLANE:
             first, second = elevation - beta, 0.0
         else:
-            first, second = gh_angles_for_elevation(self.geometry, elevation, beta)
+            first, second = gh_angles_for_elevation(self.geometry, elevation, beta,
+                                                    self.direction)
         return np.array([first, second, self.axial_ratio * elevation])
 
     def __call__(self, time: float) -> tuple:

@@ -80,6 +80,7 @@ class ShoulderGeometry:
     glenoid_centre_in_scapula: np.ndarray   # GC on the fossa surface
     glenoid_normal_in_scapula: np.ndarray   # n = z_J
     joint_axes_in_scapula: np.ndarray       # R_SJ (columns x_J, y_J, z_J)
+    terrier_plane_normal_in_scapula: np.ndarray   # X_SA: normal of S1-AI-TS, anterior
     glenoid_radius: float
     humeral_head_radius: float
 
@@ -144,6 +145,8 @@ def shoulder_geometry(glenoid_radius: float, humeral_head_radius: float) -> Shou
         glenoid_centre_in_scapula=np.array(glenoid["centre_scapGH_m"], dtype=float),
         glenoid_normal_in_scapula=normal,
         joint_axes_in_scapula=np.column_stack([anterior, superior, normal]),
+        terrier_plane_normal_in_scapula=nearest_rotation(
+            glenoid["R_scapula_from_SA_frame"])[:, 0],
         glenoid_radius=float(glenoid_radius),
         humeral_head_radius=float(humeral_head_radius),
     )
