@@ -164,8 +164,8 @@ def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmu
     # earlier; the arm linearises it about the head state it belongs to
     # (contact_point_from_inputs), so the loop stays stable. Both masters propagate the
     # initial values through the connections (libcosim in initialization mode, where our
-    # FMUs compute their outputs), so they agree from the first step: measured 1e-8 mm at
-    # rest, 7.8e-4 mm where the head moves fastest (0.7 s), 5 % of the 0.02 mm budget.
+    # FMUs compute their outputs), so they agree from the first step: measured 5e-6 mm at
+    # rest, 3.9e-4 mm where the head moves fastest, 2 % of the 0.02 mm budget.
     from pathlib import Path
 
     from orchestrator.scenario import load_scenario
