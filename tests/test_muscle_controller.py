@@ -14,7 +14,7 @@ from components.muscle_controller.muscles import (MUSCLES, BodyPoses, line_path,
                                                   muscle_lines, muscle_properties)
 from components.muscle_controller.static_optimization import (FALLBACK, OPTIMAL,
                                                               StaticOptimization)
-from components.muscle_controller.wrapping import Cylinder, wrap_cylinder
+from components.muscle_controller.wrapping import Cylinder, wrap_cylinder, wrap_double
 
 GEOMETRY = shoulder_geometry(0.032, 0.030)
 SEATED = GEOMETRY.seated_head_in_joint
@@ -57,6 +57,28 @@ def test_cylinder_wrap_is_the_analytic_geodesic():
     start, end = np.array([0.0, 0.0201, 0.0]), np.array([0.002, 0.035, 0.01])
     near = wrap_cylinder(start, end, cylinder)
     assert not near.active and near.length == pytest.approx(np.linalg.norm(end - start))
+
+
+def test_double_cylinder_wrap_is_the_analytic_geodesic():
+    """Two parallel cylinders (radius R, axes 2d apart), the ends 2L apart and h apart along
+    the axes: the alternation converges to the unrolled geodesic, over both tops (equal
+    signs) or crossing between them (opposite signs)."""
+    R, d, L, h = 0.02, 0.03, 0.08, 0.04
+    start, end = np.array([-L, 0.0, 0.0]), np.array([L, 0.0, h])
+    axis = np.array([0.0, 0.0, 1.0])
+
+    def path(first_sign, second_sign):
+        return wrap_double(start, end, Cylinder([-d, 0.0, 0.0], axis, first_sign * R),
+                           Cylinder([d, 0.0, 0.0], axis, second_sign * R))
+    tangent = math.sqrt((L - d) ** 2 - R ** 2)
+    over = 2 * (tangent + R * (math.pi / 2 - math.acos(R / (L - d)))) + 2 * d
+    crossing = 2 * (tangent + R * (math.pi - math.acos(R / (L - d)) - math.acos(R / d))
+                    + math.sqrt(d ** 2 - R ** 2))
+    points, length = path(-1, -1)
+    assert length == pytest.approx(math.hypot(over, h), rel=1e-12)
+    for point, centre in zip(points, (-d, -d, d, d)):       # tangent points on the surfaces
+        assert math.hypot(point[0] - centre, point[1]) == pytest.approx(R, rel=1e-12)
+    assert path(1, -1)[1] == pytest.approx(math.hypot(crossing, h), rel=1e-12)
 
 
 def test_muscle_paths_are_continuous_under_external_rotation():
