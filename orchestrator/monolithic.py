@@ -103,7 +103,8 @@ class MonolithicRun:
         sample_ns = step_ns * self.specs["MuscleController"].step_multiple
         plant.time = self.time_ns / NS
         controller.time = plant.time
-        self.exchange()
+        for _ in self.slaves:             # initial values through every chain, as the master
+            self.exchange()
         self.notify("start", self)
         self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
                     self.snapshot())
