@@ -135,7 +135,8 @@ class ArmDynamics(ComponentSlave):
         offset = state[3:6] - self.seated
         outputs = {
             "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
-            "hht_lateral": float(offset[2]), "thoracohumeral_elevation": shaft_elevation(kinematics.humerus_orientation),
+            "hht_lateral": float(offset[2]),
+            "thoracohumeral_elevation": shaft_elevation(kinematics.humerus_orientation),
             "scapula_upward_rotation": plant.scapula_rotation(), "kinetic_energy": float(kinetic),
             "potential_energy": float(potential),
             "integrator_substeps": int(plant.stats.accepted),

@@ -75,7 +75,8 @@ class ComputedTorqueController:
             self.filtered_rates, self.filter_time = np.array(rates, dtype=float), time
             return self.filtered_rates
         weight = 1.0 - np.exp(-(time - self.filter_time) / constant)
-        self.filtered_rates = self.filtered_rates + weight * (np.asarray(rates) - self.filtered_rates)
+        self.filtered_rates = self.filtered_rates + weight * (np.asarray(rates)
+                                                              - self.filtered_rates)
         self.filter_time = time
         return self.filtered_rates
 

@@ -16,7 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..common.motion import UP, DesiredMotion, elevation_direction
+from ..common.motion import UP, DesiredMotion
 from ..common.rigid_body import humerus_orientation
 from ..common.shoulder import (T_FROM_DATA_THORAX, ShoulderGeometry, scapula_rotation,
                               shoulder_data)
@@ -176,7 +176,7 @@ def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations):
     (`common.motion`) along the desired abduction, at thoracohumeral elevations
     `elevations` [rad]: rows = elevations, columns = MUSCLES (positive = abductor)."""
     motion = DesiredMotion(geometry, profile)
-    axis_in_thorax = np.cross(-UP, elevation_direction(geometry))
+    axis_in_thorax = np.cross(-UP, motion.direction)
     rows = []
     for elevation in elevations:
         beta = scapula_rotation(elevation, profile.rhythm)[0]
