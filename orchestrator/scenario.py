@@ -286,10 +286,13 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
         spec = ComponentSpec(item["name"], fmu, description, dict(item.get("parameters", {})),
                              multiple)
         variables = {v.name: v for v in description.modelVariables}
-        for name in spec.parameters:
+        for name, value in spec.parameters.items():
             if name not in variables or variables[name].causality != "parameter":
                 raise located.error(["components", index, "parameters", name],
                                     f"{spec.name} has no parameter {name!r}")
+            problem = parameter_value_problem(variables[name], value)
+            if problem:
+                raise located.error(["components", index, "parameters", name], problem)
         components.append(spec)
         resolved["components"][index]["fmu"] = str(fmu)
 
@@ -311,6 +314,9 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
         variables = {v.name: v for v in by_name[instance].description.modelVariables}
         if name not in variables or variables[name].causality != "parameter":
             raise ScenarioError(f"--set {text_override}: {instance} has no parameter {name!r}")
+        problem = parameter_value_problem(variables[name], value)
+        if problem:
+            raise ScenarioError(f"--set {text_override}: {problem}")
         by_name[instance].parameters[name] = value
         index = [c.name for c in components].index(instance)
         resolved["components"][index].setdefault("parameters", {})[name] = value
@@ -335,6 +341,20 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
     resolved["connections"] = [str(c) for c in connections]
     return Scenario(path, text, data.get("name", path.stem), components, connections,
                     experiment, logging, resolved)
+
+
+def parameter_value_problem(variable, value):
+    """Why `value` cannot be given to the parameter `variable` (an fmpy ModelVariable):
+    wrong type or outside its declared [min, max]; None if it can."""
+    expected = {"Real": (int, float), "Integer": (int,), "Boolean": (bool,),
+                "String": (str,)}.get(variable.type, ())
+    if isinstance(value, bool) and variable.type != "Boolean" or not isinstance(value, expected):
+        return f"{variable.type} parameter, got {value!r}"
+    if variable.min is not None and value < float(variable.min):
+        return f"{value!r} is below its minimum {variable.min}"
+    if variable.max is not None and value > float(variable.max):
+        return f"{value!r} is above its maximum {variable.max}"
+    return None
 
 
 def check_connection(connection: Connection, components: dict, located: _Located, keys):

@@ -27,7 +27,7 @@ ARM_MODEL_PARAMETERS = (
     parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
     parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
     parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
-        f"{k} = {v}" for k, v in RHYTHMS.items())),
+        f"{k} = {v}" for k, v in RHYTHMS.items()), min(RHYTHMS), max(RHYTHMS)),
     parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
     parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
     parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
@@ -37,8 +37,9 @@ POSITIVE = ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy", "
 
 
 def arm_model(p: dict, positive=()):
-    """(geometry, inertia, profile) from parameter values; ComponentError naming a bad one.
-    Every float parameter must be finite; those in POSITIVE and `positive` > 0."""
+    """(geometry, inertia, profile) from parameter values (already within their declared
+    ranges); ComponentError naming a bad one. Every float parameter must be finite; those
+    in POSITIVE and `positive` > 0."""
     for name, value in p.items():
         if isinstance(value, float) and not math.isfinite(value):
             raise ComponentError(name, f"must be finite, got {value}")
@@ -48,8 +49,6 @@ def arm_model(p: dict, positive=()):
     if not p["glenoid_radius"] > p["humeral_head_radius"]:
         raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
                              f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
-    if p["rhythm"] not in RHYTHMS:
-        raise ComponentError("rhythm", f"must be one of {sorted(RHYTHMS)}, got {p['rhythm']}")
     geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
     inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
                          (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])

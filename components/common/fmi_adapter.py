@@ -76,6 +76,17 @@ def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0,
                  for axis, value in zip(axes, start))
 
 
+def check_declared_range(variable: Variable, value) -> None:
+    """ComponentError unless `value` lies in the variable's declared [min, max] (FMI 2.0
+    §2.2.7: a value outside them is not allowed)."""
+    if variable.minimum is not None and not value >= variable.minimum:
+        raise ComponentError(variable.name, f"{value} is below its declared minimum "
+                                            f"{variable.minimum}")
+    if variable.maximum is not None and not value <= variable.maximum:
+        raise ComponentError(variable.name, f"{value} is above its declared maximum "
+                                            f"{variable.maximum}")
+
+
 def not_real(missing: KeyError) -> TypeError:
     """pythonfmu's error for a value reference that is not a Real variable."""
     return TypeError(f"Variable with valueReference={missing} is not of type Real!")
@@ -204,7 +215,11 @@ class ComponentSlave(Fmi2Slave):
         return False
 
     def _configure_from_parameters(self):
-        self.configure({name: self.values[name] for name in self.parameter_names})
+        parameters = {name: self.values[name] for name in self.parameter_names}
+        for variable in self.VARIABLES:
+            if variable.causality == "parameter":
+                check_declared_range(variable, parameters[variable.name])
+        self.configure(parameters)
 
     def _setup(self):
         self._configure_from_parameters()
@@ -283,10 +298,11 @@ class ComponentSlave(Fmi2Slave):
             real = node.find("Real")
             if real is not None:
                 real.set("unit", variable.unit)
-                if variable.minimum is not None:
-                    real.set("min", repr(float(variable.minimum)))
-                if variable.maximum is not None:
-                    real.set("max", repr(float(variable.maximum)))
+            typed = real if real is not None else node.find("Integer")
+            number = float if real is not None else int
+            for attribute, bound in (("min", variable.minimum), ("max", variable.maximum)):
+                if typed is not None and bound is not None:
+                    typed.set(attribute, repr(number(bound)))
         outputs = root.find("ModelStructure/Outputs")
         for unknown in (outputs if outputs is not None else []):
             variable = declared[self.vars[int(unknown.get("index")) - 1].name]

@@ -56,7 +56,8 @@ VARIABLES = (
     parameter("axial_rotation_per_elevation", 0.0, "1",
               "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
     parameter("elevation_plane", THORAX_SCAPULAR_PLANE, "1", "Plane of the abduction: " + ", ".join(
-        f"{k} = {v}" for k, v in ELEVATION_PLANES.items())),
+        f"{k} = {v}" for k, v in ELEVATION_PLANES.items()), min(ELEVATION_PLANES),
+        max(ELEVATION_PLANES)),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
 )
@@ -71,11 +72,8 @@ class MuscleController(ComponentSlave):
     def configure(self, p):
         geometry, inertia, profile = arm_model(p, positive=("gain_lambda", "max_force_scale"))
         r_h = p["humeral_head_radius"]
-        if not 0.0 <= p["min_activation"] < 1.0:
-            raise ComponentError("min_activation", f"must be in [0, 1), got {p['min_activation']}")
-        if p["elevation_plane"] not in ELEVATION_PLANES:
-            raise ComponentError("elevation_plane", f"must be one of {sorted(ELEVATION_PLANES)}, "
-                                 f"got {p['elevation_plane']}")
+        if p["min_activation"] == 1.0:
+            raise ComponentError("min_activation", "must be < 1 (f_min = f_max leaves no room)")
         self.controller = ComputedTorqueController(ControllerSettings(
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
