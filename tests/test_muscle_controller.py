@@ -81,6 +81,34 @@ def test_double_cylinder_wrap_is_the_analytic_geodesic():
     assert path(1, -1)[1] == pytest.approx(math.hypot(crossing, h), rel=1e-12)
 
 
+def test_the_extrapolated_double_wrap_equals_the_plain_alternation(monkeypatch):
+    """Aitken's extrapolation in wrap_double changes the path by < 1e-12 m along the
+    abduction (latissimus dorsi's two cylinders), against alternation alone, with fewer
+    single wraps."""
+    from components.common.shoulder import INMAN, scapula_rotation
+    from components.muscle_controller import wrapping
+    geometry = shoulder_geometry(0.032, 0.030)
+    single_wrap, calls = wrapping.wrap_cylinder, []
+
+    def counted(*args):
+        calls.append(1)
+        return single_wrap(*args)
+    monkeypatch.setattr(wrapping, "wrap_cylinder", counted)
+
+    def geometries():
+        rows = []
+        for elevation in np.radians(np.arange(0.0, 150.01, 5.0)):
+            beta = scapula_rotation(elevation, INMAN)[0]
+            angles = np.array([elevation - beta, 0.05, -0.2 * elevation])
+            muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint)
+            rows.append(np.concatenate([muscles.lengths, muscles.moments.ravel()]))
+        return np.array(rows)
+    extrapolated, extrapolated_calls = geometries(), len(calls)
+    monkeypatch.setattr(wrapping, "EXTRAPOLATED_RATIO", 0.0)
+    assert np.abs(geometries() - extrapolated).max() < 1e-12
+    assert extrapolated_calls < 0.75 * (len(calls) - extrapolated_calls)
+
+
 def test_muscle_paths_are_continuous_under_external_rotation():
     """With theta_3 = -0.2 HT the modulo-2-pi arc once made the DeltAcrom path jump from
     0.14 to 0.25 m at 92 deg; every line's length must change by < 1 mm per 0.1 deg."""

@@ -35,7 +35,7 @@ class MuscleLine:
     pcsa: float                    # m^2
     max_force: float               # N
     points: tuple                  # ((body, position in the body's data frame), ...)
-    obstacles: tuple               # ((kind, body, centre, axis, signed radius), ...)
+    obstacles: tuple               # ((kind, body, Cylinder in the body's data frame), ...)
 
 
 @lru_cache(maxsize=1)
@@ -54,9 +54,9 @@ def muscle_lines() -> tuple:
             centre = {"scapula": "centre_scapGH_m", "humerus": "centre_humGH_m"}.get(
                 body, "centre_local_m")
             axis = {"scapula": "axis_scap", "humerus": "axis_hum"}.get(body, "axis_local")
-            obstacles.append((obstacle["type"], body, np.array(obstacle[centre], dtype=float),
-                              np.array(obstacle[axis], dtype=float),
-                              float(obstacle["radius_m_signed"])))
+            obstacles.append((obstacle["type"], body, Cylinder(
+                np.array(obstacle[centre], dtype=float), np.array(obstacle[axis], dtype=float),
+                float(obstacle["radius_m_signed"]))))
         lines.append(MuscleLine(item["name"], item["group"], float(item["pcsa_m2"]),
                                 float(item["fmax_N"]), tuple(points), tuple(obstacles)))
     return tuple(lines)
@@ -99,8 +99,8 @@ class BodyPoses:
     def point(self, body, local):
         return self.origins[body] + self.rotations[body] @ local
 
-    def axis(self, body, local):
-        return self.rotations[body] @ local
+    def place(self, body, cylinder: Cylinder) -> Cylinder:
+        return cylinder.placed(self.rotations[body], self.origins[body])
 
 
 @dataclass
@@ -119,8 +119,7 @@ def line_path(line: MuscleLine, poses: BodyPoses) -> LinePath:
     points = [(body, poses.point(body, local)) for body, local in line.points]
     crossing = max(i for i, (body, _) in enumerate(points) if body != "humerus")
     start, end = points[crossing][1], points[crossing + 1][1]
-    cylinders = [(body, Cylinder(poses.point(body, centre), poses.axis(body, axis), radius))
-                 for kind, body, centre, axis, radius in line.obstacles]
+    cylinders = [(body, poses.place(body, cylinder)) for _, body, cylinder in line.obstacles]
     inserted, wrapped_length = [], float(np.linalg.norm(end - start))
     if len(cylinders) == 1:
         body, cylinder = cylinders[0]
