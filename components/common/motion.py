@@ -97,6 +97,8 @@ class DesiredMotion:
 
     def __call__(self, time: float) -> tuple:
         elevation, rate, curvature = self.profile.elevation(time)
+        if rate == 0.0 and curvature == 0.0:          # at rest: no stencil needed
+            return self.angles_at(elevation), np.zeros(3), np.zeros(3)
         h = STENCIL_STEP
         m2, m1, p1, p2 = (self.angles_at(elevation + k * h) for k in (-2, -1, 1, 2))
         centre = self.angles_at(elevation)
