@@ -91,6 +91,18 @@ def test_bad_parameters_give_an_error_status_naming_them(fmu, name, value):
     arm.close()
 
 
+def test_a_non_finite_input_fails_the_step_naming_it(fmu):
+    """The arm's step reads only its inputs and state (outputs are not refreshed first), so
+    the inputs are checked on their own before the integration."""
+    arm = session(fmu)
+    arm.set({"contact_stiffness_zz": float("inf")})
+    with pytest.raises(Exception, match="discard"):
+        arm.fmu.doStep(0.0, 0.005)
+    assert arm.errors() and "contact_stiffness_zz" in arm.errors()[0]
+    assert "not finite" in arm.errors()[0]
+    arm.close()
+
+
 def test_outputs_follow_parameters_and_inputs_in_initialization_mode(fmu, built_fmus):
     """FMI 2.0: a master may read outputs in initialization mode to propagate initial
     values; they follow what it has set so far (and a later parameter rebuilds them)."""

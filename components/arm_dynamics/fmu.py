@@ -85,6 +85,7 @@ class ArmDynamics(ComponentSlave):
     """6-DOF glenohumeral joint: the arm as one rigid body on a moving scapula."""
 
     VARIABLES = VARIABLES
+    ADVANCE_READS_OUTPUTS = False          # a step reads its inputs and the state only
     description = "Arm on the glenoid, 3 rotations + 3 translations (Sarshari et al. 2017)"
 
     def configure(self, p):

@@ -96,6 +96,7 @@ class CartilageContact(ComponentSlave):
     """Deformable glenoid cartilage: log-law elastic + viscous contact (paper eq. 5)."""
 
     VARIABLES = VARIABLES
+    OUTPUTS_ARE_ALGEBRAIC = True           # eq. 5 of the current head state: no state
     description = "Deformable glenohumeral cartilage contact (Sarshari et al. 2017, eq. 5)"
 
     def configure(self, parameters):

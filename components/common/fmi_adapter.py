@@ -96,6 +96,11 @@ class ComponentSlave(Fmi2Slave):
     """Base of every hht-cosim FMU; subclasses set VARIABLES and the three hooks."""
 
     VARIABLES: tuple = ()
+    # Does `advance` read outputs (then they are brought up to date with the inputs first)?
+    ADVANCE_READS_OUTPUTS = True
+    # Are the outputs a function of inputs and parameters alone (no state a step moves)?
+    # Then a step leaves them valid and they are not recomputed after it.
+    OUTPUTS_ARE_ALGEBRAIC = False
     description = ""
     author = "hht-cosim"
     license = "MIT"
@@ -190,12 +195,15 @@ class ComponentSlave(Fmi2Slave):
             if self.initializing and name in self.parameter_set:
                 self.configured = False          # rebuilt from the new value when next read
 
-    def _refresh_outputs(self):
+    def _check_inputs(self) -> dict:
         inputs = {name: self.values[name] for name in self.input_names}
         for name, value in inputs.items():
             if isinstance(value, float) and not math.isfinite(value):
                 raise ComponentError(name, f"input is not finite ({value})")
-        self.values.update(self.compute_outputs(inputs))
+        return inputs
+
+    def _refresh_outputs(self):
+        self.values.update(self.compute_outputs(self._check_inputs()))
         self.outputs_stale = False
 
     def _fail(self, message: str):
@@ -242,11 +250,15 @@ class ComponentSlave(Fmi2Slave):
         return self._guarded("step", self._step, current_time, step_size)
 
     def _step(self, current_time, step_size):
-        if self.outputs_stale:
+        if self.outputs_stale and self.ADVANCE_READS_OUTPUTS:
             self._refresh_outputs()
+        else:
+            self._check_inputs()
         self.advance(current_time, step_size)
-        self.outputs_stale = True
-        self._refresh_outputs()
+        if not self.OUTPUTS_ARE_ALGEBRAIC:
+            # the state moved: outputs at the new time now, so a failure fails this step
+            self.outputs_stale = True
+            self._refresh_outputs()
 
     # ----- complete FMU state -----------------------------------------------------------
     def _get_fmu_state(self):
