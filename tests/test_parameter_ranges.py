@@ -1,6 +1,7 @@
-"""Declared parameter ranges (modelDescription min/max) are enforced: by each FMU itself
-(fmi2Error naming the parameter, FMI 2.0 §2.2.7), and by the scenario loader before any
-FMU is instantiated (one line naming file and field)."""
+"""Declared parameters are enforced: their ranges (modelDescription min/max) by each FMU
+itself (fmi2Error naming the parameter, FMI 2.0 §2.2.7) and by the scenario loader before
+any FMU is instantiated (one line naming file and field); their fixed variability by
+refusing a set after initialisation."""
 import pytest
 from fmpy import read_model_description
 
@@ -84,3 +85,23 @@ def test_an_override_outside_the_range_is_refused(tmp_path, built_fmus, capsys):
     assert main(["run", str(path), "--quiet", "--set", "controller.min_activation=-0.1"]) == 2
     message = capsys.readouterr().err.strip()
     assert "controller.min_activation=-0.1" in message and "below its minimum 0.0" in message
+
+
+@pytest.mark.parametrize("component, parameter, value", [
+    ("ArmDynamics", "arm_mass", 4.0), ("CartilageContact", "aggregate_modulus", 3e6),
+    ("MuscleController", "gain_lambda", 20.0)])
+def test_a_fixed_parameter_set_after_initialization_is_refused(built_fmus, component,
+                                                               parameter, value):
+    instance = FmuInstance(built_fmus / f"{component}.fmu", component)
+    instance.initialize()
+    instance.fmu.doStep(0.0, 0.001)
+    before = instance.get(parameter)
+    instance.set({parameter: before})            # an unchanged value is harmless
+    instance.fmu.doStep(0.001, 0.001)
+    instance.set({parameter: value})
+    assert instance.get(parameter) == before
+    with pytest.raises(Exception, match="discard"):
+        instance.fmu.doStep(0.002, 0.001)
+    assert instance.errors() and parameter in instance.errors()[0]
+    assert "after initialization" in instance.errors()[0]
+    instance.close()

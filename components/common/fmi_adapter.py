@@ -13,6 +13,8 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
 * no exception escapes a hook: pythonfmu turns one into fmi2Fatal, after which a host may
   crash. Errors are logged through the FMI logger with status fmi2Error and the component
   then refuses every step with fmi2Discard (the only non-fatal status pythonfmu offers);
+* parameters are `fixed`: setting one after initialisation is refused (fmi2Error, then
+  fmi2Discard), since the physics built from it would no longer match its value;
 * the FMU state holds everything (`internal_state`), serialised as exact JSON;
 * `to_xml` writes units (UnitDefinitions), min/max and the output dependencies into
   modelDescription.xml, and registers outputs with initial="exact".
@@ -190,6 +192,11 @@ class ComponentSlave(Fmi2Slave):
     def _write(self, name, value):
         # A master re-setting an unchanged input (every exchange does) costs no recompute.
         if self.values.get(name) != value:
+            if name in self.parameter_set and self.configured and not self.initializing:
+                # variability="fixed": settable only before fmi2ExitInitializationMode
+                self._fail(f"{self.instance_name}: {name}: a fixed parameter cannot be set "
+                           "after initialization")
+                return
             self.values[name] = value
             self.outputs_stale = True
             if self.initializing and name in self.parameter_set:
