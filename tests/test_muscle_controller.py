@@ -240,6 +240,31 @@ def test_an_infeasible_request_falls_back_without_crashing():
     assert solution.torque_residual > 0.0
 
 
+def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
+    """pcsa_scale: doubling the middle deltoid's PCSA (its weight in eq. 13 and f_max)
+    raises its force and lowers the others' stress sum, for the same joint torque."""
+    inertia, profile = ArmInertia(), AbductionProfile()
+    q = np.concatenate([[0.6, 0.05, -0.1], SEATED])
+    commands = []
+    for scale in (1.0, 2.0):
+        scales = tuple(scale if m == "deltoid_middle" else 1.0 for m in MUSCLES)
+        controller = ComputedTorqueController(ControllerSettings(
+            GEOMETRY, inertia, profile, pcsa_scale=scales))
+        middle = MUSCLES.index("deltoid_middle")
+        assert controller.optimization.pcsa[middle] == pytest.approx(scale * PCSA[middle])
+        assert controller.optimization.max_force[middle] == pytest.approx(
+            scale * MAX_FORCE[middle])
+        commands.append(controller.command(3.0, q, np.zeros(6), np.zeros(3), np.zeros(3)))
+    plain, doubled = commands
+    middle = MUSCLES.index("deltoid_middle")
+    assert plain.status == doubled.status == OPTIMAL
+    assert doubled.forces[middle] > 1.1 * plain.forces[middle]      # measured: 1.19x
+    others = np.arange(len(MUSCLES)) != middle
+    assert (np.sum((doubled.forces[others] / PCSA[others]) ** 2)
+            < np.sum((plain.forces[others] / PCSA[others]) ** 2))
+    assert np.allclose(doubled.moment, plain.moment, atol=1e-6)    # same torque delivered
+
+
 def closed_loop(stability_constraint, duration=7.2, step=0.005):
     inertia, profile = ArmInertia(), AbductionProfile()
     plant = ArmPlant(PlantSettings(GEOMETRY, inertia, profile, translations_locked=True,

@@ -24,7 +24,7 @@ from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equati
                                  generalized_force)
 from ..common.motion import THORAX_SCAPULAR_PLANE, DesiredMotion
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
-from .muscles import muscle_geometry, muscle_properties
+from .muscles import MUSCLES, muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
 
 
@@ -42,6 +42,7 @@ class ControllerSettings:
     min_activation: float = 0.0               # f_min / f_max of eq. 13 (muscle tone)
     axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
     elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
+    pcsa_scale: tuple = (1.0,) * len(MUSCLES)   # per muscle: PCSA (E of eq. 13) and f_max
 
 
 @dataclass
@@ -60,7 +61,9 @@ class ComputedTorqueController:
     def __init__(self, settings: ControllerSettings):
         self.settings = settings
         pcsa, max_force, self.share = muscle_properties()
-        self.optimization = StaticOptimization(pcsa, max_force, settings.min_activation)
+        scale = np.asarray(settings.pcsa_scale, dtype=float)        # f_max = sigma PCSA
+        self.optimization = StaticOptimization(pcsa * scale, max_force * scale,
+                                               settings.min_activation)
         self.desired = DesiredMotion(settings.geometry, settings.profile,
                                      settings.axial_rotation_per_elevation,
                                      settings.elevation_plane)

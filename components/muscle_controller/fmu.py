@@ -60,7 +60,10 @@ VARIABLES = (
         max(ELEVATION_PLANES)),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
+    *(parameter(f"pcsa_scale_{m}", 1.0, "1", f"Scales the PCSA of {m.replace('_', ' ')} (its "
+                "weight in eq. 13 and its maximal force)", 0.0) for m in MUSCLES),
 )
+PCSA_SCALES = tuple(f"pcsa_scale_{m}" for m in MUSCLES)
 
 
 class MuscleController(ComponentSlave):
@@ -70,7 +73,8 @@ class MuscleController(ComponentSlave):
     description = "Muscle controller of Sarshari et al. 2017 (eqs. 9-13)"
 
     def configure(self, p):
-        geometry, inertia, profile = arm_model(p, positive=("gain_lambda", "max_force_scale"))
+        geometry, inertia, profile = arm_model(
+            p, positive=("gain_lambda", "max_force_scale") + PCSA_SCALES)
         r_h = p["humeral_head_radius"]
         if p["min_activation"] == 1.0:
             raise ComponentError("min_activation", "must be < 1 (f_min = f_max leaves no room)")
@@ -78,7 +82,8 @@ class MuscleController(ComponentSlave):
             geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
             p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
-            p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"]))
+            p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"],
+            tuple(p[name] for name in PCSA_SCALES)))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
         self.stepped = False
