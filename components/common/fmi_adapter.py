@@ -81,6 +81,8 @@ def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0,
 def check_declared_range(variable: Variable, value) -> None:
     """ComponentError unless `value` lies in the variable's declared [min, max] (FMI 2.0
     §2.2.7: a value outside them is not allowed)."""
+    if isinstance(value, float) and math.isnan(value):
+        raise ComponentError(variable.name, "must be a number, got nan")
     if variable.minimum is not None and not value >= variable.minimum:
         raise ComponentError(variable.name, f"{value} is below its declared minimum "
                                             f"{variable.minimum}")
