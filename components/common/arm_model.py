@@ -2,8 +2,6 @@
 and the controller's feedforward): declared once, validated once."""
 from __future__ import annotations
 
-import math
-
 from .fmi_adapter import ComponentError, Variable
 from .rigid_body import ArmInertia
 from .shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
@@ -37,12 +35,9 @@ POSITIVE = ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy", "
 
 
 def arm_model(p: dict, positive=()):
-    """(geometry, inertia, profile) from parameter values (already within their declared
-    ranges); ComponentError naming a bad one. Every float parameter must be finite; those
-    in POSITIVE and `positive` > 0."""
-    for name, value in p.items():
-        if isinstance(value, float) and not math.isfinite(value):
-            raise ComponentError(name, f"must be finite, got {value}")
+    """(geometry, inertia, profile) from parameter values (already finite and within their
+    declared ranges, `ComponentSlave`); ComponentError naming a bad one. Those in POSITIVE
+    and `positive` must be > 0."""
     for name in POSITIVE + tuple(positive):
         if not p[name] > 0.0:
             raise ComponentError(name, f"must be > 0, got {p[name]}")

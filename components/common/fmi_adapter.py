@@ -79,10 +79,10 @@ def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0,
 
 
 def check_declared_range(variable: Variable, value) -> None:
-    """ComponentError unless `value` lies in the variable's declared [min, max] (FMI 2.0
-    §2.2.7: a value outside them is not allowed)."""
-    if isinstance(value, float) and math.isnan(value):
-        raise ComponentError(variable.name, "must be a number, got nan")
+    """ComponentError unless `value` is finite and lies in the variable's declared
+    [min, max] (FMI 2.0 §2.2.7: a value outside them is not allowed)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ComponentError(variable.name, f"must be finite, got {value}")
     if variable.minimum is not None and not value >= variable.minimum:
         raise ComponentError(variable.name, f"{value} is below its declared minimum "
                                             f"{variable.minimum}")
@@ -259,10 +259,11 @@ class ComponentSlave(Fmi2Slave):
         return self._guarded("step", self._step, current_time, step_size)
 
     def _step(self, current_time, step_size):
-        if self.outputs_stale and self.ADVANCE_READS_OUTPUTS:
-            self._refresh_outputs()
-        else:
-            self._check_inputs()
+        if self.outputs_stale:       # new inputs since the outputs were last computed
+            if self.ADVANCE_READS_OUTPUTS:
+                self._refresh_outputs()
+            else:
+                self._check_inputs()
         self.advance(current_time, step_size)
         if not self.OUTPUTS_ARE_ALGEBRAIC:
             # the state moved: outputs at the new time now, so a failure fails this step
