@@ -87,7 +87,6 @@ def test_the_extrapolated_double_wrap_equals_the_plain_alternation(monkeypatch):
     single wraps."""
     from components.common.shoulder import INMAN, scapula_rotation
     from components.muscle_controller import wrapping
-    geometry = shoulder_geometry(0.032, 0.030)
     single_wrap, calls = wrapping.wrap_cylinder, []
 
     def counted(*args):
@@ -100,7 +99,7 @@ def test_the_extrapolated_double_wrap_equals_the_plain_alternation(monkeypatch):
         for elevation in np.radians(np.arange(0.0, 150.01, 5.0)):
             beta = scapula_rotation(elevation, INMAN)[0]
             angles = np.array([elevation - beta, 0.05, -0.2 * elevation])
-            muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint)
+            muscles = muscle_geometry(GEOMETRY, beta, angles, SEATED)
             rows.append(np.concatenate([muscles.lengths, muscles.moments.ravel()]))
         return np.array(rows)
     extrapolated, extrapolated_calls = geometries(), len(calls)
@@ -245,18 +244,16 @@ def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
     raises its force and lowers the others' stress sum, for the same joint torque."""
     inertia, profile = ArmInertia(), AbductionProfile()
     q = np.concatenate([[0.6, 0.05, -0.1], SEATED])
-    commands = []
+    middle, commands = MUSCLES.index("deltoid_middle"), []
     for scale in (1.0, 2.0):
         scales = tuple(scale if m == "deltoid_middle" else 1.0 for m in MUSCLES)
         controller = ComputedTorqueController(ControllerSettings(
             GEOMETRY, inertia, profile, pcsa_scale=scales))
-        middle = MUSCLES.index("deltoid_middle")
         assert controller.optimization.pcsa[middle] == pytest.approx(scale * PCSA[middle])
         assert controller.optimization.max_force[middle] == pytest.approx(
             scale * MAX_FORCE[middle])
         commands.append(controller.command(3.0, q, np.zeros(6), np.zeros(3), np.zeros(3)))
     plain, doubled = commands
-    middle = MUSCLES.index("deltoid_middle")
     assert plain.status == doubled.status == OPTIMAL
     assert doubled.forces[middle] > 1.1 * plain.forces[middle]      # measured: 1.19x
     others = np.arange(len(MUSCLES)) != middle
