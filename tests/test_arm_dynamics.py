@@ -19,6 +19,7 @@ GEOMETRY = shoulder_geometry(0.032, 0.030)
 INERTIA = ArmInertia()
 PROFILE = AbductionProfile()
 SEATED = GEOMETRY.seated_head_in_joint
+ZERO = np.zeros(3)
 
 
 def settings(**changes):
@@ -302,3 +303,59 @@ def test_interface_jacobian_coupling_is_stable_where_the_held_wrench_is_not():
     scale = np.abs(sampled).max()
     assert np.abs(coupled - sampled).max() < 0.01 * scale
     assert held is None or np.abs(held - sampled).max() > 0.01 * scale
+
+
+def test_the_w_methods_contact_jacobian_matches_finite_differences():
+    """Plant.linearization: the contact columns of d f / d y (r and r') against central
+    differences of the full right-hand side, on a loaded, moving, rotating arm. What it
+    leaves out (dh/dr, dh/dr': centripetal, Coriolis and base-motion terms, ~ omega^2 and
+    omega) is below 1e-3 of each column (measured 2e-5 for r, 2e-4 for r')."""
+    contact = ContactParameters()
+    plant = ArmPlant(settings(integrator="rosenbrock23"),
+                     initial_state((0.6, 0.05, -0.1), (0.4, -0.1, 0.2), (0.1e-3, 0.2e-3, -0.3e-3)))
+    plant.time = 2.3
+    plant.state[9:12] = (1e-3, -2e-3, 5e-3)
+    position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
+    omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+    state = evaluate_contact(contact, position, velocity, omega)
+    loads = StepLoads(np.array([10.0, 120.0, -300.0]), np.array([1.0, -8.0, 2.0]),
+                      state.force, state.moment, state.stiffness, state.damping, position,
+                      velocity)
+    f, jacobian = plant.linearization(loads)(plant.time, plant.state)
+    derivative = plant.derivative(loads)
+    assert np.allclose(f, derivative(plant.time, plant.state), rtol=1e-12, atol=0.0)
+    for columns, delta in ((range(3, 6), 1e-8), (range(9, 12), 1e-7)):
+        for j in columns:
+            step = np.zeros(12)
+            step[j] = delta
+            column = (derivative(plant.time, plant.state + step)
+                      - derivative(plant.time, plant.state - step)) / (2 * delta)
+            assert np.abs(column - jacobian[:, j]).max() < 1e-3 * np.abs(column).max(), j
+    assert np.all(jacobian[:6, 6:] == np.eye(6)) and not np.any(jacobian[:, [0, 1, 2, 6, 7, 8]][6:])
+
+
+def test_the_w_method_settles_the_pressed_head_in_a_quarter_of_the_rkf45_sub_steps():
+    """The head pressed into the cartilage by 400 N, exchanged every 2.5 ms for 0.1 s at
+    the paper scenario's tolerances: the W-method settles where the 50-us RKF45 reference
+    does (measured 4e-8 relative) in at most 1.75 sub-steps per exchange (62), RKF45 in
+    more than 3x as many (251)."""
+    reference = pressed_head(5e-5, coupled=True, duration=0.1)
+    counts = {}
+    for integrator in ("rosenbrock23", "rkf45"):
+        contact = ContactParameters()
+        plant = ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False,
+                                  relative_tolerance=1e-2, absolute_tolerance=1e-4,
+                                  max_substep=2.5e-3, integrator=integrator),
+                         initial_state(offset=(0.0, 0.0, -0.3e-3)))
+        for _ in range(40):
+            position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
+            omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+            state = evaluate_contact(contact, position, velocity, omega)
+            plant.advance(2.5e-3, StepLoads(np.array([0.0, 0.0, -400.0]), ZERO,
+                                            state.force, state.moment, state.stiffness,
+                                            state.damping, position, velocity))
+        counts[integrator] = plant.stats.accepted + plant.stats.rejected
+        settled = plant.state[5] - SEATED[2]
+        assert settled == pytest.approx(reference[-1], rel=1e-3), integrator
+    assert counts["rosenbrock23"] <= 70
+    assert counts["rkf45"] > 3 * counts["rosenbrock23"]

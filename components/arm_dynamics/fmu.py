@@ -16,6 +16,7 @@ from .integrator import IntegrationError
 from .plant import ArmPlant, PlantSettings, StepLoads
 
 AXES = "xyz"
+INTEGRATORS = ("rkf45", "rosenbrock23")
 MUSCLE = tuple(f"muscle_{q}_{a}" for q in ("force", "moment") for a in AXES)
 
 
@@ -62,7 +63,7 @@ VARIABLES = (
              depends_on=()),
     Variable("potential_energy", "output", 0.0, "J", "Gravitational energy m g y_c",
              depends_on=()),
-    Variable("integrator_substeps", "output", 0, "1", "Accepted RKF45 sub-steps so far",
+    Variable("integrator_substeps", "output", 0, "1", "Accepted integrator sub-steps so far",
              depends_on=()),
     *ARM_MODEL_PARAMETERS,
     parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated"),
@@ -75,9 +76,11 @@ VARIABLES = (
     *(parameter(f"initial_gh_angle_rate_{k}", 0.0, "rad/s", f"Initial rate of theta_{k}")
       for k in (1, 2, 3)),
     *vector("initial_hht", "parameter", "m", "Initial head offset from the seated position"),
-    parameter("relative_tolerance", 1e-8, "1", "RKF45 relative tolerance", 0.0),
-    parameter("absolute_tolerance", 1e-10, "1", "RKF45 absolute tolerance", 0.0),
-    parameter("max_substep", 1e-3, "s", "Largest RKF45 sub-step", 0.0),
+    parameter("relative_tolerance", 1e-8, "1", "Integrator relative tolerance", 0.0),
+    parameter("absolute_tolerance", 1e-10, "1", "Integrator absolute tolerance", 0.0),
+    parameter("max_substep", 1e-3, "s", "Largest integrator sub-step", 0.0),
+    parameter("integrator", 0, "1", "Sub-step method: " + ", ".join(
+        f"{k} = {v}" for k, v in enumerate(INTEGRATORS)), 0, len(INTEGRATORS) - 1),
 )
 
 
@@ -93,7 +96,8 @@ class ArmDynamics(ComponentSlave):
             p, positive=("relative_tolerance", "absolute_tolerance", "max_substep"))
         self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
                                       bool(p["translations_locked"]), p["relative_tolerance"],
-                                      p["absolute_tolerance"], p["max_substep"])
+                                      p["absolute_tolerance"], p["max_substep"],
+                                      INTEGRATORS[p["integrator"]])
         self.seated = geometry.seated_head_in_joint
         state = np.zeros(12)
         state[:3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]

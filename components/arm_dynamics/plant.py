@@ -17,11 +17,11 @@ from functools import cached_property
 import numpy as np
 
 from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
-                                 generalized_force, joint_reaction, mechanical_energy,
+                                 generalized_force, joint_reaction, mechanical_energy, skew,
                                  solve_accelerations)
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
 from ..common.vectors import cross
-from .integrator import IntegrationStats, integrate
+from .integrator import IntegrationStats, Rkf45, Rosenbrock23, integrate
 
 ZERO3 = np.zeros(3)
 
@@ -66,6 +66,7 @@ class PlantSettings:
     relative_tolerance: float = 1e-8
     absolute_tolerance: float = 1e-10
     max_substep: float = 1e-3
+    integrator: str = "rkf45"          # or "rosenbrock23"
 
 
 class ArmPlant:
@@ -88,17 +89,30 @@ class ArmPlant:
         return arm_kinematics(settings.geometry, settings.inertia, self.base(time), state[:6],
                               state[6:])
 
-    def accelerations(self, time, state, loads: StepLoads):
-        """q'' from the equations of motion (paper eq. 6) under `loads`; with the kinematics."""
+    def accelerations(self, time, state, loads: StepLoads, with_jacobian=False):
+        """q'' from the equations of motion (paper eq. 6) under `loads`; with the kinematics,
+        and with the contact part of d(q'')/d(q, q') if asked (see `linearization`)."""
         settings = self.settings
         kinematics = self.kinematics(time, state)
         mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
         force, moment = loads.muscle_force, loads.muscle_moment
-        if not settings.translations_locked:
+        coupled = not settings.translations_locked
+        if coupled:
             contact_force, contact_moment = loads.contact(state[3:6], state[9:12], kinematics)
             force, moment = force + contact_force, moment + contact_moment
         rhs = generalized_force(kinematics, force, moment) - bias
-        return solve_accelerations(mass_matrix, rhs, settings.translations_locked), kinematics
+        if not with_jacobian:
+            return solve_accelerations(mass_matrix, rhs, settings.translations_locked), kinematics
+        if not (coupled and loads.coupled):
+            return (solve_accelerations(mass_matrix, rhs, settings.translations_locked),
+                    np.zeros((6, 6)), np.zeros((6, 6)))
+        joint = kinematics.base.joint_orientation
+        moment_map = kinematics.rotation_jacobian.T @ joint
+        force_map = kinematics.head_jacobian.T @ joint - moment_map @ skew(state[3:6])
+        solved = np.linalg.solve(mass_matrix, np.column_stack([
+            rhs, force_map @ loads.contact_stiffness + moment_map @ skew(contact_force),
+            force_map @ loads.contact_damping]))
+        return solved[:, 0], solved[:, 1:4], solved[:, 4:7]
 
     def derivative(self, loads: StepLoads):
         def f(time, state):
@@ -106,11 +120,32 @@ class ArmPlant:
             return np.concatenate([state[6:], acceleration])
         return f
 
+    def linearization(self, loads: StepLoads):
+        """(f, J) at (t, y), J of the contact part of f (the stiff part, for the W-method):
+        with the force map G = J_p^T R_TJ - J_w^T R_TJ [r]x of a force through the glenoid
+        centre and F the contact force,
+
+            d(q'')/dr = M^-1 (G K + J_w^T R_TJ [F]x),   d(q'')/dr' = M^-1 G D,
+
+        the derivatives of M, h and the muscle wrench left out (not stiff)."""
+        def linearization(time, state):
+            acceleration, by_position, by_velocity = self.accelerations(time, state, loads, True)
+            jacobian = np.zeros((12, 12))
+            jacobian[:6, 6:] = np.eye(6)
+            jacobian[6:, 3:6], jacobian[6:, 9:12] = by_position, by_velocity
+            return np.concatenate([state[6:], acceleration]), jacobian
+        return linearization
+
+    def method(self, loads: StepLoads):
+        if self.settings.integrator == "rosenbrock23":
+            return Rosenbrock23(self.derivative(loads), self.linearization(loads))
+        return Rkf45(self.derivative(loads))
+
     def advance(self, step: float, loads: StepLoads):
-        """Integrate over [time, time + step] with adaptive RKF45 sub-steps."""
+        """Integrate over [time, time + step] with adaptive sub-steps."""
         settings = self.settings
         self.state, self.substep = integrate(
-            self.derivative(loads), self.time, self.state, self.time + step, self.substep,
+            self.method(loads), self.time, self.state, self.time + step, self.substep,
             settings.relative_tolerance, settings.absolute_tolerance, settings.max_substep,
             self.stats)
         self.time += step
