@@ -11,16 +11,27 @@ from pathlib import Path
 from orchestrator.run import run
 
 SCENARIO = "scenarios/abduction_6dof.yaml"
+# the baseline in the same run: the paper's RKF45 in the arm, at the tolerances it needs
+RKF45 = ["arm.integrator=0", "arm.relative_tolerance=1e-4", "arm.absolute_tolerance=1e-6"]
+
+
+def describe(label, summary):
+    print(f"{label}: {summary.wall_time:.1f} s wall for {summary.simulated_time} s"
+          f" (wall / 7.2 s = {summary.wall_time / 7.2:.2f}), {summary.accepted_steps} macro"
+          " steps")
+    parts = ", ".join(f"{name} {seconds:.1f} s"
+                      for name, seconds in summary.component_time.items())
+    master = summary.wall_time - sum(summary.component_time.values()) - summary.observer_time
+    print(f"  split: {parts}, logging {summary.observer_time:.1f} s, master {master:.1f} s")
 
 
 def main():
     folder = Path(tempfile.mkdtemp(prefix="hht_paper_bench_"))
     full = run(SCENARIO, (), folder / "full.mcap").summary
-    print(f"full 6-DOF co-simulation: {full.wall_time:.1f} s wall for {full.simulated_time} s"
-          f" (wall/sim {full.real_time_factor:.2f}), {full.accepted_steps} macro steps")
-    parts = ", ".join(f"{name} {seconds:.1f} s" for name, seconds in full.component_time.items())
-    master = full.wall_time - sum(full.component_time.values()) - full.observer_time
-    print(f"  split: {parts}, logging {full.observer_time:.1f} s, master {master:.1f} s")
+    describe("full 6-DOF co-simulation", full)
+    baseline = run(SCENARIO, RKF45, folder / "rkf45.mcap").summary
+    describe("  the same with RKF45 in the arm (baseline)", baseline)
+    print(f"  ratio to the baseline: {full.wall_time / baseline.wall_time:.2f}")
     short = ["experiment.stop_time=1.5"]
     cosim = run(SCENARIO, short, folder / "cosim.mcap").summary
     reference = run(SCENARIO, short, folder / "reference.mcap", monolithic=True).summary
