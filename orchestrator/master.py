@@ -7,7 +7,8 @@ Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenar
 * variable    error indicator per connection: the output at the end of the step against
               the input its consumer was given, i.e. the output of time t extrapolated
               with zero order (FMUs here cannot interpolate inputs),
-              |y(t+h) - y(t)| / (atol + rtol |y(t+h)|); a PI controller sets the next
+              |y(t+h) - y(t)| / (atol nominal + rtol |y(t+h)|), nominal the output's
+              declared nominal value (FMI 2.0, default 1); a PI controller sets the next
               step, and a step with indicator > 1 is rejected and rolled back through the
               FMU state (fmi2Get/SetFMUstate) when `rollback` is on;
 * richardson  step doubling: one step of 2h against two of h from the same state, their
@@ -137,6 +138,8 @@ class Master:
         self.inbound_transfers = {
             name: self.compile_transfers([c for c in self.scenario.connections
                                           if c.target == name]) for name in self.order}
+        self.nominals = {c: float(self.instances[c.source].variables[c.output].nominal or 1.0)
+                         for c in self.scenario.connections}
         self.coupling_readers = [
             (self.instances[source].reader([c.output for c in items]), items)
             for source, items in group(self.scenario.connections,
@@ -209,15 +212,16 @@ class Master:
         for name, state in states.items():
             self.instances[name].fmu.freeFMUstate(state)
 
-    @staticmethod
-    def indicator(predicted: dict, actual: dict, atol, rtol) -> float:
-        """max over connections of |actual - predicted| / (atol + rtol |actual|)."""
+    def indicator(self, predicted: dict, actual: dict, atol, rtol) -> float:
+        """max over connections of |actual - predicted| / (atol nominal + rtol |actual|)."""
         worst = 0.0
+        nominals = self.nominals
         for connection, guess in predicted.items():
             value = actual[connection]
             if isinstance(value, (bool, str)):
                 continue
-            worst = max(worst, abs(value - guess) / (atol + rtol * abs(value)))
+            worst = max(worst, abs(value - guess)
+                        / (atol * nominals[connection] + rtol * abs(value)))
         return worst
 
     # ----- main loop ------------------------------------------------------------------------

@@ -49,6 +49,11 @@ def test_contract_names_units_and_dependencies(fmu):
     assert variables["contact_force_z"].find("Real").get("unit") == "N"
     assert variables["contact_stiffness_xy"].find("Real").get("unit") == "N/m"
     assert variables["damping_coefficient"].find("Real").get("unit") == "Pa.s/m"
+    # nominal values (FMI 2.0 §2.2.7) give hosts the scale for absolute tolerances
+    assert variables["contact_force_z"].find("Real").get("nominal") == "100.0"
+    assert variables["head_position_x"].find("Real").get("nominal") == "0.001"
+    assert variables["contact_stiffness_xy"].find("Real").get("nominal") == "100000.0"
+    assert variables["humerus_angular_velocity_x"].find("Real").get("nominal") is None
     assert all(variables[n].get("initial") == "exact" for n in CONTRACT_OUTPUTS)
     position_index = str(list(variables).index("head_position_x") + 1)
     unknowns = root.find("ModelStructure/Outputs")

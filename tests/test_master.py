@@ -55,6 +55,20 @@ def test_variable_step_error_follows_the_tolerance(tmp_path, fmus):
     assert errors[1] < errors[0] / 2
 
 
+def test_the_error_indicator_scales_the_absolute_tolerance_by_the_nominal_value():
+    """|y(t+h) - y(t)| / (atol nominal + rtol |y|): a head offset of 1 mm (nominal 1e-3 m)
+    and a force of 100 N (nominal 100 N) weigh alike."""
+    master = Master.__new__(Master)
+    master.nominals = {"head": 1e-3, "force": 100.0, "angle": 1.0}
+    start = {"head": 0.0, "force": 0.0, "angle": 0.0}
+    assert master.indicator(start, {"head": 1e-5, "force": 0.0, "angle": 0.0}, 1e-2, 0.0) \
+        == pytest.approx(1.0)
+    assert master.indicator(start, {"head": 0.0, "force": 1.0, "angle": 0.0}, 1e-2, 0.0) \
+        == pytest.approx(1.0)
+    assert master.indicator(start, {"head": 0.0, "force": 0.0, "angle": 5e-3}, 1e-2, 0.0) \
+        == pytest.approx(0.5)
+
+
 def test_variable_step_needs_5x_fewer_steps_at_equal_error(tmp_path, fmus):
     variable = run(two_mass_scenario(
         tmp_path, fmus, "step: 0.0001, algorithm: variable, relative_tolerance: 0.01, "

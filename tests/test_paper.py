@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+import yaml
 
 from orchestrator.mcap_log import read_log
 from orchestrator.report import write_report
@@ -159,3 +160,38 @@ def test_fig4a_shape_superior_until_90_then_inferior(full_run):
 
 def test_head_at_rest_is_still(full_run):
     assert full_run["head_speed_max_settling_mm_s"] < 20.0
+
+
+def test_step_control_runs_the_paper_scenario(short_runs, tmp_path):
+    """The variable-step master (ZOH error indicator, PI control, rollback) on the paper's
+    run. Its indicator scales the absolute tolerance by each output's declared nominal
+    value (head ~1 mm, speeds ~1 cm/s, forces ~100 N, ...); before, one absolute
+    tolerance had to suit head offsets and forces alike, and at the defaults (rtol 1e-3,
+    atol 1e-6) the 7.7-s run took 112354 steps; now 2841 (+463 rejected) at 1e-2.
+    The controller then samples at every macro step instead of every 5 ms, a different
+    sampled-data controller: against the 5-ms reference the HHT differ by 0.028, 0.030
+    and 0.031 mm at tolerances 1e-2, 3e-3 and 1e-3 (697, 2092, 6244 steps) and the force
+    by up to 1.6 %, which does not shrink with the tolerance; hence the paper scenario's
+    fixed multi-rate steps. Checked here: bounded steps, within 0.05 mm and 3 %."""
+    scenario = yaml.safe_load(open(SCENARIO))
+    for component in scenario["components"]:
+        component.pop("step_multiple", None)
+    scenario["experiment"].update(algorithm="variable", relative_tolerance=1e-2,
+                                  absolute_tolerance=1e-2, max_step=0.01)
+    variant = tmp_path / "abduction_6dof_variable.yaml"
+    variant.write_text(yaml.safe_dump(scenario))
+    result = run(variant, SHORT, tmp_path / "variable.mcap")
+    assert result.summary.status == "finished"
+    assert result.summary.accepted_steps < 2 * 600            # the fixed run: 600 steps
+    _, reference, _ = short_runs
+    times, arm = series(result.log_path, "/arm/outputs")
+    reference_times, reference_arm = series(reference, "/arm/outputs")
+    for name in ("hht_superior", "hht_anterior", "hht_lateral"):
+        expected = np.interp(times, reference_times, reference_arm[name])
+        assert np.abs(arm[name] - expected).max() < 0.05e-3
+    _, contact = series(result.log_path, "/contact/outputs")
+    _, reference_contact = series(reference, "/contact/outputs")
+    force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
+    expected = np.interp(times, reference_times, np.sqrt(
+        sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz")))
+    assert np.all(np.abs(force - expected) <= 0.03 * expected)

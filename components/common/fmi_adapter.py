@@ -16,8 +16,8 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
 * parameters are `fixed`: setting one after initialisation is refused (fmi2Error, then
   fmi2Discard), since the physics built from it would no longer match its value;
 * the FMU state holds everything (`internal_state`), serialised as exact JSON;
-* `to_xml` writes units (UnitDefinitions), min/max and the output dependencies into
-  modelDescription.xml, and registers outputs with initial="exact".
+* `to_xml` writes units (UnitDefinitions), min/max, nominal values and the output
+  dependencies into modelDescription.xml, and registers outputs with initial="exact".
 """
 from __future__ import annotations
 
@@ -41,6 +41,12 @@ UNITS = {
     "m2": {"m": 2}, "s": {"s": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2}, "1": {},
     "J": {"kg": 1, "m": 2, "s": -2}, "deg": {"rad": 1, "factor": math.pi / 180.0},
 }
+# Nominal values (FMI 2.0 §2.2.7: the scale a host uses for absolute tolerances) by unit:
+# the size of the shoulder's signals during the abduction (head offsets ~1 mm, head speeds
+# ~1 cm/s, muscle and contact forces ~100 N, moments ~10 N m, contact stiffness ~1e5 N/m,
+# damping ~1e3 N s/m, pressure ~1 MPa, areas ~10 cm²); others 1.
+NOMINALS = {"m": 1e-3, "m/s": 1e-2, "m/s2": 1.0, "N": 100.0, "N.m": 10.0, "N/m": 1e5,
+            "N.s/m": 1e3, "Pa": 1e6, "m2": 1e-3}
 
 
 class ComponentError(Exception):
@@ -64,10 +70,15 @@ class Variable:
     minimum: Optional[float] = None
     maximum: Optional[float] = None
     depends_on: Optional[tuple] = None
+    nominal: Optional[float] = None     # default: NOMINALS by unit, else 1
 
     @property
     def kind(self):
         return {bool: Boolean, int: Integer}.get(type(self.start), Real)
+
+    @property
+    def nominal_value(self) -> float:
+        return self.nominal if self.nominal is not None else NOMINALS.get(self.unit, 1.0)
 
 
 def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0, 0.0, 0.0),
@@ -320,6 +331,8 @@ class ComponentSlave(Fmi2Slave):
             real = node.find("Real")
             if real is not None:
                 real.set("unit", variable.unit)
+                if variable.nominal_value != 1.0:
+                    real.set("nominal", repr(float(variable.nominal_value)))
             typed = real if real is not None else node.find("Integer")
             number = float if real is not None else int
             for attribute, bound in (("min", variable.minimum), ("max", variable.maximum)):
