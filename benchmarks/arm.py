@@ -14,7 +14,7 @@ from .common import microseconds_per_call
 
 STEP = 1e-3
 EXCHANGE = 2.5e-3          # the paper scenario's communication step and tolerances
-TOLERANCES = dict(relative_tolerance=1e-2, absolute_tolerance=1e-4, max_substep=EXCHANGE)
+TOLERANCES = dict(relative_tolerance=3e-3, absolute_tolerance=3e-5, max_substep=EXCHANGE)
 
 
 def pressed_head_exchanges(integrator, steps=40):

@@ -30,18 +30,20 @@
 #                                elevation, Acta Orthop 2009, doi:10.3109/17453670903171867);
 #                                with axial rotation held at 0 the adductors co-contract above
 #                                120 deg (DESIGN §7) and the force peaks at 143 deg
-#   arm integrator 1 (Rosenbrock 2(3) W-method, MATLAB's ode23s) - the paper's RKF45
-#                                (integrator 0) is held by stability on the head's stiff
-#                                normal mode on the cartilage (eigenvalue ~ -1.7e3 1/s):
-#                                ~0.95 sub-steps per ms whatever the tolerance. The W-method
-#                                uses the contact's K and D (interface Jacobians) implicitly,
-#                                so accuracy sets its step: with tolerances 1e-2 / 1e-4 its
-#                                error estimate stays below 1 at the 2.5-ms cap (max_substep),
-#                                one sub-step per exchange. Against the monolithic reference
-#                                over the whole run: HHT 7.0e-5 mm, force 4.9e-4 relative
-#                                (RKF45 at 1e-4 / 1e-6: 4.2e-5 mm, 5.7e-5 with 0.95 sub-steps
-#                                per ms; the W-method at 1e-3 / 1e-5: 7.0e-5 mm, 1.1e-4 with
-#                                0.66 per ms); the arm takes 1.9 s instead of 6.5 s
+#   arm integrator 1 (Rosenbrock 2(3) W-method, MATLAB's ode23s), tolerances 3e-3 / 3e-5
+#                              - the paper's RKF45 (integrator 0) is held by stability on
+#                                the head's stiff normal mode on the cartilage (eigenvalue
+#                                ~ -1.7e3 1/s): 0.95 sub-steps per ms whatever the
+#                                tolerance. The W-method uses the contact's K and D
+#                                (interface Jacobians) implicitly, so accuracy sets its
+#                                step: 0.47 sub-steps per ms. Against the monolithic
+#                                reference (HHT mm / force relative, every sample):
+#                                  tolerances            whole run         test motion
+#                                  RKF45 1e-4 / 1e-6     4.2e-5 / 7.8e-5   1.7e-4 / 1.0e-3
+#                                  W 1e-3 / 1e-5 (0.66)  7.0e-5 / 4.3e-4   2.0e-4 / 1.1e-3
+#                                  W 3e-3 / 3e-5 (0.47)  7.0e-5 / 7.4e-4   5.8e-4 / 1.2e-3
+#                                  W 1e-2 / 1e-4 (0.40)  7.0e-5 / 9.2e-4   1.1e-3 / 3.0e-3
+#                                (test motion: 60 deg in 2 s, tests/test_paper.py)
 #   macro step 2.5 ms          - arm and contact exchange every 2.5 ms, the controller samples
 #                                every 5 ms (step_multiple 2); against a 1 ms exchange the
 #                                HHT move by 3e-4 mm and the force by 9e-5 relative (the arm
@@ -69,7 +71,7 @@ components:
     fmu: ArmDynamics
     parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
                  max_substep: 0.0025, contact_point_from_inputs: true,
-                 integrator: 1, relative_tolerance: 1.0e-2, absolute_tolerance: 1.0e-4,
+                 integrator: 1, relative_tolerance: 3.0e-3, absolute_tolerance: 3.0e-5,
                  initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact
     fmu: CartilageContact

@@ -334,17 +334,17 @@ def test_the_w_methods_contact_jacobian_matches_finite_differences():
     assert np.all(jacobian[:6, 6:] == np.eye(6)) and not np.any(jacobian[:, [0, 1, 2, 6, 7, 8]][6:])
 
 
-def test_the_w_method_settles_the_pressed_head_in_a_quarter_of_the_rkf45_sub_steps():
+def test_the_w_method_settles_the_pressed_head_in_a_third_of_the_rkf45_sub_steps():
     """The head pressed into the cartilage by 400 N, exchanged every 2.5 ms for 0.1 s at
     the paper scenario's tolerances: the W-method settles where the 50-us RKF45 reference
-    does (measured 4e-8 relative) in at most 1.75 sub-steps per exchange (62), RKF45 in
-    more than 3x as many (251)."""
+    does (measured 3.5e-8 relative) in at most 2.25 sub-steps per exchange (77), RKF45 in
+    more than 3x as many (256)."""
     reference = pressed_head(5e-5, coupled=True, duration=0.1)
     counts = {}
     for integrator in ("rosenbrock23", "rkf45"):
         contact = ContactParameters()
         plant = ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False,
-                                  relative_tolerance=1e-2, absolute_tolerance=1e-4,
+                                  relative_tolerance=3e-3, absolute_tolerance=3e-5,
                                   max_substep=2.5e-3, integrator=integrator),
                          initial_state(offset=(0.0, 0.0, -0.3e-3)))
         for _ in range(40):
@@ -357,5 +357,5 @@ def test_the_w_method_settles_the_pressed_head_in_a_quarter_of_the_rkf45_sub_ste
         counts[integrator] = plant.stats.accepted + plant.stats.rejected
         settled = plant.state[5] - SEATED[2]
         assert settled == pytest.approx(reference[-1], rel=1e-3), integrator
-    assert counts["rosenbrock23"] <= 70
+    assert counts["rosenbrock23"] <= 90
     assert counts["rkf45"] > 3 * counts["rosenbrock23"]
