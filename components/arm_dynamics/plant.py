@@ -89,30 +89,23 @@ class ArmPlant:
         return arm_kinematics(settings.geometry, settings.inertia, self.base(time), state[:6],
                               state[6:])
 
-    def accelerations(self, time, state, loads: StepLoads, with_jacobian=False):
-        """q'' from the equations of motion (paper eq. 6) under `loads`; with the kinematics,
-        and with the contact part of d(q'')/d(q, q') if asked (see `linearization`)."""
+    def equations(self, time, state, loads: StepLoads):
+        """(kinematics, M, Q - h, contact force) of paper eq. 6 under `loads`."""
         settings = self.settings
         kinematics = self.kinematics(time, state)
         mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
-        force, moment = loads.muscle_force, loads.muscle_moment
-        coupled = not settings.translations_locked
-        if coupled:
+        force, moment, contact_force = loads.muscle_force, loads.muscle_moment, ZERO3
+        if not settings.translations_locked:
             contact_force, contact_moment = loads.contact(state[3:6], state[9:12], kinematics)
             force, moment = force + contact_force, moment + contact_moment
-        rhs = generalized_force(kinematics, force, moment) - bias
-        if not with_jacobian:
-            return solve_accelerations(mass_matrix, rhs, settings.translations_locked), kinematics
-        if not (coupled and loads.coupled):
-            return (solve_accelerations(mass_matrix, rhs, settings.translations_locked),
-                    np.zeros((6, 6)), np.zeros((6, 6)))
-        joint = kinematics.base.joint_orientation
-        moment_map = kinematics.rotation_jacobian.T @ joint
-        force_map = kinematics.head_jacobian.T @ joint - moment_map @ skew(state[3:6])
-        solved = np.linalg.solve(mass_matrix, np.column_stack([
-            rhs, force_map @ loads.contact_stiffness + moment_map @ skew(contact_force),
-            force_map @ loads.contact_damping]))
-        return solved[:, 0], solved[:, 1:4], solved[:, 4:7]
+        return (kinematics, mass_matrix, generalized_force(kinematics, force, moment) - bias,
+                contact_force)
+
+    def accelerations(self, time, state, loads: StepLoads):
+        """q'' from the equations of motion (paper eq. 6) under `loads`; with the kinematics."""
+        kinematics, mass_matrix, rhs, _ = self.equations(time, state, loads)
+        return (solve_accelerations(mass_matrix, rhs, self.settings.translations_locked),
+                kinematics)
 
     def derivative(self, loads: StepLoads):
         def f(time, state):
@@ -128,12 +121,23 @@ class ArmPlant:
             d(q'')/dr = M^-1 (G K + J_w^T R_TJ [F]x),   d(q'')/dr' = M^-1 G D,
 
         the derivatives of M, h and the muscle wrench left out (not stiff)."""
+        coupled = loads.coupled and not self.settings.translations_locked
+
         def linearization(time, state):
-            acceleration, by_position, by_velocity = self.accelerations(time, state, loads, True)
             jacobian = np.zeros((12, 12))
             jacobian[:6, 6:] = np.eye(6)
-            jacobian[6:, 3:6], jacobian[6:, 9:12] = by_position, by_velocity
-            return np.concatenate([state[6:], acceleration]), jacobian
+            if not coupled:
+                acceleration, _ = self.accelerations(time, state, loads)
+                return np.concatenate([state[6:], acceleration]), jacobian
+            kinematics, mass_matrix, rhs, contact_force = self.equations(time, state, loads)
+            joint = kinematics.base.joint_orientation
+            moment_map = kinematics.rotation_jacobian.T @ joint
+            force_map = kinematics.head_jacobian.T @ joint - moment_map @ skew(state[3:6])
+            solved = np.linalg.solve(mass_matrix, np.column_stack([
+                rhs, force_map @ loads.contact_stiffness + moment_map @ skew(contact_force),
+                force_map @ loads.contact_damping]))
+            jacobian[6:, 3:6], jacobian[6:, 9:12] = solved[:, 1:4], solved[:, 4:7]
+            return np.concatenate([state[6:], solved[:, 0]]), jacobian
         return linearization
 
     def method(self, loads: StepLoads):

@@ -45,7 +45,7 @@ UNITS = {
 # the size of the shoulder's signals during the abduction (head offsets ~1 mm, head speeds
 # ~1 cm/s, muscle and contact forces ~100 N, moments ~10 N m, contact stiffness ~1e5 N/m,
 # damping ~1e3 N s/m, pressure ~1 MPa, areas ~10 cm²); others 1.
-NOMINALS = {"m": 1e-3, "m/s": 1e-2, "m/s2": 1.0, "N": 100.0, "N.m": 10.0, "N/m": 1e5,
+NOMINALS = {"m": 1e-3, "m/s": 1e-2, "N": 100.0, "N.m": 10.0, "N/m": 1e5,
             "N.s/m": 1e3, "Pa": 1e6, "m2": 1e-3}
 
 
