@@ -67,8 +67,7 @@ class RunSummary:
     rejected_steps: int = 0
     simulated_time: float = 0.0
     wall_time: float = 0.0
-    component_time: dict = field(default_factory=dict)
-    exchange_time: float = 0.0
+    component_time: dict = field(default_factory=dict)   # in the FMU's calls: step, get, set
     observer_time: float = 0.0
 
     @property
@@ -124,11 +123,26 @@ class Master:
         return failures
 
     # ----- value exchange ----------------------------------------------------------------
+    def timed(self, name, call):
+        """`call`, its wall time counted to instance `name` (an FMU computes its outputs
+        when they are read, and takes its inputs when they are set)."""
+        times = self.summary.component_time
+
+        def timed_call(*args):
+            start = clock.perf_counter()
+            result = call(*args)
+            times[name] += clock.perf_counter() - start
+            return result
+        return timed_call
+
+    def reader(self, name, outputs):
+        return self.timed(name, self.instances[name].reader(outputs))
+
     def compile_transfers(self, connections) -> list:
         """[(read outputs, write inputs)] per (source, target) pair of `connections`."""
         pairs = group(connections, lambda c: (c.source, c.target))
-        return [(self.instances[source].reader([c.output for c in items]),
-                 self.instances[target].writer([c.input for c in items]))
+        return [(self.reader(source, [c.output for c in items]),
+                 self.timed(target, self.instances[target].writer([c.input for c in items])))
                 for (source, target), items in pairs.items()]
 
     def compile(self):
@@ -141,21 +155,18 @@ class Master:
         self.nominals = {c: float(self.instances[c.source].variables[c.output].nominal or 1.0)
                          for c in self.scenario.connections}
         self.coupling_readers = [
-            (self.instances[source].reader([c.output for c in items]), items)
+            (self.reader(source, [c.output for c in items]), items)
             for source, items in group(self.scenario.connections,
                                        lambda c: c.source).items()]
         self.snapshot_readers = {
-            name: (self.instances[name].reader(self.logged[name]["inputs"]
-                                               + self.logged[name]["outputs"]),
+            name: (self.reader(name, self.logged[name]["inputs"] + self.logged[name]["outputs"]),
                    len(self.logged[name]["inputs"])) for name in self.instances}
 
     def exchange(self, transfers=None):
         """Set inputs from outputs in level order (consistent direct feedthrough)."""
-        start = clock.perf_counter()
         for group in (self.level_transfers if transfers is None else [transfers]):
             for read, write in group:
                 write(read())
-        self.summary.exchange_time += clock.perf_counter() - start
 
     def coupling_values(self) -> dict:
         values = {}
