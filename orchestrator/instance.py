@@ -10,12 +10,14 @@ from ctypes import byref
 
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Real, fmi2True,
-                       fmi2ValueReference)
+from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                       fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
+C_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer,
+           "Boolean": fmi2Boolean}
 
 
 class FmuInstance:
@@ -72,28 +74,50 @@ class FmuInstance:
                 self.fmu.setString(references, [str(v) for v in items])
 
     def reader(self, names):
-        """A function returning the values of `names`. All-Real lists (the hot path of the
-        master) call fmi2GetReal directly on preallocated ctypes arrays."""
+        """A function returning the values of `names` (the hot path of the master): one
+        direct fmi2GetReal/Integer/Boolean per type on preallocated ctypes arrays."""
         names = list(names)
         if not names:
             return lambda: []
-        if {self.variables[n].type for n in names} != {"Real"}:
+        kinds = {}
+        for position, name in enumerate(names):
+            kinds.setdefault(self.variables[name].type, []).append(position)
+        if "String" in kinds:
             return lambda: self.get_many(names)
-        function, component, references, count, buffer = self._real_call("fmi2GetReal", names)
+        if list(kinds) == ["Real"]:
+            function, component, references, count, buffer = self._typed_call(
+                "fmi2GetReal", "Real", names)
 
-        def read():
-            status = function(component, references, count, buffer)
-            if status > 1:
-                raise FMICallException(function="fmi2GetReal", status=status)
-            return buffer[:]
-        return read
+            def read():
+                status = function(component, references, count, buffer)
+                if status > 1:
+                    raise FMICallException(function="fmi2GetReal", status=status)
+                return buffer[:]
+            return read
+        calls = [(positions, kind == "Boolean", "fmi2Get" + kind.replace("Enumeration", "Integer"),
+                  self._typed_call("fmi2Get" + kind.replace("Enumeration", "Integer"), kind,
+                                   [names[p] for p in positions]))
+                 for kind, positions in kinds.items()]
+
+        def read_mixed():
+            values = [None] * len(names)
+            for positions, boolean, function_name, (function, component, references, count,
+                                                   buffer) in calls:
+                status = function(component, references, count, buffer)
+                if status > 1:
+                    raise FMICallException(function=function_name, status=status)
+                for position, value in zip(positions, buffer):
+                    values[position] = bool(value) if boolean else value
+            return values
+        return read_mixed
 
     def writer(self, names):
         """A function setting `names` to a list of values (direct fmi2SetReal when Real)."""
         names = list(names)
         if not names or {self.variables[n].type for n in names} != {"Real"}:
             return lambda values: self.set(dict(zip(names, values)))
-        function, component, references, count, buffer = self._real_call("fmi2SetReal", names)
+        function, component, references, count, buffer = self._typed_call("fmi2SetReal", "Real",
+                                                                          names)
 
         def write(values):
             buffer[:] = values
@@ -102,14 +126,14 @@ class FmuInstance:
                 raise FMICallException(function="fmi2SetReal", status=status)
         return write
 
-    def _real_call(self, function_name, names):
+    def _typed_call(self, function_name, kind, names):
         """(C function, component, value references, count, value buffer) for a direct
-        fmi2Get/SetReal of `names` on preallocated ctypes arrays."""
+        fmi2Get/Set<kind> of `names` on preallocated ctypes arrays."""
         count = len(names)
         references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
                                                     for n in names])
         return (self.fmu._functions[function_name], self.fmu.component, references, count,
-                (fmi2Real * count)())
+                (C_TYPES[kind] * count)())
 
     def stepper(self):
         """A function do_step(t, h) -> fmi2Status calling fmi2DoStep directly."""
