@@ -125,3 +125,31 @@ def test_outputs_follow_parameters_and_inputs_in_initialization_mode(fmu, built_
     controller.fmu.exitInitializationMode()
     assert raised != unloaded and controller.get("force_deltoid_middle") == raised
     controller.close()
+
+
+def test_outputs_are_recomputed_only_when_an_input_they_depend_on_changes():
+    """The adapter's lazy outputs (in process, the real ArmDynamics class): before the
+    first step every input change recomputes them (initial values follow the inputs);
+    after it only inputs some output declares a dependency on (the muscle wrench, for the
+    3-DOF joint reaction), not the contact wrench the master writes after every step."""
+    from components.arm_dynamics.fmu import ArmDynamics
+    arm = ArmDynamics(instance_name="arm")
+    arm.enter_initialization_mode()
+    arm.exit_initialization_mode()
+    reference = {variable.name: vr for vr, variable in arm.vars.items()}
+    calls = []
+    compute = arm.compute_outputs
+    arm.compute_outputs = lambda inputs: calls.append(inputs) or compute(inputs)
+
+    def set_and_read(name, value):
+        arm.set_real([reference[name]], [value])
+        arm.get_real([reference["hht_superior"]])
+        return len(calls)
+
+    assert set_and_read("contact_force_z", 50.0) == 1          # before the first step
+    assert arm.do_step(0.0, 1e-3)
+    after_step = len(calls)                                      # outputs at the new time
+    assert set_and_read("contact_force_z", 60.0) == after_step
+    assert set_and_read("contact_stiffness_zz", -1e5) == after_step
+    assert set_and_read("muscle_force_z", -10.0) == after_step + 1
+    assert calls[-1]["contact_force_z"] == 60.0                  # the inputs are current

@@ -128,7 +128,15 @@ class ComponentSlave(Fmi2Slave):
         self.parameter_names = [v.name for v in self.VARIABLES if v.causality == "parameter"]
         self.parameter_set = frozenset(self.parameter_names)
         self.output_names = [v.name for v in self.VARIABLES if v.causality == "output"]
+        # inputs some output depends on directly: after the first step only a change of
+        # one of them makes the outputs stale (before it, outputs at the start time may
+        # follow every input, as in initialization mode)
+        self.feedthrough_inputs = frozenset(
+            name for v in self.VARIABLES if v.causality == "output"
+            for name in (self.input_names if v.depends_on is None else v.depends_on))
         self.outputs_stale = True
+        self.inputs_unchecked = True         # inputs changed since they were last checked
+        self.stepped = False
         self.configured = False
         self.initializing = False
         self.failure: Optional[str] = None
@@ -211,7 +219,9 @@ class ComponentSlave(Fmi2Slave):
                            "after initialization")
                 return
             self.values[name] = value
-            self.outputs_stale = True
+            self.inputs_unchecked = True
+            if name in self.feedthrough_inputs or self.initializing or not self.stepped:
+                self.outputs_stale = True
             if self.initializing and name in self.parameter_set:
                 self.configured = False          # rebuilt from the new value when next read
 
@@ -220,10 +230,13 @@ class ComponentSlave(Fmi2Slave):
         for name, value in inputs.items():
             if isinstance(value, float) and not math.isfinite(value):
                 raise ComponentError(name, f"input is not finite ({value})")
+        self.inputs_unchecked = False
         return inputs
 
     def _refresh_outputs(self):
-        self.values.update(self.compute_outputs(self._check_inputs()))
+        inputs = (self._check_inputs() if self.inputs_unchecked
+                  else {name: self.values[name] for name in self.input_names})
+        self.values.update(self.compute_outputs(inputs))
         self.outputs_stale = False
 
     def _fail(self, message: str):
@@ -270,12 +283,12 @@ class ComponentSlave(Fmi2Slave):
         return self._guarded("step", self._step, current_time, step_size)
 
     def _step(self, current_time, step_size):
-        if self.outputs_stale:       # new inputs since the outputs were last computed
-            if self.ADVANCE_READS_OUTPUTS:
-                self._refresh_outputs()
-            else:
-                self._check_inputs()
+        if self.ADVANCE_READS_OUTPUTS and self.outputs_stale:
+            self._refresh_outputs()
+        elif self.inputs_unchecked:
+            self._check_inputs()
         self.advance(current_time, step_size)
+        self.stepped = True
         if not self.OUTPUTS_ARE_ALGEBRAIC:
             # the state moved: outputs at the new time now, so a failure fails this step
             self.outputs_stale = True
@@ -285,7 +298,7 @@ class ComponentSlave(Fmi2Slave):
     def _get_fmu_state(self):
         return json.dumps({"values": self.values, "internal": self.internal_state(),
                            "configured": self.configured, "failure": self.failure,
-                           "stale": self.outputs_stale})
+                           "stale": self.outputs_stale, "stepped": self.stepped})
 
     def _set_fmu_state(self, state):
         # pythonfmu hands back the object _get_fmu_state returned (or one deserialised).
@@ -294,7 +307,8 @@ class ComponentSlave(Fmi2Slave):
             self.values = data["values"]
             self.configured = data["configured"]
             self.failure = data["failure"]
-            self.outputs_stale = data["stale"]
+            self.outputs_stale, self.stepped = data["stale"], data["stepped"]
+            self.inputs_unchecked = True
             if self.configured:      # physics objects derive from the parameters
                 self._configure_from_parameters()
             self.restore_internal_state(data["internal"])
