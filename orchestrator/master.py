@@ -102,11 +102,14 @@ class Master:
         self.experiment = scenario.experiment
         self.instances: dict[str, FmuInstance] = {}
         self.summary = RunSummary(component_time={c.name: 0.0 for c in scenario.components})
-        self.multiples = {c.name: c.step_multiple for c in scenario.components}
+        base_ns = to_ns(self.experiment["step"])
+        # multi-rate: instances that step every step_multiple base steps (fixed), or that
+        # are sampled at that period while the others step variably in between (variable)
+        self.periods = {c.name: c.step_multiple * base_ns for c in scenario.components
+                        if c.step_multiple > 1}
         levels = sorted(set(self.exchange_levels.values()))
         self.exchange_plan = [[c for c in scenario.connections if self.exchange_levels[c] == lv]
                               for lv in levels]
-        self.next_step_time = {}            # multi-rate: when each instance steps next
 
     # ----- observers -------------------------------------------------------------------
     def notify(self, event, *args):
@@ -191,26 +194,35 @@ class Master:
         self.summary.component_time[name] += clock.perf_counter() - start
         return status <= 1
 
-    def step_all(self, time_ns, step_ns, multirate=False) -> bool:
-        """One communication step of every instance due (multi-rate: those whose own step,
-        `step_multiple` base steps, starts now); False if any discarded."""
+    def step_all(self, time_ns, step_ns, sampled=None) -> bool:
+        """One communication step of every instance, of `step_ns`, but those in `sampled`:
+        {name: their own step now, or None if they do not step now} (multi-rate);
+        False if any discarded."""
         # Inputs are consistent at `time_ns` (exchanged at the end of the last step, or
         # restored with the FMU state after a rollback).
         jacobi = self.experiment["coupling"] == "jacobi"
         for name in self.order:
-            if multirate:
-                if time_ns < self.next_step_time.get(name, 0):
-                    continue
-                own = min(step_ns * self.multiples[name], self.stop_ns - time_ns)
-                self.next_step_time[name] = time_ns + own
-            else:
-                own = step_ns
+            own = sampled.get(name, step_ns) if sampled else step_ns
+            if own is None:
+                continue
             if not jacobi:
                 self.exchange(self.inbound_transfers[name])
             if not self.step_instance(name, time_ns, own):
                 return False
         self.exchange()
         return True
+
+    def sampled_steps(self, time_ns, next_sample) -> dict:
+        """{name: own step or None} of the multi-rate instances at `time_ns`, given when
+        each samples next (`next_sample`, updated)."""
+        steps = {}
+        for name, period in self.periods.items():
+            if time_ns >= next_sample[name]:
+                steps[name] = min(period, self.stop_ns - time_ns)
+                next_sample[name] = time_ns + steps[name]
+            else:
+                steps[name] = None
+        return steps
 
     def save_states(self):
         return {name: instance.fmu.getFMUstate() for name, instance in self.instances.items()}
@@ -290,11 +302,11 @@ class Master:
 
     def run_fixed(self):
         step_ns = to_ns(self.experiment["step"])
-        multirate = any(m > 1 for m in self.multiples.values())
+        next_sample = dict.fromkeys(self.periods, self.time_ns)
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             h = min(step_ns, self.stop_ns - self.time_ns)
-            ok = self.step_all(self.time_ns, h, multirate)
+            ok = self.step_all(self.time_ns, h, self.sampled_steps(self.time_ns, next_sample))
             self.fail_if_errors(self.time_ns, None if ok else
                                 f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s")
             self.accept(StepRecord(self.time_ns, h, 0.0, True, clock.perf_counter() - start))
@@ -310,19 +322,25 @@ class Master:
         return max(1, min(int(h), self.stop_ns - self.time_ns))
 
     def run_variable(self):
+        """Variable steps; multi-rate instances keep their sample instants (the steps end
+        on them) and their outputs, discrete in time, are left out of the error indicator."""
         experiment = self.experiment
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         rollback = experiment["rollback"]
         h = self.clip(to_ns(experiment["step"]))
         previous_error, rejections = 1.0, 0
-        held = self.coupling_values()
+        next_sample = dict.fromkeys(self.periods, self.time_ns)
+        held = self.watched(self.coupling_values())
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             states = self.save_states() if rollback else None
-            ok = self.step_all(self.time_ns, h)
-            actual = self.coupling_values() if ok else None
+            sample_times = dict(next_sample)
+            sampled = self.sampled_steps(self.time_ns, sample_times)
+            taken = min([h] + [t - self.time_ns for t in sample_times.values()])
+            ok = self.step_all(self.time_ns, taken, sampled)
+            actual = self.watched(self.coupling_values()) if ok else None
             error = self.indicator(held, actual, atol, rtol) if ok else math.inf
-            at_minimum = h <= to_ns(experiment["min_step"])
+            at_minimum = taken <= to_ns(experiment["min_step"])
             if not ok:
                 failures = self.drain_messages(self.time_ns)
                 if failures or not rollback or at_minimum:
@@ -332,7 +350,8 @@ class Master:
                                            f"{self.time_ns / NS:.9g} s")
             if error > 1.0 and rollback and not at_minimum \
                     and rejections < experiment["max_rejections"]:
-                record = StepRecord(self.time_ns, h, error, False, clock.perf_counter() - start,
+                record = StepRecord(self.time_ns, taken, error, False,
+                                    clock.perf_counter() - start,
                                     "rejected" if ok else "discarded")
                 values = self.snapshot() if ok else None
                 self.restore_states(states)
@@ -340,19 +359,28 @@ class Master:
                 self.summary.rejected_steps += 1
                 rejections += 1
                 self.notify("rejected", record, values)
-                self.notify("rollback", self.time_ns, h)
-                h = self.clip(self.propose(h, error, previous_error) if ok else h // 4)
+                self.notify("rollback", self.time_ns, taken)
+                h = self.clip(self.propose(taken, error, previous_error) if ok else taken // 4)
                 continue
             if states:
                 self.free_states(states)
             self.fail_if_errors(self.time_ns, None)
-            self.accept(StepRecord(self.time_ns, h, error, True, clock.perf_counter() - start))
+            next_sample = sample_times
+            self.accept(StepRecord(self.time_ns, taken, error, True,
+                                   clock.perf_counter() - start))
             held = actual
             rejections = 0
-            h_next = self.propose(h, error, previous_error)
+            # a step cut short by a sample instant does not shrink the next one
+            h_next = max(self.propose(taken, error, previous_error),
+                         h if taken < h and error <= 1.0 else 0)
             previous_error = max(error, 1e-4)
             if self.time_ns < self.stop_ns:
                 h = self.clip(h_next)
+
+    def watched(self, values: dict) -> dict:
+        """The coupling values the error indicator watches: not those of sampled
+        instances (piecewise constant by design, their jumps are not coupling errors)."""
+        return {c: v for c, v in values.items() if c.source not in self.periods}
 
     def run_richardson(self):
         experiment = self.experiment

@@ -47,7 +47,9 @@ SCHEMA = {
                             "component model identifier (built by hht build) or .fmu path"},
                     "parameters": {"type": "object", "additionalProperties": SCALAR},
                     "step_multiple": {"type": "integer", "minimum": 1, "description":
-                                      "steps every k base steps (fixed-step multi-rate)"},
+                                      "steps every k base steps (multi-rate; with algorithm "
+                                      "variable: sampled every k x step, the others "
+                                      "stepping variably between its sample instants)"},
                 },
             },
         },
@@ -280,9 +282,9 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
         if description.coSimulation is None:
             raise located.error(["components", index, "fmu"], "not a co-simulation FMU")
         multiple = item.get("step_multiple", 1)
-        if multiple > 1 and experiment["algorithm"] != "fixed":
+        if multiple > 1 and experiment["algorithm"] == "richardson":
             raise located.error(["components", index, "step_multiple"],
-                                "multi-rate needs algorithm: fixed")
+                                "multi-rate needs algorithm: fixed or variable")
         spec = ComponentSpec(item["name"], fmu, description, dict(item.get("parameters", {})),
                              multiple)
         variables = {v.name: v for v in description.modelVariables}

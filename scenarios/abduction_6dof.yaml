@@ -48,6 +48,12 @@
 #                                every 5 ms (step_multiple 2); against a 1 ms exchange the
 #                                HHT move by 3e-4 mm and the force by 9e-5 relative (the arm
 #                                integrates the contact linearised by its K and D in a step)
+#   algorithm fixed            - step control runs this scenario too (--set
+#                                experiment.algorithm=variable, relative_tolerance=1e-2,
+#                                absolute_tolerance=1e-2, max_step=0.01; the controller stays
+#                                on its 5-ms instants): 4.6e-5 mm and 1.2e-4 from the
+#                                monolithic reference, but 9519 steps (+906 rejected) and
+#                                23 s wall instead of 3080 and 6-7 s (docs/architecture.md §6)
 #   initial_hht (-0.068, 0.506, -0.219) mm - the head's resting place: where it settles
 #                                from the seated position under tone and gravity (12 s of
 #                                rest; a ~1 Hz sliding mode on the shell decays over ~5 s).

@@ -201,6 +201,29 @@ def test_multi_rate_component_steps_at_its_multiple(tmp_path, fmus):
     assert values[-1] == pytest.approx(0.1, rel=1e-12)
 
 
+def test_variable_steps_keep_a_sampled_component_on_its_sample_instants(tmp_path, fmus):
+    """Variable steps with a multi-rate component: every accepted step ends on or before
+    the next sample instant (every 5 x 1 ms), the sampled component steps exactly there,
+    and its integral is exact; the others step variably in between."""
+    scenario = integrating_one(tmp_path, fmus, "sampled", "name: slow, step_multiple: 5",
+                               "stop_time: 0.1, step: 0.001, algorithm: variable, "
+                               "max_step: 0.004")
+    result = run(scenario)
+    assert result.summary.status == "finished"
+    log = read_log(result.log_path)
+    starts = np.array([start for _, (start, *_rest) in log.messages["/master/step"][1:]])
+    ends = np.array([start + size for _, (start, size, *_rest) in
+                     log.messages["/master/step"][1:]])
+    samples = np.round(np.arange(0.0, 0.1 + 1e-12, 0.005), 9)
+    for start, end in zip(starts, ends):                # no step crosses a sample instant
+        assert not np.any((samples > start + 1e-12) & (samples < end - 1e-12))
+    assert len(ends) > len(samples) - 1                  # steps between the samples too
+    _, series = log.series("/slow/outputs")
+    values = np.array(series["y"])                       # its integral after each sample
+    assert np.allclose(np.unique(values[values > 0]), samples[1:], rtol=0, atol=1e-12)
+    assert values[-1] == pytest.approx(0.1, rel=1e-12)
+
+
 def test_overrides_replace_parameters(tmp_path, fmus):
     path = two_mass_scenario(tmp_path, fmus, "step: 0.01", name="override")
     scenario = load_scenario(path, ["m2.stiffness=250", "m1.damping=1e-3"])

@@ -5,7 +5,6 @@ import sys
 
 import numpy as np
 import pytest
-import yaml
 
 from orchestrator.mcap_log import read_log
 from orchestrator.report import write_report
@@ -162,36 +161,33 @@ def test_head_at_rest_is_still(full_run):
     assert full_run["head_speed_max_settling_mm_s"] < 20.0
 
 
-def test_step_control_runs_the_paper_scenario(short_runs, tmp_path):
-    """The variable-step master (ZOH error indicator, PI control, rollback) on the paper's
-    run. Its indicator scales the absolute tolerance by each output's declared nominal
-    value (head ~1 mm, speeds ~1 cm/s, forces ~100 N, ...); before, one absolute
-    tolerance had to suit head offsets and forces alike, and at the defaults (rtol 1e-3,
-    atol 1e-6) the 7.7-s run took 112354 steps; now 2841 (+463 rejected) at 1e-2.
-    The controller then samples at every macro step instead of every 5 ms, a different
-    sampled-data controller: against the 5-ms reference the HHT differ by 0.028, 0.030
-    and 0.031 mm at tolerances 1e-2, 3e-3 and 1e-3 (697, 2092, 6244 steps) and the force
-    by up to 1.6 %, which does not shrink with the tolerance; hence the paper scenario's
-    fixed multi-rate steps. Checked here: bounded steps, within 0.05 mm and 3 %."""
-    scenario = yaml.safe_load(open(SCENARIO))
-    for component in scenario["components"]:
-        component.pop("step_multiple", None)
-    scenario["experiment"].update(algorithm="variable", relative_tolerance=1e-2,
-                                  absolute_tolerance=1e-2, max_step=0.01)
-    variant = tmp_path / "abduction_6dof_variable.yaml"
-    variant.write_text(yaml.safe_dump(scenario))
-    result = run(variant, SHORT, tmp_path / "variable.mcap")
+def test_step_control_runs_the_paper_scenario_as_the_reference(short_runs):
+    """The paper's scenario under the variable-step master (ZOH error indicator, PI
+    control, rollback), the controller kept on its 5-ms sample instants (multi-rate):
+    on every instant both logs have, HHT within 0.02 mm and force within 1 % of the
+    monolithic reference (measured 4.1e-5 mm, 8.2e-5 on the shortened motion, with 2545
+    steps + 313 rejected against the fixed run's 600). The indicator scales the absolute
+    tolerance by each output's nominal value (head ~1 mm, speeds ~1 cm/s, forces ~100 N):
+    before, one absolute tolerance had to suit head offsets and forces alike, and with
+    the defaults (1e-3, 1e-6) the full run took 112354 steps."""
+    _, reference, folder = short_runs
+    result = run(SCENARIO, [*SHORT, "experiment.algorithm=variable",
+                            "experiment.relative_tolerance=1e-2",
+                            "experiment.absolute_tolerance=1e-2", "experiment.max_step=0.01"],
+                 folder / "variable.mcap")
     assert result.summary.status == "finished"
-    assert result.summary.accepted_steps < 2 * 600            # the fixed run: 600 steps
-    _, reference, _ = short_runs
+    assert result.summary.accepted_steps < 6 * 600
     times, arm = series(result.log_path, "/arm/outputs")
     reference_times, reference_arm = series(reference, "/arm/outputs")
+    instants = np.round(times * 1e9).astype(np.int64)
+    reference_instants = np.round(reference_times * 1e9).astype(np.int64)
+    common = np.intersect1d(instants, reference_instants)
+    assert len(common) > 250                             # the sample instants, 5 ms apart
+    ours, theirs = np.searchsorted(instants, common), np.searchsorted(reference_instants, common)
     for name in ("hht_superior", "hht_anterior", "hht_lateral"):
-        expected = np.interp(times, reference_times, reference_arm[name])
-        assert np.abs(arm[name] - expected).max() < 0.05e-3
+        assert np.abs(arm[name][ours] - reference_arm[name][theirs]).max() < 0.02e-3
     _, contact = series(result.log_path, "/contact/outputs")
     _, reference_contact = series(reference, "/contact/outputs")
-    force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
-    expected = np.interp(times, reference_times, np.sqrt(
-        sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz")))
-    assert np.all(np.abs(force - expected) <= 0.03 * expected)
+    force = np.sqrt(sum(contact[f"contact_force_{a}"][ours] ** 2 for a in "xyz"))
+    expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"][theirs] ** 2 for a in "xyz"))
+    assert np.all(np.abs(force - expected) <= 0.01 * expected)

@@ -65,8 +65,8 @@ MUTATIONS = [
     ("unknown parameter", lambda t: t.replace("initial_position: 1.0", "initial_positon: 1.0"),
      "initial_positon"),
     ("not YAML", lambda t: t.replace("components:\n", "components:\n\t- oops\n"), "not valid YAML"),
-    ("multi-rate with variable step", lambda t: t.replace(
-        "step: 0.01}", "step: 0.01, algorithm: variable}").replace(
+    ("multi-rate with step doubling", lambda t: t.replace(
+        "step: 0.01}", "step: 0.01, algorithm: richardson}").replace(
         "    parameters: {initial_position: 1.0}",
         "    parameters: {initial_position: 1.0}\n    step_multiple: 5"),
      "components[0].step_multiple"),
