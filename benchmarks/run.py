@@ -4,7 +4,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-BENCHMARKS = ["contact", "arm", "master", "controller", "sweep", "paper"]
+BENCHMARKS = ["contact", "arm", "master", "controller", "sweep", "paper", "step_control"]
 
 
 def main(names=None):
