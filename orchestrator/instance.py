@@ -94,10 +94,11 @@ class FmuInstance:
                     raise FMICallException(function="fmi2GetReal", status=status)
                 return buffer[:]
             return read
-        calls = [(positions, kind == "Boolean", "fmi2Get" + kind.replace("Enumeration", "Integer"),
-                  self._typed_call("fmi2Get" + kind.replace("Enumeration", "Integer"), kind,
-                                   [names[p] for p in positions]))
-                 for kind, positions in kinds.items()]
+        calls = []
+        for kind, positions in kinds.items():
+            function_name = "fmi2Get" + ("Integer" if kind == "Enumeration" else kind)
+            calls.append((positions, kind == "Boolean", function_name,
+                          self._typed_call(function_name, kind, [names[p] for p in positions])))
 
         def read_mixed():
             values = [None] * len(names)
