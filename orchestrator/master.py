@@ -157,6 +157,8 @@ class Master:
                                           if c.target == name]) for name in self.order}
         self.nominals = {c: float(self.instances[c.source].variables[c.output].nominal or 1.0)
                          for c in self.scenario.connections}
+        self.watched_connections = {c for c in self.scenario.connections
+                                    if c.source not in self.periods and self.scenario.watched(c)}
         self.coupling_readers = [
             (self.reader(source, [c.output for c in items]), items)
             for source, items in group(self.scenario.connections,
@@ -323,7 +325,8 @@ class Master:
 
     def run_variable(self):
         """Variable steps; multi-rate instances keep their sample instants (the steps end
-        on them) and their outputs, discrete in time, are left out of the error indicator."""
+        on them) and their outputs, discrete in time, are left out of the error indicator,
+        which watches the connected outputs `experiment.watch` names."""
         experiment = self.experiment
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         rollback = experiment["rollback"]
@@ -378,9 +381,10 @@ class Master:
                 h = self.clip(h_next)
 
     def watched(self, values: dict) -> dict:
-        """The coupling values the error indicator watches: not those of sampled
-        instances (piecewise constant by design, their jumps are not coupling errors)."""
-        return {c: v for c, v in values.items() if c.source not in self.periods}
+        """The coupling values the error indicator watches: those `experiment.watch`
+        names, but not those of sampled instances (piecewise constant by design, their
+        jumps are not coupling errors)."""
+        return {c: v for c, v in values.items() if c in self.watched_connections}
 
     def run_richardson(self):
         experiment = self.experiment

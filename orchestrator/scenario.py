@@ -73,6 +73,9 @@ SCHEMA = {
                 "absolute_tolerance": POSITIVE,
                 "rollback": {"type": "boolean"},
                 "max_rejections": {"type": "integer", "minimum": 0},
+                "watch": {"type": "array", "items": {"type": "string"}, "description":
+                          "connected outputs the variable step's error indicator watches "
+                          "('instance.output' glob patterns; default all)"},
             },
         },
         "logging": {
@@ -91,7 +94,7 @@ SCHEMA = {
 
 EXPERIMENT_DEFAULTS = dict(start_time=0.0, algorithm="fixed", coupling="gauss-seidel",
                            relative_tolerance=1e-3, absolute_tolerance=1e-6, rollback=True,
-                           max_rejections=50)
+                           max_rejections=50, watch=["*"])
 LOGGING_DEFAULTS = dict(include=["*"], exclude=[], decimation=1, scene=False,
                         scene_interval=0.02)
 
@@ -156,6 +159,11 @@ class Scenario:
         name = f"{instance}.{variable}"
         return (any(fnmatch.fnmatchcase(name, p) for p in self.logging["include"])
                 and not any(fnmatch.fnmatchcase(name, p) for p in self.logging["exclude"]))
+
+    def watched(self, connection) -> bool:
+        """Does the variable step's error indicator watch this connection's output?"""
+        name = f"{connection.source}.{connection.output}"
+        return any(fnmatch.fnmatchcase(name, p) for p in self.experiment["watch"])
 
     def logged_variables(self) -> dict:
         """{instance: {"inputs": [names], "outputs": [names]}} of the logged variables, in
@@ -341,6 +349,14 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
             driven[(target, input_name)] = connection
             connections.append(connection)
     resolved["connections"] = [str(c) for c in connections]
+    sources = {f"{c.source}.{c.output}" for c in connections}
+    if experiment["watch"] != EXPERIMENT_DEFAULTS["watch"]:
+        for index, pattern in enumerate(experiment["watch"]):
+            if not fnmatch.filter(sources, pattern):
+                message = f"{pattern!r} matches no connected output"
+                if experiment["watch"] == data["experiment"].get("watch"):
+                    raise located.error(["experiment", "watch", index], message)
+                raise ScenarioError(f"--set experiment.watch: {message}")
     return Scenario(path, text, data.get("name", path.stem), components, connections,
                     experiment, logging, resolved)
 

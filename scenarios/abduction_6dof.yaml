@@ -37,23 +37,29 @@
 #                                tolerance. The W-method uses the contact's K and D
 #                                (interface Jacobians) implicitly, so accuracy sets its
 #                                step: 0.47 sub-steps per ms. Against the monolithic
-#                                reference (HHT mm / force relative, every sample):
+#                                reference (HHT mm / force relative, every sample, at fixed
+#                                2.5-ms steps):
 #                                  tolerances            whole run         test motion
 #                                  RKF45 1e-4 / 1e-6     4.2e-5 / 7.8e-5   1.7e-4 / 1.0e-3
 #                                  W 1e-3 / 1e-5 (0.66)  7.0e-5 / 4.3e-4   2.0e-4 / 1.1e-3
 #                                  W 3e-3 / 3e-5 (0.47)  7.0e-5 / 7.4e-4   5.8e-4 / 1.2e-3
 #                                  W 1e-2 / 1e-4 (0.40)  7.0e-5 / 9.2e-4   1.1e-3 / 3.0e-3
 #                                (test motion: 60 deg in 2 s, tests/test_paper.py)
-#   macro step 2.5 ms          - arm and contact exchange every 2.5 ms, the controller samples
-#                                every 5 ms (step_multiple 2); against a 1 ms exchange the
-#                                HHT move by 3e-4 mm and the force by 9e-5 relative (the arm
-#                                integrates the contact linearised by its K and D in a step)
-#   algorithm fixed            - step control runs this scenario too (--set
-#                                experiment.algorithm=variable, relative_tolerance=1e-2,
-#                                absolute_tolerance=1e-2, max_step=0.01; the controller stays
-#                                on its 5-ms instants): 4.6e-5 mm and 1.2e-4 from the
-#                                monolithic reference, but 9519 steps (+906 rejected) and
-#                                23 s wall instead of 3080 and 6-7 s (docs/architecture.md §6)
+#   step control               - variable steps (error indicator + PI, rejected steps rolled
+#                                back) on the head position (HHT) and the contact force, the
+#                                quantities the paper reports and the arm's coupling to the
+#                                contact; tolerances 1e-2 of their nominal values (10 um,
+#                                1 N) and relative. The controller samples every 5 ms
+#                                (step_multiple 2 x step) and the steps end on its instants.
+#                                Over the run the indicator stays below 1: every step is one
+#                                5-ms sample (1540 steps); at 3e-3 it cuts them (4153 steps,
+#                                271 rejected) with the same result at the sample instants.
+#                                Against the monolithic reference at the sample instants:
+#                                HHT 6.4e-5 mm, force 1.2e-4 (fixed 2.5-ms steps: 7.0e-5,
+#                                7.4e-4). Watching every connected output instead, the head
+#                                velocity's ZOH change (its fast normal mode, which the
+#                                contact and the sampled controller do not see as a coupling
+#                                error) holds the steps to 0.8 ms: 9519 steps, 23 s
 #   initial_hht (-0.068, 0.506, -0.219) mm - the head's resting place: where it settles
 #                                from the seated position under tone and gravity (12 s of
 #                                rest; a ~1 Hz sliding mode on the shell decays over ~5 s).
@@ -101,8 +107,12 @@ connections:
   - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
 experiment:
   stop_time: 7.7
-  algorithm: fixed
+  algorithm: variable
   step: 0.0025
+  max_step: 0.005
+  relative_tolerance: 1.0e-2
+  absolute_tolerance: 1.0e-2
+  watch: [arm.head_position_*, contact.contact_force_*]
 logging:
   output: logs/abduction_6dof.mcap
   scene: true

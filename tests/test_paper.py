@@ -32,20 +32,54 @@ def short_runs(tmp_path_factory, built_fmus):
     return cosim.log_path, reference.log_path, folder
 
 
-def test_cosimulation_agrees_with_the_monolithic_reference(short_runs):
-    cosim, reference, _ = short_runs
-    times, arm = series(cosim, "/arm/outputs")
+def at_common_instants(log, reference):
+    """(arm outputs, |contact force|) of both logs at the instants both have."""
+    times, arm = series(log, "/arm/outputs")
     reference_times, reference_arm = series(reference, "/arm/outputs")
-    assert np.array_equal(times, reference_times)
-    assert np.degrees(arm["thoracohumeral_elevation"][-1]) > 10.0     # the motion is under way
-    # every sample, the 0.5-s rest included (the head starts at its resting place)
+    instants = np.round(times * 1e9).astype(np.int64)
+    reference_instants = np.round(reference_times * 1e9).astype(np.int64)
+    common = np.intersect1d(instants, reference_instants)
+    ours, theirs = np.searchsorted(instants, common), np.searchsorted(reference_instants, common)
+    _, contact = series(log, "/contact/outputs")
+    _, reference_contact = series(reference, "/contact/outputs")
+
+    def force(values, rows):
+        return np.sqrt(sum(values[f"contact_force_{a}"][rows] ** 2 for a in "xyz"))
+    return (common, {k: v[ours] for k, v in arm.items()},
+            {k: v[theirs] for k, v in reference_arm.items()},
+            force(contact, ours), force(reference_contact, theirs))
+
+
+def assert_agreement(log, reference):
+    """HHT within 0.02 mm and contact force within 1 % of the reference (issue limits)."""
+    _, arm, reference_arm, force, expected = at_common_instants(log, reference)
     for name in ("hht_superior", "hht_anterior", "hht_lateral"):
         assert np.abs(arm[name] - reference_arm[name]).max() < 0.02e-3
-    _, contact = series(cosim, "/contact/outputs")
-    _, reference_contact = series(reference, "/contact/outputs")
-    force = np.sqrt(sum(contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
-    expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"] ** 2 for a in "xyz"))
     assert np.all(np.abs(force - expected) <= 0.01 * expected)
+
+
+def test_cosimulation_agrees_with_the_monolithic_reference(short_runs):
+    """The scenario's step control (variable steps, error indicator on the head position
+    and the contact force, rejected steps rolled back; the controller on its 5-ms
+    instants), compared on every sample instant, the 0.5-s rest included (the head starts
+    at its resting place). Measured: 3.4e-4 mm, 1.7e-4 in force, in 715 steps (the
+    indicator cuts the 5-ms samples where the head moves fast)."""
+    cosim, reference, _ = short_runs
+    common, arm, _, _, _ = at_common_instants(cosim, reference)
+    assert len(common) >= 300                            # every 5-ms sample over 1.5 s
+    assert np.degrees(arm["thoracohumeral_elevation"][-1]) > 10.0     # the motion is under way
+    assert_agreement(cosim, reference)
+
+
+def test_fixed_steps_agree_with_the_monolithic_reference_on_every_sample(short_runs):
+    """The same scenario at fixed 2.5-ms steps (multi-rate: the controller every second
+    one), on every logged sample. Measured: 5.8e-4 mm, 1.2e-3 in force."""
+    _, reference, folder = short_runs
+    fixed = run(SCENARIO, [*SHORT, "experiment.algorithm=fixed"], folder / "fixed.mcap")
+    assert fixed.summary.status == "finished"
+    times, _ = series(fixed.log_path, "/arm/outputs")
+    assert np.array_equal(times, series(reference, "/arm/outputs")[0])
+    assert_agreement(fixed.log_path, reference)
 
 
 def head_speed(log):
@@ -159,35 +193,3 @@ def test_fig4a_shape_superior_until_90_then_inferior(full_run):
 
 def test_head_at_rest_is_still(full_run):
     assert full_run["head_speed_max_settling_mm_s"] < 20.0
-
-
-def test_step_control_runs_the_paper_scenario_as_the_reference(short_runs):
-    """The paper's scenario under the variable-step master (ZOH error indicator, PI
-    control, rollback), the controller kept on its 5-ms sample instants (multi-rate):
-    on every instant both logs have, HHT within 0.02 mm and force within 1 % of the
-    monolithic reference (measured 4.1e-5 mm, 8.2e-5 on the shortened motion, with 2545
-    steps + 313 rejected against the fixed run's 600). The indicator scales the absolute
-    tolerance by each output's nominal value (head ~1 mm, speeds ~1 cm/s, forces ~100 N):
-    before, one absolute tolerance had to suit head offsets and forces alike, and with
-    the defaults (1e-3, 1e-6) the full run took 112354 steps."""
-    _, reference, folder = short_runs
-    result = run(SCENARIO, [*SHORT, "experiment.algorithm=variable",
-                            "experiment.relative_tolerance=1e-2",
-                            "experiment.absolute_tolerance=1e-2", "experiment.max_step=0.01"],
-                 folder / "variable.mcap")
-    assert result.summary.status == "finished"
-    assert result.summary.accepted_steps < 6 * 600
-    times, arm = series(result.log_path, "/arm/outputs")
-    reference_times, reference_arm = series(reference, "/arm/outputs")
-    instants = np.round(times * 1e9).astype(np.int64)
-    reference_instants = np.round(reference_times * 1e9).astype(np.int64)
-    common = np.intersect1d(instants, reference_instants)
-    assert len(common) > 250                             # the sample instants, 5 ms apart
-    ours, theirs = np.searchsorted(instants, common), np.searchsorted(reference_instants, common)
-    for name in ("hht_superior", "hht_anterior", "hht_lateral"):
-        assert np.abs(arm[name][ours] - reference_arm[name][theirs]).max() < 0.02e-3
-    _, contact = series(result.log_path, "/contact/outputs")
-    _, reference_contact = series(reference, "/contact/outputs")
-    force = np.sqrt(sum(contact[f"contact_force_{a}"][ours] ** 2 for a in "xyz"))
-    expected = np.sqrt(sum(reference_contact[f"contact_force_{a}"][theirs] ** 2 for a in "xyz"))
-    assert np.all(np.abs(force - expected) <= 0.01 * expected)
