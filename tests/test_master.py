@@ -224,6 +224,22 @@ def test_variable_steps_keep_a_sampled_component_on_its_sample_instants(tmp_path
     assert values[-1] == pytest.approx(0.1, rel=1e-12)
 
 
+def test_the_error_indicator_watches_only_the_outputs_experiment_watch_names(tmp_path, fmus):
+    """watch: [m1.position]: every accepted step's logged indicator is the ZOH change of
+    m1.position alone, |dx| / (atol nominal + rtol |x|) with the nominal of m (1e-3)."""
+    atol = rtol = 1e-2
+    result = run(two_mass_scenario(
+        tmp_path, fmus, f"step: 0.001, algorithm: variable, relative_tolerance: {rtol}, "
+        f"absolute_tolerance: {atol}, max_step: 0.05, watch: [m1.position]", name="watched"))
+    log = read_log(result.log_path)
+    _, outputs = log.series("/m1/outputs")
+    position = np.array(outputs["position"])
+    errors = np.array([row[2] for _, row in log.messages["/master/step"][1:]])
+    expected = np.abs(np.diff(position)) / (atol * 1e-3 + rtol * np.abs(position[1:]))
+    np.testing.assert_allclose(errors, expected, rtol=1e-9)
+    assert errors.max() <= 1.0 and result.summary.rejected_steps > 0
+
+
 def test_overrides_replace_parameters(tmp_path, fmus):
     path = two_mass_scenario(tmp_path, fmus, "step: 0.01", name="override")
     scenario = load_scenario(path, ["m2.stiffness=250", "m1.damping=1e-3"])

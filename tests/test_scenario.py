@@ -65,6 +65,9 @@ MUTATIONS = [
     ("unknown parameter", lambda t: t.replace("initial_position: 1.0", "initial_positon: 1.0"),
      "initial_positon"),
     ("not YAML", lambda t: t.replace("components:\n", "components:\n\t- oops\n"), "not valid YAML"),
+    ("watch matching nothing", lambda t: t.replace(
+        "step: 0.01}", "step: 0.01, algorithm: variable, watch: [m1.nothing*]}"),
+     "experiment.watch[0]"),
     ("multi-rate with step doubling", lambda t: t.replace(
         "step: 0.01}", "step: 0.01, algorithm: richardson}").replace(
         "    parameters: {initial_position: 1.0}",
@@ -126,6 +129,8 @@ def test_bad_overrides_and_files(tmp_path, fmus, capsys):
     for argv, expected in ((["run", str(path), "--set", "m2.stifness=3"], "stifness"),
                            (["run", str(path), "--set", "m9.stiffness=3"], "m9"),
                            (["run", str(path), "--set", "nonsense"], "instance.parameter=value"),
+                           (["run", str(path), "--set", "experiment.watch=[m1.nothing]"],
+                            "--set experiment.watch: 'm1.nothing' matches no connected output"),
                            (["run", str(tmp_path / "none.yaml")], "cannot read"),
                            (["inspect", str(tmp_path / "none.mcap")], "no such log")):
         status, lines = one_error_line(capsys, argv)
