@@ -104,7 +104,8 @@ def resting_speed(folder, name, overrides, stop_time=0.5):
 def test_the_rest_rattle_is_driven_by_the_rate_feedback(tmp_path, built_fmus):
     """DESIGN §7 / docs/parameters.md: from its resting place the head bounces with the
     unfiltered or 10-ms-filtered rate feedback, not without feedback (lambda -> 0), and
-    not with the scenario's 50 ms filter (measured: 0.32, 0.056, 4e-6, < 1e-4 m/s)."""
+    not with the scenario's 50 ms filter (measured under step control: 0.36, 0.056,
+    4e-6, 1e-5 m/s; at fixed 2.5-ms steps 0.32 for the first)."""
     assert resting_speed(tmp_path, "unfiltered",
                          ["controller.rate_filter_time_constant=0"]) > 0.1
     assert resting_speed(tmp_path, "filter_10ms",
@@ -116,7 +117,8 @@ def test_the_rest_rattle_is_driven_by_the_rate_feedback(tmp_path, built_fmus):
 
 def test_the_50_ms_rate_filter_keeps_a_margin_where_30_ms_does_not(tmp_path, built_fmus):
     """With lighter contact damping (c = 2 MPa s/m) the head rattles on with a 30 ms filter
-    (measured 81 mm/s after 2 s) and settles with the scenario's 50 ms (0.01 mm/s)."""
+    (measured 83 mm/s after 2 s; 82 at fixed steps) and settles with the scenario's 50 ms
+    (0.01 mm/s)."""
     light = ["contact.damping_coefficient=2e6"]
     assert resting_speed(tmp_path, "light_30ms",
                          [*light, "controller.rate_filter_time_constant=0.03"], 2.0) > 0.02
