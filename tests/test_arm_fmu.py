@@ -62,6 +62,8 @@ def test_state_round_trip_replays_bit_identically(fmu):
     first = drive(arm, 30, 20)
     arm.fmu.setFMUstate(saved)
     assert np.array_equal(drive(arm, 30, 20), first)
+    arm.fmu.setFMUstate(saved)                  # the in-memory state restores again
+    assert np.array_equal(drive(arm, 30, 20), first)
     other = session(fmu, {"translations_locked": True}, name="other")
     other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(blob))
     assert np.array_equal(drive(other, 30, 20), first)

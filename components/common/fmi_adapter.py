@@ -15,7 +15,8 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
   then refuses every step with fmi2Discard (the only non-fatal status pythonfmu offers);
 * parameters are `fixed`: setting one after initialisation is refused (fmi2Error, then
   fmi2Discard), since the physics built from it would no longer match its value;
-* the FMU state holds everything (`internal_state`), serialised as exact JSON;
+* the FMU state holds everything (`internal_state`), kept in memory and serialised as
+  exact JSON when a host asks for bytes;
 * `to_xml` writes units (UnitDefinitions), min/max, nominal values and the output
   dependencies into modelDescription.xml, and registers outputs with initial="exact".
 """
@@ -296,31 +297,32 @@ class ComponentSlave(Fmi2Slave):
 
     # ----- complete FMU state -----------------------------------------------------------
     def _get_fmu_state(self):
-        return json.dumps({"values": self.values, "internal": self.internal_state(),
-                           "configured": self.configured, "failure": self.failure,
-                           "stale": self.outputs_stale, "stepped": self.stepped})
+        # a snapshot in memory (values are immutable scalars, internal_state() builds new
+        # lists); serialised to exact JSON only when a host asks for bytes
+        return {"values": dict(self.values), "internal": self.internal_state(),
+                "configured": self.configured, "failure": self.failure,
+                "stale": self.outputs_stale, "stepped": self.stepped}
 
     def _set_fmu_state(self, state):
         # pythonfmu hands back the object _get_fmu_state returned (or one deserialised).
         def restore():
-            data = json.loads(state)
-            self.values = data["values"]
-            self.configured = data["configured"]
-            self.failure = data["failure"]
-            self.outputs_stale, self.stepped = data["stale"], data["stepped"]
+            self.values = dict(state["values"])         # the snapshot may be restored again
+            self.configured = state["configured"]
+            self.failure = state["failure"]
+            self.outputs_stale, self.stepped = state["stale"], state["stepped"]
             self.inputs_unchecked = True
             if self.configured:      # physics objects derive from the parameters
                 self._configure_from_parameters()
-            self.restore_internal_state(data["internal"])
+            self.restore_internal_state(state["internal"])
         self._guarded("restore state", restore)
 
     @staticmethod
     def _fmu_state_to_bytes(state) -> bytes:
-        return state.encode("utf-8")
+        return json.dumps(state).encode("utf-8")
 
     @staticmethod
     def _fmu_state_from_bytes(state: bytes):
-        return state.decode("utf-8")
+        return json.loads(state.decode("utf-8"))
 
     # ----- modelDescription.xml ---------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:

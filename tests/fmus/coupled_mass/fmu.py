@@ -45,4 +45,4 @@ class CoupledMass(ComponentSlave):
         return {"state": list(getattr(self, "state", []))}
 
     def restore_internal_state(self, state):
-        self.state = state["state"]
+        self.state = list(state["state"])

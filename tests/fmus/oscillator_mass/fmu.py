@@ -39,4 +39,4 @@ class OscillatorMass(ComponentSlave):
         return {"state": list(getattr(self, "state", []))}
 
     def restore_internal_state(self, state):
-        self.state = state["state"]
+        self.state = list(state["state"])
