@@ -155,14 +155,16 @@ class Master:
         self.inbound_transfers = {
             name: self.compile_transfers([c for c in self.scenario.connections
                                           if c.target == name]) for name in self.order}
+        # what the error indicator watches: the connections `experiment.watch` names, but
+        # not those of sampled instances (piecewise constant by design, their jumps are
+        # not coupling errors)
+        watched = [c for c in self.scenario.connections
+                   if c.source not in self.periods and self.scenario.watched(c)]
         self.nominals = {c: float(self.instances[c.source].variables[c.output].nominal or 1.0)
-                         for c in self.scenario.connections}
-        self.watched_connections = {c for c in self.scenario.connections
-                                    if c.source not in self.periods and self.scenario.watched(c)}
+                         for c in watched}
         self.coupling_readers = [
             (self.reader(source, [c.output for c in items]), items)
-            for source, items in group(self.scenario.connections,
-                                       lambda c: c.source).items()]
+            for source, items in group(watched, lambda c: c.source).items()]
         self.snapshot_readers = {
             name: (self.reader(name, self.logged[name]["inputs"] + self.logged[name]["outputs"]),
                    len(self.logged[name]["inputs"])) for name in self.instances}
@@ -174,6 +176,7 @@ class Master:
                 write(read())
 
     def coupling_values(self) -> dict:
+        """{connection: value} of the connections the error indicator watches."""
         values = {}
         for read, connections in self.coupling_readers:
             values.update(zip(connections, read()))
@@ -333,7 +336,7 @@ class Master:
         h = self.clip(to_ns(experiment["step"]))
         previous_error, rejections = 1.0, 0
         next_sample = dict.fromkeys(self.periods, self.time_ns)
-        held = self.watched(self.coupling_values())
+        held = self.coupling_values()
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             states = self.save_states() if rollback else None
@@ -341,7 +344,7 @@ class Master:
             sampled = self.sampled_steps(self.time_ns, sample_times)
             taken = min([h] + [t - self.time_ns for t in sample_times.values()])
             ok = self.step_all(self.time_ns, taken, sampled)
-            actual = self.watched(self.coupling_values()) if ok else None
+            actual = self.coupling_values() if ok else None
             error = self.indicator(held, actual, atol, rtol) if ok else math.inf
             at_minimum = taken <= to_ns(experiment["min_step"])
             if not ok:
@@ -379,12 +382,6 @@ class Master:
             previous_error = max(error, 1e-4)
             if self.time_ns < self.stop_ns:
                 h = self.clip(h_next)
-
-    def watched(self, values: dict) -> dict:
-        """The coupling values the error indicator watches: those `experiment.watch`
-        names, but not those of sampled instances (piecewise constant by design, their
-        jumps are not coupling errors)."""
-        return {c: v for c, v in values.items() if c in self.watched_connections}
 
     def run_richardson(self):
         experiment = self.experiment

@@ -74,8 +74,8 @@ SCHEMA = {
                 "rollback": {"type": "boolean"},
                 "max_rejections": {"type": "integer", "minimum": 0},
                 "watch": {"type": "array", "items": {"type": "string"}, "description":
-                          "connected outputs the variable step's error indicator watches "
-                          "('instance.output' glob patterns; default all)"},
+                          "connected outputs the error indicator (variable, richardson) "
+                          "watches ('instance.output' glob patterns; default all)"},
             },
         },
         "logging": {
@@ -161,7 +161,7 @@ class Scenario:
                 and not any(fnmatch.fnmatchcase(name, p) for p in self.logging["exclude"]))
 
     def watched(self, connection) -> bool:
-        """Does the variable step's error indicator watch this connection's output?"""
+        """Does the error indicator watch this connection's output?"""
         name = f"{connection.source}.{connection.output}"
         return any(fnmatch.fnmatchcase(name, p) for p in self.experiment["watch"])
 
@@ -349,8 +349,8 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
             driven[(target, input_name)] = connection
             connections.append(connection)
     resolved["connections"] = [str(c) for c in connections]
-    sources = {f"{c.source}.{c.output}" for c in connections}
     if experiment["watch"] != EXPERIMENT_DEFAULTS["watch"]:
+        sources = {f"{c.source}.{c.output}" for c in connections}
         for index, pattern in enumerate(experiment["watch"]):
             if not fnmatch.filter(sources, pattern):
                 message = f"{pattern!r} matches no connected output"
