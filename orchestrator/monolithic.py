@@ -112,8 +112,8 @@ class MonolithicRun:
             while self.time_ns < self.stop_ns:
                 end_ns = min(self.time_ns + sample_ns, self.stop_ns)
                 start = clock.perf_counter()
-                controller.advance(self.time_ns / NS, (end_ns - self.time_ns) / NS)
-                controller.outputs_stale = True
+                if not controller.do_step(self.time_ns / NS, (end_ns - self.time_ns) / NS):
+                    raise RuntimeError(controller.failure)
                 command = controller.command
                 self.summary.component_time[self.specs["MuscleController"].name] += (
                     clock.perf_counter() - start)

@@ -86,7 +86,6 @@ class MuscleController(ComponentSlave):
             tuple(p[name] for name in PCSA_SCALES)))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
-        self.stepped = False
         self.time = 0.0
         self.fallbacks = 0
 
@@ -111,7 +110,7 @@ class MuscleController(ComponentSlave):
         return command
 
     def compute_outputs(self, inputs):
-        if not self.stepped:
+        if not self.stepped:           # the adapter's: no fmi2DoStep yet
             # before the first step the held sample follows the inputs at the start time, so
             # a master that propagates the initial values (in any order) hands the arm the
             # forces of the consistent initial state
@@ -131,14 +130,13 @@ class MuscleController(ComponentSlave):
     def advance(self, time, step):
         self.command = self.sample(time, {n: self.values[n] for n in self.input_names})
         self.time = time + step
-        self.stepped = True
 
     def internal_state(self):
         if not self.configured:
             return {}
         command = self.command
         rates = self.controller.filtered_rates
-        return {"time": self.time, "fallbacks": self.fallbacks, "stepped": self.stepped,
+        return {"time": self.time, "fallbacks": self.fallbacks,
                 "filter": None if rates is None else [rates.tolist(), self.controller.filter_time],
                 "command": None if command is None
                 else [command.forces.tolist(), command.force.tolist(), command.moment.tolist(),
@@ -149,7 +147,6 @@ class MuscleController(ComponentSlave):
         if not state:
             return
         self.time, self.fallbacks = state["time"], state["fallbacks"]
-        self.stepped = state["stepped"]
         if state["filter"] is not None:
             self.controller.filtered_rates = np.array(state["filter"][0])
             self.controller.filter_time = state["filter"][1]
