@@ -71,15 +71,15 @@ class Variable:
     minimum: Optional[float] = None
     maximum: Optional[float] = None
     depends_on: Optional[tuple] = None
-    nominal: Optional[float] = None     # default: NOMINALS by unit, else 1
 
     @property
     def kind(self):
         return {bool: Boolean, int: Integer}.get(type(self.start), Real)
 
     @property
-    def nominal_value(self) -> float:
-        return self.nominal if self.nominal is not None else NOMINALS.get(self.unit, 1.0)
+    def nominal(self) -> float:
+        """FMI nominal value: NOMINALS by unit, else 1."""
+        return NOMINALS.get(self.unit, 1.0)
 
 
 def vector(prefix: str, causality: str, unit: str, description: str, start=(0.0, 0.0, 0.0),
@@ -347,8 +347,8 @@ class ComponentSlave(Fmi2Slave):
             real = node.find("Real")
             if real is not None:
                 real.set("unit", variable.unit)
-                if variable.nominal_value != 1.0:
-                    real.set("nominal", repr(float(variable.nominal_value)))
+                if variable.nominal != 1.0:
+                    real.set("nominal", repr(float(variable.nominal)))
             typed = real if real is not None else node.find("Integer")
             number = float if real is not None else int
             for attribute, bound in (("min", variable.minimum), ("max", variable.maximum)):
