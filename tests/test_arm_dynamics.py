@@ -19,7 +19,6 @@ GEOMETRY = shoulder_geometry(0.032, 0.030)
 INERTIA = ArmInertia()
 PROFILE = AbductionProfile()
 SEATED = GEOMETRY.seated_head_in_joint
-ZERO = np.zeros(3)
 
 
 def settings(**changes):
@@ -268,14 +267,19 @@ def test_three_dof_reaction_balances_newtons_law():
     assert np.linalg.norm(reaction) > 100.0
 
 
-def pressed_head(step, coupled, duration=0.06):
-    """Head pushed into the real contact by 400 N along -z_J; returns HHT history."""
+def pressed_plant(**options):
+    """The arm, no gravity, scapula still, head 0.3 mm into the cartilage; `options`
+    change the plant settings (default tolerances 1e-9 / 1e-12)."""
+    options = {"relative_tolerance": 1e-9, "absolute_tolerance": 1e-12, **options}
+    return ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False, **options),
+                    initial_state(offset=(0.0, 0.0, -0.3e-3)))
+
+
+def press(plant, step, steps, coupled):
+    """Head pushed into the real contact by 400 N along -z_J, the contact evaluated at
+    every exchange (its K and D handed over if `coupled`); HHT history, None if it fails."""
     contact = ContactParameters()
-    plant = ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False,
-                              relative_tolerance=1e-9, absolute_tolerance=1e-12),
-                     initial_state(offset=(0.0, 0.0, -0.3e-3)))
     history = []
-    steps = int(round(duration / step))
     for _ in range(steps):
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
         omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
@@ -293,6 +297,11 @@ def pressed_head(step, coupled, duration=0.06):
         if not np.isfinite(history[-1]) or abs(history[-1]) > 0.01:
             return None
     return np.array(history)
+
+
+def pressed_head(step, coupled, duration=0.06):
+    """HHT history of the pressed head at tight tolerances, exchanged every `step`."""
+    return press(pressed_plant(), step, int(round(duration / step)), coupled)
 
 
 def test_interface_jacobian_coupling_is_stable_where_the_held_wrench_is_not():
@@ -342,20 +351,10 @@ def test_the_w_method_settles_the_pressed_head_in_a_third_of_the_rkf45_sub_steps
     reference = pressed_head(5e-5, coupled=True, duration=0.1)
     counts = {}
     for integrator in ("rosenbrock23", "rkf45"):
-        contact = ContactParameters()
-        plant = ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False,
-                                  relative_tolerance=3e-3, absolute_tolerance=3e-5,
-                                  max_substep=2.5e-3, integrator=integrator),
-                         initial_state(offset=(0.0, 0.0, -0.3e-3)))
-        for _ in range(40):
-            position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
-            omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
-            state = evaluate_contact(contact, position, velocity, omega)
-            plant.advance(2.5e-3, StepLoads(np.array([0.0, 0.0, -400.0]), ZERO,
-                                            state.force, state.moment, state.stiffness,
-                                            state.damping, position, velocity))
+        plant = pressed_plant(relative_tolerance=3e-3, absolute_tolerance=3e-5,
+                              max_substep=2.5e-3, integrator=integrator)
+        settled = press(plant, 2.5e-3, 40, coupled=True)[-1]
         counts[integrator] = plant.stats.accepted + plant.stats.rejected
-        settled = plant.state[5] - SEATED[2]
         assert settled == pytest.approx(reference[-1], rel=1e-3), integrator
     assert counts["rosenbrock23"] <= 90
     assert counts["rkf45"] > 3 * counts["rosenbrock23"]
