@@ -95,10 +95,6 @@ class ContactParameters:
                 "rim_half_axis_anterior", "both rim half axes must be 0 (no rim) or both > 0")
         return self
 
-    @property
-    def has_rim(self) -> bool:
-        return self.rim_half_axis_superior > 0.0
-
     def coverage(self, normals):
         """Cartilage coverage and its gradient along the glenoid normals (see `fossa`)."""
         return cartilage_coverage(normals, self.glenoid_radius, self.rim_half_axis_anterior,

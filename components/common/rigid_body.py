@@ -84,7 +84,6 @@ class ArmKinematics:
     """Everything the equations of motion need at one (t, q, q'), vectors in T."""
 
     head_position: np.ndarray         # HH in T
-    head_velocity_in_joint: np.ndarray
     humerus_orientation: np.ndarray   # R_TH
     angular_velocity: np.ndarray      # omega of the humerus in T
     relative_angular_velocity_in_joint: np.ndarray
@@ -134,9 +133,9 @@ def arm_kinematics(geometry: ShoulderGeometry, inertia: ArmInertia, base: BaseMo
     head_jacobian = np.zeros((3, 6))
     head_jacobian[:, 3:] = joint
     com_jacobian = head_jacobian - skew(com_offset) @ rotation_jacobian
-    return ArmKinematics(head_position, np.asarray(translation_rate, dtype=float), humerus, omega,
-                         joint.T @ relative_omega, com_offset, com_velocity, head_jacobian,
-                         rotation_jacobian, com_jacobian, angular_bias, com_bias, base)
+    return ArmKinematics(head_position, humerus, omega, joint.T @ relative_omega, com_offset,
+                         com_velocity, head_jacobian, rotation_jacobian, com_jacobian,
+                         angular_bias, com_bias, base)
 
 
 def inertia_in_thorax(inertia: ArmInertia, humerus_orientation) -> np.ndarray:
