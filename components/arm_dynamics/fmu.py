@@ -124,7 +124,7 @@ class ArmDynamics(ComponentSlave):
                          mat("contact_damping"), point, rate)
 
     def advance(self, time, step):
-        loads = self.loads({name: self.values[name] for name in self.input_names})
+        loads = self.loads(self.input_values())
         try:
             self.plant.advance(step, loads)
         except IntegrationError as error:

@@ -226,8 +226,12 @@ class ComponentSlave(Fmi2Slave):
             if self.initializing and name in self.parameter_set:
                 self.configured = False          # rebuilt from the new value when next read
 
+    def input_values(self) -> dict:
+        """{input name: its current value}."""
+        return {name: self.values[name] for name in self.input_names}
+
     def _check_inputs(self) -> dict:
-        inputs = {name: self.values[name] for name in self.input_names}
+        inputs = self.input_values()
         for name, value in inputs.items():
             if isinstance(value, float) and not math.isfinite(value):
                 raise ComponentError(name, f"input is not finite ({value})")
@@ -235,8 +239,7 @@ class ComponentSlave(Fmi2Slave):
         return inputs
 
     def _refresh_outputs(self):
-        inputs = (self._check_inputs() if self.inputs_unchecked
-                  else {name: self.values[name] for name in self.input_names})
+        inputs = self._check_inputs() if self.inputs_unchecked else self.input_values()
         self.values.update(self.compute_outputs(inputs))
         self.outputs_stale = False
 

@@ -128,7 +128,7 @@ class MuscleController(ComponentSlave):
         return outputs
 
     def advance(self, time, step):
-        self.command = self.sample(time, {n: self.values[n] for n in self.input_names})
+        self.command = self.sample(time, self.input_values())
         self.time = time + step
 
     def internal_state(self):
