@@ -21,8 +21,8 @@ def describe(label, summary):
           " steps")
     parts = ", ".join(f"{name} {seconds:.1f} s"
                       for name, seconds in summary.component_time.items())
-    master = summary.wall_time - sum(summary.component_time.values()) - summary.observer_time
-    print(f"  split: {parts}, logging {summary.observer_time:.1f} s, master {master:.1f} s")
+    print(f"  split: {parts}, logging {summary.observer_time:.1f} s,"
+          f" master {summary.master_time:.1f} s")
 
 
 def main():

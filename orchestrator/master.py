@@ -71,6 +71,11 @@ class RunSummary:
     observer_time: float = 0.0
 
     @property
+    def master_time(self) -> float:
+        """Wall time neither in the FMUs' calls nor in the observers: the master's own."""
+        return self.wall_time - sum(self.component_time.values()) - self.observer_time
+
+    @property
     def real_time_factor(self) -> float:
         return self.wall_time / self.simulated_time if self.simulated_time > 0 else math.nan
 

@@ -63,9 +63,8 @@ def summary_lines(summary) -> list[str]:
     wall = max(summary.wall_time, 1e-12)
     parts = [f"{name} {seconds:.2f} s ({100 * seconds / wall:.0f} %)"
              for name, seconds in summary.component_time.items()]
-    master = wall - sum(summary.component_time.values()) - summary.observer_time
     parts.append(f"observers/logging {summary.observer_time:.2f} s "
                  f"({100 * summary.observer_time / wall:.0f} %)")
-    parts.append(f"master {master:.2f} s")
+    parts.append(f"master {summary.master_time:.2f} s")
     lines.append("time split: " + ", ".join(parts))
     return lines
