@@ -31,10 +31,9 @@ def pressed_head_exchanges(integrator, steps=40):
     def exchange():
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
         omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
-        wrench = evaluate_contact(contact, position, velocity, omega)
-        plant.advance(EXCHANGE, StepLoads(np.array([0.0, 0.0, -400.0]), np.zeros(3),
-                                          wrench.force, wrench.moment, wrench.stiffness,
-                                          wrench.damping, position, velocity))
+        plant.advance(EXCHANGE, StepLoads.from_contact(
+            evaluate_contact(contact, position, velocity, omega), position, velocity,
+            (0.0, 0.0, -400.0)))
     for _ in range(steps):                  # settle first
         exchange()
     before = plant.stats.accepted + plant.stats.rejected

@@ -283,12 +283,8 @@ def press(plant, step, steps, coupled):
     for _ in range(steps):
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
         omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
-        state = evaluate_contact(contact, position, velocity, omega)
-        loads = StepLoads(muscle_force=np.array([0.0, 0.0, -400.0]),
-                          contact_force=state.force, contact_moment=state.moment,
-                          head_position=position, head_velocity=velocity)
-        if coupled:
-            loads.contact_stiffness, loads.contact_damping = state.stiffness, state.damping
+        loads = StepLoads.from_contact(evaluate_contact(contact, position, velocity, omega),
+                                       position, velocity, (0.0, 0.0, -400.0), coupled=coupled)
         try:
             plant.advance(step, loads)
         except Exception:
@@ -326,10 +322,8 @@ def test_the_w_methods_contact_jacobian_matches_finite_differences():
     plant.state[9:12] = (1e-3, -2e-3, 5e-3)
     position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
     omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
-    state = evaluate_contact(contact, position, velocity, omega)
-    loads = StepLoads(np.array([10.0, 120.0, -300.0]), np.array([1.0, -8.0, 2.0]),
-                      state.force, state.moment, state.stiffness, state.damping, position,
-                      velocity)
+    loads = StepLoads.from_contact(evaluate_contact(contact, position, velocity, omega),
+                                   position, velocity, (10.0, 120.0, -300.0), (1.0, -8.0, 2.0))
     f, jacobian = plant.linearization(loads)(plant.time, plant.state)
     derivative = plant.derivative(loads)
     assert np.allclose(f, derivative(plant.time, plant.state), rtol=1e-12, atol=0.0)

@@ -39,6 +39,22 @@ class StepLoads:
     head_position: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # r0
     head_velocity: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # v0
 
+    @classmethod
+    def from_contact(cls, wrench, head_position, head_velocity, muscle_force=None,
+                     muscle_moment=None, coupled=True) -> "StepLoads":
+        """Loads of a step from a contact evaluated at the head state (r0, v0) (`wrench`:
+        force, moment, stiffness, damping, as `cartilage_contact.evaluate_contact` gives
+        them); its K and D handed over if `coupled`, else the wrench is held."""
+        loads = cls(contact_force=wrench.force, contact_moment=wrench.moment,
+                    head_position=head_position, head_velocity=head_velocity)
+        if muscle_force is not None:
+            loads.muscle_force = np.asarray(muscle_force, dtype=float)
+        if muscle_moment is not None:
+            loads.muscle_moment = np.asarray(muscle_moment, dtype=float)
+        if coupled:
+            loads.contact_stiffness, loads.contact_damping = wrench.stiffness, wrench.damping
+        return loads
+
     @cached_property
     def coupled(self) -> bool:
         """Jacobians given (evaluated once: the loads are fixed over a step)."""
