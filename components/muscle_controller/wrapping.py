@@ -116,10 +116,10 @@ def wrap_double(start, end, first: Cylinder, second: Cylinder, tolerance=1e-13,
 
     Alternates single wraps; the alternation converges linearly (each step a fixed
     fraction of the last, along one direction), so after two such steps the limit is
-    extrapolated (Aitken's delta-squared along that direction): over the abduction 6.7
-    alternations on average instead of 9.6, at most 10 instead of 22. Returns (points
-    between start and end, total length): the tangent points of the active cylinders in
-    path order.
+    extrapolated (Aitken's delta-squared along that direction): over the paper run's
+    controller samples 7.2 alternations on average instead of 12.0, at most 10 instead of
+    22. Returns (points between start and end, total length): the tangent points of the
+    active cylinders in path order.
     """
     entry_second, last_step = end, None
     for _ in range(iterations):
