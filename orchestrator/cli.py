@@ -3,10 +3,28 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
 from .errors import UserError
+
+# exit status of a run by how it ended: a clean end, early or not, is 0; a signal 128 + n
+EXIT_STATUS = {"finished": 0, "terminated": 0, "failed": 1}
+
+
+class SignalExit(KeyboardInterrupt):
+    """SIGTERM outside a run (a run takes signals between its steps itself)."""
+
+    def __init__(self, number):
+        super().__init__(signal.Signals(number).name)
+        self.number = number
+
+
+def exit_status(summary) -> int:
+    if summary.status == "interrupted":
+        return 128 + (summary.signal_number or signal.SIGINT)
+    return EXIT_STATUS.get(summary.status, 1)
 
 
 def command_build(args) -> int:
@@ -41,13 +59,12 @@ def command_run(args) -> int:
     for line in summary_lines(result.summary):
         print(line)
     print(f"log: {result.log_path}")
-    return {"finished": 0, "interrupted": 130}.get(result.summary.status, 1)
+    return exit_status(result.summary)
 
 
 def command_inspect(args) -> int:
-    from .mcap_log import read_log
-    contents = open_log(args.log, read_log)
-    print(f"{args.log}: {'TRUNCATED (read up to the last complete record)' if contents.truncated else 'complete'}")
+    contents = open_log(args.log)
+    print(f"{args.log}: {contents.state()}")
     print(f"{'topic':32s} {'encoding':9s} {'messages':>9s} {'first [s]':>11s} {'last [s]':>11s}")
     for channel in sorted(contents.channels.values(), key=lambda c: c.topic):
         rows = contents.messages.get(channel.topic, [])
@@ -62,14 +79,20 @@ def command_inspect(args) -> int:
 
 def command_export(args) -> int:
     import csv
-    from .mcap_log import read_log
-    contents = open_log(args.log, read_log)
+    contents = open_log(args.log, ours=True)
+    numeric = [c for c in contents.channels.values()
+               if c.message_encoding == "cdr" and "variables" in c.metadata]
     folder = Path(args.csv)
-    folder.mkdir(parents=True, exist_ok=True)
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"{folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UserError(f"{folder}: cannot create the folder ({error.strerror})") from None
+    if contents.truncated:
+        print(f"{args.log}: {contents.state()}", file=sys.stderr)
     written = 0
-    for channel in contents.channels.values():
-        if channel.message_encoding != "cdr":
-            continue
+    for channel in numeric:
         times, series = contents.series(channel.topic)
         path = folder / (channel.topic.strip("/").replace("/", "__") + ".csv")
         with open(path, "w", newline="") as stream:
@@ -99,12 +122,21 @@ def require_file(path, kind):
         raise UserError(f"{path}: no such {kind}")
 
 
-def open_log(path, reader):
+def open_log(path, ours=False):
+    """The log's contents; UserError for what is not an MCAP file (or, with `ours`, not a
+    log hht-cosim wrote)."""
+    from .mcap_log import LogError, read_log
     require_file(path, "log")
     try:
-        return reader(path)
-    except Exception as error:  # noqa: BLE001 - not an MCAP file at all
-        raise UserError(f"{path}: not a readable MCAP log ({error})") from None
+        contents = read_log(path)
+    except LogError as error:
+        raise UserError(f"{path}: {error}") from None
+    except OSError as error:
+        raise UserError(f"{path}: cannot read the log ({error.strerror})") from None
+    if ours and contents.library != "hht-cosim":
+        raise UserError(f"{path}: an MCAP file, but not a log of hht-cosim (written by "
+                        f"{contents.library or 'an unnamed library'!r})")
+    return contents
 
 
 def command_paper(args) -> int:
@@ -118,13 +150,13 @@ def command_paper(args) -> int:
         result = run(scenario, args.set or (), progress=progress and not args.quiet)
         print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
         if result.summary.status != "finished":
-            return 1
+            print(f"log: {result.log_path}")
+            return exit_status(result.summary) or 1
         results.append(result)
-    folder, _ = write_report(results[0].log_path, results[1].log_path)
+    folder, _, written = write_report(results[0].log_path, results[1].log_path)
     sys.stdout.write((folder / "report.md").read_text())
     print(f"logs: {results[0].log_path}, {results[1].log_path}")
-    print(f"report: {folder}/ (fig4_hht.png, fig5_contact_force.png, fig6_pressure_maps.png,"
-          " fig7_peak_strain.png, metrics.json, report.md)")
+    print(f"report: {folder}/ ({', '.join(written)})")
     return 0
 
 
@@ -133,20 +165,21 @@ def command_report(args) -> int:
     for path in (args.log, args.against):
         if path:
             require_file(path, "log")
+    from .mcap_log import LogError
     try:
-        folder, _ = write_report(args.log, args.against)
-    except ValueError as error:
+        folder, _, written = write_report(args.log, args.against)
+    except (ValueError, LogError) as error:
         raise UserError(str(error)) from None
     sys.stdout.write((folder / "report.md").read_text())
-    print(f"report: {folder}/ (fig4_hht.png, fig5_contact_force.png, fig6_pressure_maps.png,"
-          " fig7_peak_strain.png, metrics.json, report.md)")
+    print(f"report: {folder}/ ({', '.join(written)})")
     return 0
 
 
 def command_replay(args) -> int:
     from .replay import plot, replay
     require_file(args.log, "log")
-    differences, times, pairs = replay(args.log, args.component, args.fmu, args.set or ())
+    differences, times, pairs, state = replay(args.log, args.component, args.fmu, args.set or ())
+    print(f"{args.log}: {state}")
     print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
         print(f"{item.name:34s} {item.max_abs:12.4g} {item.max_rel:10.3g}")
@@ -266,14 +299,21 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
+
+    def terminate(number, frame):
+        raise SignalExit(number)
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
         return args.run(args)
     except UserError as error:
         print(f"hht: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("hht: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as error:
+        number = error.number if isinstance(error, SignalExit) else signal.SIGINT
+        print(f"hht: interrupted ({signal.Signals(number).name})", file=sys.stderr)
+        return 128 + number
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def console_main():

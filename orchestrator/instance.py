@@ -1,23 +1,53 @@
 """One FMI 2.0 co-simulation instance through fmpy, with its log captured.
 
 The master and the tests talk to FMUs only through this class: typed get/set by variable
-name, the FMU's log messages collected (status, text) instead of printed, and the FMU
-state calls. Works for any FMI 2.0 CS FMU, not only ours.
+name, the FMU's log messages collected (status, text) instead of printed, the FMU state
+and status calls, and the FMU's extraction folder removed on close. Works for any FMI 2.0
+CS FMU, not only ours.
+
+Log messages: fmpy's logger proxy (which formats the variadic message) keeps one
+process-wide Python logger, so every instance hands the same function to its FMU, and
+each message is routed by the fmi2ComponentEnvironment the instance gave its FMU.
 """
 from __future__ import annotations
 
-from ctypes import byref
+import itertools
+import shutil
+import tempfile
+import weakref
+from ctypes import POINTER, byref, c_int, c_size_t, c_void_p
 
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
-                       fmi2Integer, fmi2Real, fmi2True, fmi2ValueReference)
+                       fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated, fmi2True,
+                       fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 C_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer,
            "Boolean": fmi2Boolean}
+# the FMI 2.0 C signatures this module calls directly (the master's hot path)
+SIGNATURES = {
+    "fmi2DoStep": [c_void_p, fmi2Real, fmi2Real, c_int],
+    "fmi2GetBooleanStatus": [c_void_p, c_int, POINTER(fmi2Boolean)],
+    "fmi2GetRealStatus": [c_void_p, c_int, POINTER(fmi2Real)],
+    **{f"fmi2{verb}{kind}": [c_void_p, POINTER(fmi2ValueReference), c_size_t,
+                             POINTER(C_TYPES[kind])]
+       for verb in ("Get", "Set") for kind in ("Real", "Integer", "Boolean")},
+}
+
+_environments = itertools.count(1)
+_routes: "weakref.WeakValueDictionary[int, FmuInstance]" = weakref.WeakValueDictionary()
+
+
+@fmi2CallbackLoggerTYPE
+def _route_message(environment, instance_name, status, category, message):
+    instance = _routes.get(environment or 0)
+    if instance is not None:
+        instance.messages.append((int(status), message.decode(errors="replace")
+                                  if message else ""))
 
 
 class FmuInstance:
@@ -29,24 +59,61 @@ class FmuInstance:
         self.description = description or read_model_description(self.path)
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.messages: list[tuple[int, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self.closed = False
+        self.environment = next(_environments)
+        _routes[self.environment] = self
         self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = self._logger
+        self._callbacks.logger = _route_message
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        self._callbacks.componentEnvironment = self.environment
         addLoggerProxy(byref(self._callbacks))
-        self.fmu = FMU2Slave(guid=self.description.guid,
-                             unzipDirectory=unzip_directory or extract(self.path),
-                             modelIdentifier=self.description.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
+        # our own extraction folder, removed on close (fmpy's extract() leaves its own)
+        self.owned_directory = None if unzip_directory else tempfile.mkdtemp(prefix="hht_fmu_")
         try:
+            self.fmu = FMU2Slave(guid=self.description.guid,
+                                 unzipDirectory=unzip_directory or extract(
+                                     self.path, unzipdir=self.owned_directory),
+                                 modelIdentifier=self.description.coSimulation.modelIdentifier,
+                                 instanceName=instance_name)
             self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         except Exception as error:
+            self.remove_directory()
             raise RuntimeError(f"{instance_name}: could not instantiate {self.path}: "
                                + ("; ".join(self.errors()) or str(error))) from None
+        self._c = {}
 
-    def _log(self, environment, instance, status, category, message):
-        self.messages.append((int(status), message.decode(errors="replace") if message else ""))
+    @property
+    def can_get_and_set_state(self) -> bool:
+        return bool(self.description.coSimulation.canGetAndSetFMUstate)
+
+    @property
+    def can_vary_step(self) -> bool:
+        return bool(self.description.coSimulation.canHandleVariableCommunicationStepSize)
+
+    def c_function(self, name):
+        """The FMU's C function `name` with its FMI 2.0 signature (declared here, not
+        taken from fmpy's internals)."""
+        if name not in self._c:
+            function = getattr(self.fmu.dll, name)
+            function.argtypes, function.restype = SIGNATURES[name], c_int
+            self._c[name] = function
+        return self._c[name]
+
+    def terminated(self) -> bool:
+        """fmi2GetBooleanStatus(fmi2Terminated): does the FMU want to end the simulation
+        (asked after a discarded step; False if it cannot say)?"""
+        value = fmi2Boolean(0)
+        status = self.c_function("fmi2GetBooleanStatus")(self.fmu.component, fmi2Terminated,
+                                                          byref(value))
+        return status == 0 and bool(value.value)
+
+    def last_successful_time(self):
+        """fmi2GetRealStatus(fmi2LastSuccessfulTime), or None if the FMU cannot say."""
+        value = fmi2Real(0.0)
+        status = self.c_function("fmi2GetRealStatus")(self.fmu.component,
+                                                       fmi2LastSuccessfulTime, byref(value))
+        return value.value if status == 0 else None
 
     def initialize(self, parameters: dict | None = None, start_time: float = 0.0,
                    stop_time: float | None = None):
@@ -133,12 +200,12 @@ class FmuInstance:
         count = len(names)
         references = (fmi2ValueReference * count)(*[self.variables[n].valueReference
                                                     for n in names])
-        return (self.fmu._functions[function_name], self.fmu.component, references, count,
+        return (self.c_function(function_name), self.fmu.component, references, count,
                 (C_TYPES[kind] * count)())
 
     def stepper(self):
         """A function do_step(t, h) -> fmi2Status calling fmi2DoStep directly."""
-        function, component = self.fmu._functions["fmi2DoStep"], self.fmu.component
+        function, component = self.c_function("fmi2DoStep"), self.fmu.component
         return lambda time, step: function(component, time, step, fmi2True)
 
     def get(self, name: str):
@@ -169,8 +236,22 @@ class FmuInstance:
         """Messages logged with status error or fatal."""
         return [text for status, text in self.messages if status >= 3]
 
-    def close(self):
+    def close(self, terminate=True):
+        """fmi2Terminate (unless the FMU failed: FMI 2.0 allows only fmi2FreeInstance after
+        an error), fmi2FreeInstance, and the extraction folder removed; idempotent."""
+        if self.closed:
+            return
+        self.closed = True
         try:
-            self.fmu.terminate()
+            if terminate:
+                self.fmu.terminate()
         finally:
-            self.fmu.freeInstance()
+            try:
+                self.fmu.freeInstance()
+            finally:
+                self.remove_directory()
+
+    def remove_directory(self):
+        if self.owned_directory:
+            shutil.rmtree(self.owned_directory, ignore_errors=True)
+            self.owned_directory = None

@@ -18,23 +18,79 @@ Coupling: Gauss-Seidel (each instance steps with the newest outputs of those bef
 `graph.stepping_order`) or Jacobi (every instance steps with the values of time t).
 Observers hear of accepted steps, rejected attempts and rollbacks; rejected attempts never
 enter the main series.
+
+How a run ends (`RunSummary.status`): "finished" at stop_time; "terminated" when an FMU
+ends the simulation early (fmi2Discard with fmi2Terminated, FMI 2.0 §4.2.3: the run stops
+at its fmi2LastSuccessfulTime, as fmpy's simulate_fmu does); "failed" on an FMU error, a
+discard no smaller step resolves, an exhausted rejection budget or steps that collapse
+(`experiment.max_steps_at_min_step` accepted in a row at min_step above tolerance); and
+"interrupted" on SIGINT/SIGTERM, taken between two steps (never inside an FMU call).
+The error indicator watches continuous Real outputs only: discrete-time outputs (Integer,
+Boolean, Enumeration, String, or variability discrete) jump by design.
 """
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time as clock
 from dataclasses import dataclass, field
+
+from fmpy.fmi1 import FMICallException
 
 from .graph import analyse
 from .instance import FmuInstance
 
 NS = 1_000_000_000
+STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 PI_INTEGRAL, PI_PROPORTIONAL, SAFETY = 0.3, 0.4, 0.9   # Gustafsson PI, estimate O(h)
 MIN_FACTOR, MAX_FACTOR = 0.2, 2.0
 
 
 class ComponentFailure(Exception):
     """An FMU failed (error status, or a discard that no smaller step resolves)."""
+
+
+class SimulationTerminated(Exception):
+    """An FMU asked to end the simulation (fmi2Terminated) at `time_ns`."""
+
+    def __init__(self, instance: str, time_ns: int):
+        super().__init__(f"{instance} ended the simulation at t = {time_ns / NS:.9g} s")
+        self.instance, self.time_ns = instance, time_ns
+
+
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived; the run stops at the last accepted step."""
+
+    def __init__(self, signal_number: int):
+        super().__init__(f"interrupted by {signal.Signals(signal_number).name}")
+        self.signal_number = signal_number
+
+
+def capability_problems(scenario) -> list[str]:
+    """What the experiment asks of an FMU that its modelDescription says it cannot do
+    (fmi2Get/SetFMUstate for rollback and Richardson, variable communication steps)."""
+    experiment, problems = scenario.experiment, []
+    algorithm = experiment["algorithm"]
+    needs_state = algorithm == "richardson" or (algorithm == "variable" and experiment["rollback"])
+    for spec in scenario.components:
+        capabilities = spec.description.coSimulation
+        if needs_state and not capabilities.canGetAndSetFMUstate:
+            problems.append(f"{spec.name} cannot save its state (canGetAndSetFMUstate is "
+                            f"false): algorithm {algorithm} needs it (use rollback: false or "
+                            "algorithm: fixed)")
+        if algorithm != "fixed" and not capabilities.canHandleVariableCommunicationStepSize \
+                and spec.step_multiple == 1:
+            problems.append(f"{spec.name} takes fixed communication steps only "
+                            "(canHandleVariableCommunicationStepSize is false): give it a "
+                            "step_multiple (sampled at a fixed period) or use algorithm: fixed")
+    return problems
+
+
+def discrete_time(variable) -> bool:
+    """An output that changes only at events or samples (FMI 2.0 variability or type)."""
+    return variable.type != "Real" or variable.variability in ("discrete", "fixed", "tunable",
+                                                               "constant")
 
 
 def to_ns(seconds: float) -> int:
@@ -61,10 +117,12 @@ class StepRecord:
 
 @dataclass
 class RunSummary:
-    status: str = "running"            # "finished", "failed", "interrupted"
+    status: str = "running"            # "finished", "terminated", "failed", "interrupted"
     message: str = ""
     accepted_steps: int = 0
     rejected_steps: int = 0
+    above_tolerance_steps: int = 0     # accepted at min_step (or budget) with indicator > 1
+    signal_number: int = 0             # the signal that interrupted the run
     simulated_time: float = 0.0
     wall_time: float = 0.0
     component_time: dict = field(default_factory=dict)   # in the FMU's calls: step, get, set
@@ -107,6 +165,8 @@ class Master:
         self.experiment = scenario.experiment
         self.instances: dict[str, FmuInstance] = {}
         self.summary = RunSummary(component_time={c.name: 0.0 for c in scenario.components})
+        self.logged = scenario.logged_variables()
+        self.signal_received = 0
         base_ns = to_ns(self.experiment["step"])
         # multi-rate: instances that step every step_multiple base steps (fixed), or that
         # are sampled at that period while the others step variably in between (variable)
@@ -121,14 +181,24 @@ class Master:
         notify(self.observers, self.summary, event, *args)
 
     def drain_messages(self, time_ns):
+        """Hand every FMU message to the observers; the error texts, each with the name
+        of its instance unless the FMU put it there itself."""
         failures = []
         for name, instance in self.instances.items():
             for status, text in instance.messages:
                 self.notify("message", time_ns, name, status, text)
                 if status >= 3:
-                    failures.append(f"{name}: {text}")
+                    failures.append(text if text.startswith(f"{name}:") else f"{name}: {text}")
             instance.messages.clear()
         return failures
+
+    def warn(self, time_ns, text):
+        """A message of the master's own to the observers (status warning)."""
+        self.notify("message", time_ns, "master", 1, text)
+
+    def check_interrupt(self):
+        if self.signal_received:
+            raise Interrupted(self.signal_received)
 
     # ----- value exchange ----------------------------------------------------------------
     def timed(self, name, call):
@@ -164,7 +234,8 @@ class Master:
         # not those of sampled instances (piecewise constant by design, their jumps are
         # not coupling errors)
         watched = [c for c in self.scenario.connections
-                   if c.source not in self.periods and self.scenario.watched(c)]
+                   if c.source not in self.periods and self.scenario.watched(c)
+                   and not discrete_time(self.instances[c.source].variables[c.output])]
         self.nominals = {c: float(self.instances[c.source].variables[c.output].nominal or 1.0)
                          for c in watched}
         self.coupling_readers = [
@@ -198,11 +269,26 @@ class Master:
 
     # ----- stepping ------------------------------------------------------------------------
     def step_instance(self, name, time_ns, step_ns):
-        """fmi2DoStep of one instance; True for OK/warning, False for discard or worse."""
+        """fmi2DoStep of one instance; True for OK/warning, False for a discard. An error
+        (or a discard with an error logged) is a ComponentFailure; a discard with
+        fmi2Terminated set is SimulationTerminated at the FMU's last successful time."""
         start = clock.perf_counter()
         status = self.steppers[name](time_ns / NS, step_ns / NS)
         self.summary.component_time[name] += clock.perf_counter() - start
-        return status <= 1
+        if status <= 1:
+            return True
+        failures = self.drain_messages(time_ns)
+        if failures:
+            raise ComponentFailure(failures[0])
+        if status > 2:
+            raise ComponentFailure(f"{name}: fmi2DoStep returned fmi2{STATUS[status]} at "
+                                   f"t = {time_ns / NS:.9g} s")
+        instance = self.instances[name]
+        if instance.terminated():
+            last = instance.last_successful_time()
+            end_ns = to_ns(last) if last is not None else time_ns
+            raise SimulationTerminated(name, min(max(end_ns, time_ns), time_ns + step_ns))
+        return False
 
     def step_all(self, time_ns, step_ns, sampled=None) -> bool:
         """One communication step of every instance, of `step_ns`, but those in `sampled`:
@@ -259,49 +345,111 @@ class Master:
 
     # ----- main loop ------------------------------------------------------------------------
     def setup(self):
+        """Instantiate and initialise every FMU (its messages reach the observers, which
+        are started before), then propagate the initial values."""
         start_time = self.experiment["start_time"]
         for spec in self.scenario.components:
-            instance = FmuInstance(spec.fmu, spec.name, description=spec.description)
+            self.check_interrupt()
+            try:
+                instance = FmuInstance(spec.fmu, spec.name, description=spec.description)
+            except RuntimeError as error:
+                raise ComponentFailure(str(error)) from None
             self.instances[spec.name] = instance
-            instance.initialize(spec.parameters, start_time, self.experiment["stop_time"])
-        self.logged = self.scenario.logged_variables()
+            try:
+                instance.initialize(spec.parameters, start_time, self.experiment["stop_time"])
+            except FMICallException as error:
+                self.fail_if_errors(self.time_ns, f"{spec.name}: initialization failed "
+                                                  f"({error})")
+            self.fail_if_errors(self.time_ns, None)
         self.compile()
         for _ in self.instances:          # initial values through every chain of connections
             self.exchange()
+        self.fail_if_errors(self.time_ns, None)
 
     def run(self) -> RunSummary:
+        """The whole run; every ending is a status in the summary, the observers always
+        hear `finish`, and every FMU is freed with its extraction folder."""
         wall_start = clock.perf_counter()
         self.time_ns = to_ns(self.experiment["start_time"])
         self.stop_ns = to_ns(self.experiment["stop_time"])
+        self.signal_received = 0
+        handlers = self.catch_signals()
+        started = False
         try:
-            self.setup()
-            self.fail_if_errors(self.time_ns, None)
             self.notify("start", self)
+            started = True
+            self.setup()
             self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
                         self.snapshot())
             algorithm = self.experiment["algorithm"]
             {"fixed": self.run_fixed, "variable": self.run_variable,
              "richardson": self.run_richardson}[algorithm]()
             self.summary.status = "finished"
+        except SimulationTerminated as ending:
+            self.end_early(ending)
         except ComponentFailure as error:
             self.summary.status, self.summary.message = "failed", str(error)
-        except KeyboardInterrupt:
-            self.summary.status, self.summary.message = "interrupted", "interrupted by the user"
+        except Interrupted as error:
+            self.summary.status, self.summary.signal_number = "interrupted", error.signal_number
+            self.summary.message = f"{error} at t = {self.time_ns / NS:.9g} s"
+        except (FMICallException, OSError) as error:
+            where = "an FMU call" if isinstance(error, FMICallException) else \
+                ("the log" if started else "starting the observers")
+            self.summary.status, self.summary.message = "failed", f"{where}: {error}"
         finally:
+            self.restore_signals(handlers)
             self.summary.simulated_time = (self.time_ns - to_ns(self.experiment["start_time"])) / NS
+            failed = self.summary.status == "failed"
             for instance in self.instances.values():
                 try:
-                    instance.close()
+                    instance.close(terminate=not failed)
                 except Exception:  # noqa: BLE001 - a failed FMU may refuse terminate
                     pass
             self.summary.wall_time = clock.perf_counter() - wall_start
             self.notify("finish", self.summary)
         return self.summary
 
+    def end_early(self, ending: SimulationTerminated):
+        """An FMU ended the simulation: the last sample at its last successful time (the
+        values there: every instance stepped to it when the states allowed a redo, see
+        `end_on_time`, else each instance's newest values)."""
+        self.drain_messages(ending.time_ns)
+        self.summary.status, self.summary.message = "terminated", str(ending)
+        if ending.time_ns > self.time_ns:
+            self.exchange()
+            self.accept(StepRecord(self.time_ns, ending.time_ns - self.time_ns, 0.0, True, 0.0,
+                                   "terminated"))
+
+    def end_on_time(self, states, ending: SimulationTerminated):
+        """Redo the step that an FMU ended part-way, with every instance, up to the time
+        it ended at (the instances stepped before it in this step went further)."""
+        self.restore_states(states)
+        try:
+            self.step_all(self.time_ns, ending.time_ns - self.time_ns)
+        except SimulationTerminated:
+            pass
+
+    def catch_signals(self) -> dict:
+        """SIGINT and SIGTERM set a flag the loop reads between steps (an exception raised
+        inside an FMU's own Python code would become fmi2Fatal); main thread only."""
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+
+        def received(number, frame):
+            self.signal_received = number
+        return {number: signal.signal(number, received)
+                for number in (signal.SIGINT, signal.SIGTERM)}
+
+    @staticmethod
+    def restore_signals(handlers):
+        for number, handler in handlers.items():
+            signal.signal(number, handler)
+
     def accept(self, record, values=None):
         self.summary.accepted_steps += 1
         self.time_ns = record.time_ns + record.step_ns
         self.notify("step", record, values if values is not None else self.snapshot())
+        self.check_interrupt()
 
     def fail_if_errors(self, time_ns, message):
         failures = self.drain_messages(time_ns)
@@ -318,7 +466,8 @@ class Master:
             h = min(step_ns, self.stop_ns - self.time_ns)
             ok = self.step_all(self.time_ns, h, self.sampled_steps(self.time_ns, next_sample))
             self.fail_if_errors(self.time_ns, None if ok else
-                                f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s")
+                                f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s "
+                                "(fixed steps cannot retry it)")
             self.accept(StepRecord(self.time_ns, h, 0.0, True, clock.perf_counter() - start))
 
     def propose(self, h, error, previous_error):
@@ -331,15 +480,31 @@ class Master:
         h = min(max(h, to_ns(experiment["min_step"])), to_ns(experiment["max_step"]))
         return max(1, min(int(h), self.stop_ns - self.time_ns))
 
+    def accept_above_tolerance(self, error, why):
+        """Count a step accepted with indicator > 1; warn at the first; fail when steps
+        have collapsed (`max_steps_at_min_step` of them in a row)."""
+        self.summary.above_tolerance_steps += 1
+        self.above_in_a_row += 1
+        if self.summary.above_tolerance_steps == 1:
+            self.warn(self.time_ns, f"step at t = {self.time_ns / NS:.9g} s accepted with error "
+                                    f"indicator {error:.4g} > 1 ({why}); later ones are counted "
+                                    "in the run summary")
+        limit = self.experiment["max_steps_at_min_step"]
+        if self.above_in_a_row > limit:
+            raise ComponentFailure(
+                f"steps collapsed at t = {self.time_ns / NS:.9g} s: {self.above_in_a_row} steps "
+                f"in a row at min_step ({self.experiment['min_step']:g} s) with the error "
+                f"indicator above 1 (experiment.max_steps_at_min_step = {limit})")
+
     def run_variable(self):
         """Variable steps; multi-rate instances keep their sample instants (the steps end
         on them) and their outputs, discrete in time, are left out of the error indicator,
-        which watches the connected outputs `experiment.watch` names."""
+        which watches the connected continuous outputs `experiment.watch` names."""
         experiment = self.experiment
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         rollback = experiment["rollback"]
         h = self.clip(to_ns(experiment["step"]))
-        previous_error, rejections = 1.0, 0
+        previous_error, rejections, self.above_in_a_row = 1.0, 0, 0
         next_sample = dict.fromkeys(self.periods, self.time_ns)
         held = self.coupling_values()
         while self.time_ns < self.stop_ns:
@@ -348,19 +513,21 @@ class Master:
             sample_times = dict(next_sample)
             sampled = self.sampled_steps(self.time_ns, sample_times)
             taken = min([h] + [t - self.time_ns for t in sample_times.values()])
-            ok = self.step_all(self.time_ns, taken, sampled)
+            try:
+                ok = self.step_all(self.time_ns, taken, sampled)
+            except SimulationTerminated as ending:
+                if states and self.time_ns < ending.time_ns < self.time_ns + taken:
+                    self.end_on_time(states, ending)
+                self.free_states(states or {})
+                raise
+            except BaseException:
+                self.free_states(states or {})
+                raise
             actual = self.coupling_values() if ok else None
             error = self.indicator(held, actual, atol, rtol) if ok else math.inf
             at_minimum = taken <= to_ns(experiment["min_step"])
-            if not ok:
-                failures = self.drain_messages(self.time_ns)
-                if failures or not rollback or at_minimum:
-                    self.free_states(states or {})
-                    raise ComponentFailure(failures[0] if failures else
-                                           f"an FMU discarded the step at t = "
-                                           f"{self.time_ns / NS:.9g} s")
-            if error > 1.0 and rollback and not at_minimum \
-                    and rejections < experiment["max_rejections"]:
+            budget_left = rejections < experiment["max_rejections"]
+            if error > 1.0 and rollback and not at_minimum and budget_left:
                 record = StepRecord(self.time_ns, taken, error, False,
                                     clock.perf_counter() - start,
                                     "rejected" if ok else "discarded")
@@ -373,9 +540,18 @@ class Master:
                 self.notify("rollback", self.time_ns, taken)
                 h = self.clip(self.propose(taken, error, previous_error) if ok else taken // 4)
                 continue
-            if states:
-                self.free_states(states)
+            self.free_states(states or {})
+            if not ok:
+                why = ("no rollback" if not rollback else "at min_step" if at_minimum else
+                       f"max_rejections ({experiment['max_rejections']}) exhausted")
+                raise ComponentFailure(f"an FMU discarded the step at t = "
+                                       f"{self.time_ns / NS:.9g} s ({why})")
             self.fail_if_errors(self.time_ns, None)
+            if error > 1.0:
+                self.accept_above_tolerance(error, "at min_step" if at_minimum or not rollback
+                                            else "max_rejections exhausted")
+            else:
+                self.above_in_a_row = 0
             next_sample = sample_times
             self.accept(StepRecord(self.time_ns, taken, error, True,
                                    clock.perf_counter() - start))
@@ -392,27 +568,33 @@ class Master:
         experiment = self.experiment
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         h = self.clip(to_ns(experiment["step"]))
-        previous_error = 1.0
+        previous_error, self.above_in_a_row = 1.0, 0
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             half = max(1, h // 2)
             states = self.save_states()
-            full_ok = self.step_all(self.time_ns, 2 * half)
-            full = self.coupling_values() if full_ok else None
-            probe = StepRecord(self.time_ns, 2 * half, 0.0, False, clock.perf_counter() - start,
-                               "richardson-probe")
-            self.notify("rejected", probe, self.snapshot() if full_ok else None)
-            self.restore_states(states)
-            self.notify("rollback", self.time_ns, 2 * half)
-            ok = self.step_all(self.time_ns, half)
-            self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
-            first_half = StepRecord(self.time_ns, half, 0.0, True, clock.perf_counter() - start)
-            first_values = self.snapshot()
-            ok = self.step_all(self.time_ns + half, half)
-            self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
+            try:
+                full_ok = self.step_all(self.time_ns, 2 * half)
+                full = self.coupling_values() if full_ok else None
+                probe = StepRecord(self.time_ns, 2 * half, 0.0, False,
+                                   clock.perf_counter() - start, "richardson-probe")
+                self.notify("rejected", probe, self.snapshot() if full_ok else None)
+                self.restore_states(states)
+                self.notify("rollback", self.time_ns, 2 * half)
+                ok = self.step_all(self.time_ns, half)
+                self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
+                first_half = StepRecord(self.time_ns, half, 0.0, True,
+                                        clock.perf_counter() - start)
+                first_values = self.snapshot()
+                ok = self.step_all(self.time_ns + half, half)
+                self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
+            except BaseException:
+                self.free_states(states)
+                raise
             error = self.indicator(full, self.coupling_values(), atol, rtol) if full_ok \
                 else math.inf
-            if error > 1.0 and h > to_ns(experiment["min_step"]):
+            at_minimum = h <= to_ns(experiment["min_step"])
+            if error > 1.0 and not at_minimum:
                 self.restore_states(states)
                 self.free_states(states)
                 self.summary.rejected_steps += 1
@@ -420,10 +602,15 @@ class Master:
                 h = self.clip(self.propose(h, error, previous_error))
                 continue
             self.free_states(states)
+            if error > 1.0:
+                self.accept_above_tolerance(error, "at min_step")
+            else:
+                self.above_in_a_row = 0
             first_half.error = error
             self.accept(first_half, first_values)
             self.accept(StepRecord(self.time_ns, half, error, True,
                                    clock.perf_counter() - start))
+            h_next = 2 * self.propose(half, error, previous_error)
             previous_error = max(error, 1e-4)
             if self.time_ns < self.stop_ns:
-                h = self.clip(2 * self.propose(half, error, previous_error))
+                h = self.clip(h_next)

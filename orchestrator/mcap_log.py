@@ -1,9 +1,11 @@
 """MCAP log of a run (DESIGN §5): every input and output of every instance at every step.
 
 Channels
-* /<instance>/inputs, /<instance>/outputs  ros2msg schema of float64 fields (units in the
-  schema's comments and in the channel metadata), CDR little-endian: ~1 us to encode a
-  message with struct, readable by Foxglove and by `read_log` below;
+* /<instance>/inputs, /<instance>/outputs  ros2msg schema, one field per variable typed as
+  its FMI type (float64, int32 for Integer and Enumeration, bool, string; `cdr.py`), units
+  in the schema's comments and, with the FMI types, in the channel metadata; CDR
+  little-endian: ~1 us to encode an all-Real message with struct, readable by Foxglove and
+  by `read_log` below;
 * /master/step, /master/rejected           h, error indicator, accepted, wall time;
 * /log (foxglove.Log), /events (JSON), and, when asked for, /scene (foxglove.SceneUpdate)
   and /tf (foxglove.FrameTransform) from `scene.py`.
@@ -17,7 +19,6 @@ from __future__ import annotations
 import json
 import platform
 import re
-import struct
 import subprocess
 import sys
 import time as clock
@@ -25,12 +26,13 @@ import zipfile
 from pathlib import Path
 
 from mcap.stream_reader import StreamReader
-from mcap.records import Attachment, Channel, Footer, Message, Metadata, Schema
+from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 
+from .cdr import ROS2_TYPES, Layout
 from .master import NS, Observer
 
-CDR_HEADER = b"\x00\x01\x00\x00"
+MCAP_MAGIC = b"\x89MCAP0\r\n"
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
 STEP_UNITS = ("s", "s", "1", "1", "s")
 LOG_LEVELS = {0: 2, 1: 3, 2: 3, 3: 4, 4: 5}       # FMI status -> foxglove.Log level
@@ -54,10 +56,14 @@ def field_name(name: str) -> str:
     return text if text and text[0].isalpha() else f"v_{text}"
 
 
-def ros2_schema(title: str, names, units, descriptions) -> bytes:
-    lines = [f"# {title}: FMI variables as float64 (Integer and Boolean converted exactly)"]
-    for name, unit, description in zip(names, units, descriptions):
-        lines.append(f"float64 {field_name(name)}  # [{unit or '1'}] {name}: {description}")
+def ros2_schema(title: str, names, units, descriptions, types=None) -> bytes:
+    types = types or ["Real"] * len(names)
+    lines = [f"# {title}: FMI variables (Real float64, Integer and Enumeration int32, "
+             "Boolean bool, String string)"]
+    for name, unit, description, kind in zip(names, units, descriptions, types):
+        description = " ".join(str(description).split())
+        lines.append(f"{ROS2_TYPES[kind]} {field_name(name)}  # [{unit or '1'}] {name}: "
+                     f"{description}")
     return ("\n".join(lines) + "\n").encode()
 
 
@@ -113,6 +119,9 @@ class McapLogger(Observer):
         self.steps_seen = 0
         self.last_ns = 0               # log time of the latest accepted step
         self.counts = {}
+        self.writer = None             # until start(); None again if the file broke
+        self.skipped = None            # the latest accepted step, if decimated away
+        self.stream = None
 
     def start(self, master):
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -129,15 +138,17 @@ class McapLogger(Observer):
                 if not names:
                     continue
                 units = [getattr(variables[n], "unit", None) or "1" for n in names]
+                types = [variables[n].type for n in names]
                 schema = self.writer.register_schema(
                     f"hht_cosim/msg/{field_name(spec.name)}_{kind}", "ros2msg",
                     ros2_schema(f"{spec.name} {kind}", names, units,
-                                [variables[n].description or "" for n in names]))
+                                [variables[n].description or "" for n in names], types))
                 topic = f"/{spec.name}/{kind}"
                 self.channels[topic] = self.writer.register_channel(
                     topic, "cdr", schema, metadata={"variables": json.dumps(names),
-                                                    "units": json.dumps(units)})
-                self.packers[topic] = struct.Struct(f"<4s{len(names)}d")
+                                                    "units": json.dumps(units),
+                                                    "types": json.dumps(types)})
+                self.packers[topic] = Layout(types)
         step_schema = self.writer.register_schema(
             "hht_cosim/msg/master_step", "ros2msg",
             ros2_schema("master step", STEP_FIELDS, STEP_UNITS, STEP_FIELDS))
@@ -145,7 +156,7 @@ class McapLogger(Observer):
             self.channels[topic] = self.writer.register_channel(
                 topic, "cdr", step_schema, metadata={"variables": json.dumps(STEP_FIELDS),
                                                      "units": json.dumps(STEP_UNITS)})
-            self.packers[topic] = struct.Struct(f"<4s{len(STEP_FIELDS)}d")
+            self.packers[topic] = Layout(["Real"] * len(STEP_FIELDS))
         for topic, title, schema in (("/log", "foxglove.Log", LOG_SCHEMA),
                                      ("/events", "hht.Event", EVENT_SCHEMA)):
             schema_id = self.writer.register_schema(title, "jsonschema",
@@ -178,14 +189,29 @@ class McapLogger(Observer):
         return self.logged[instance]["outputs"]
 
     def write(self, topic, time_ns, values):
-        data = self.packers[topic].pack(CDR_HEADER, *values)
-        self.writer.add_message(self.channels[topic], time_ns, data, time_ns)
-        self.counts[topic] = self.counts.get(topic, 0) + 1
+        data = self.packers[topic].encode(values)
+        self.add_message(topic, time_ns, data)
 
     def write_json(self, topic, time_ns, payload):
-        self.writer.add_message(self.channels[topic], time_ns, json.dumps(payload).encode(),
-                                time_ns)
+        self.add_message(topic, time_ns, json.dumps(payload).encode())
+
+    def add_message(self, topic, time_ns, data):
+        try:
+            self.writer.add_message(self.channels[topic], time_ns, data, time_ns)
+        except OSError:
+            self.abandon()
+            raise
         self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def abandon(self):
+        """The file cannot be written (disk full, removed): stop writing, keep what the
+        OS has (readable up to its last complete chunk)."""
+        self.writer = None
+        if self.stream is not None:
+            try:
+                self.stream.close()
+            except OSError:
+                pass
 
     def write_values(self, time_ns, values):
         for instance, kinds in values.items():
@@ -203,7 +229,12 @@ class McapLogger(Observer):
         self.last_ns = end
         self.steps_seen += 1
         if record.kind != "initial" and (self.steps_seen - 1) % self.decimation:
+            self.skipped = (end, record, values)      # written at finish if it is the last
             return
+        self.skipped = None
+        self.write_step(end, record, values)
+
+    def write_step(self, end, record, values):
         self.write_values(end, values)
         self.write("/master/step", end, self.step_row(record))
         if self.scene is not None:
@@ -217,16 +248,26 @@ class McapLogger(Observer):
                                               "attempted_step": attempted_ns / NS})
 
     def message(self, time_ns, instance, status, text):
+        if self.writer is None:
+            return
         self.write_json("/log", time_ns, {
             "timestamp": {"sec": time_ns // NS, "nsec": time_ns % NS},
             "level": LOG_LEVELS.get(status, 0), "message": text, "name": instance,
             "file": "", "line": 0})
 
     def finish(self, summary):
-        if not hasattr(self, "writer"):
+        if self.writer is None:
             return
+        try:
+            self.write_summary(summary)
+        except OSError:
+            self.abandon()
+
+    def write_summary(self, summary):
+        if self.skipped:                             # the run's last sample, decimated away
+            self.write_step(*self.skipped)
         if summary.message:
-            level = 4 if summary.status == "failed" else 3
+            level = {"failed": 4, "terminated": 2}.get(summary.status, 3)
             self.write_json("/log", self.last_ns, {
                 "timestamp": {"sec": self.last_ns // NS, "nsec": self.last_ns % NS},
                 "level": level,
@@ -239,10 +280,19 @@ class McapLogger(Observer):
             "status": summary.status, "message": summary.message,
             "accepted_steps": str(summary.accepted_steps),
             "rejected_steps": str(summary.rejected_steps),
+            "above_tolerance_steps": str(summary.above_tolerance_steps),
+            "start_time": repr(self.scenario.experiment["start_time"]),
+            "stop_time": repr(self.scenario.experiment["stop_time"]),
+            "end_time": repr(self.last_ns / NS),
             "simulated_time": repr(summary.simulated_time),
             "wall_time": repr(summary.wall_time)})
         self.writer.finish()
         self.stream.close()
+        self.writer = None
+
+
+class LogError(Exception):
+    """A file that is not an MCAP log at all (empty, random bytes, another format)."""
 
 
 class LogContents:
@@ -252,39 +302,68 @@ class LogContents:
         self.schemas, self.channels = {}, {}
         self.messages = {}            # topic -> list of (log_time, payload)
         self.attachments, self.metadata = {}, {}
+        self.library = ""             # the writer named in the MCAP header
         self.truncated = False
 
     def series(self, topic):
-        """(times [s], {variable: values}) of a float64 channel."""
+        """(times [s], {variable: values}) of a typed FMI-variable channel."""
         channel = next(c for c in self.channels.values() if c.topic == topic)
         names = json.loads(channel.metadata["variables"])
         rows = self.messages.get(topic, [])
         times = [t / NS for t, _ in rows]
         return times, {name: [row[k] for _, row in rows] for k, name in enumerate(names)}
 
+    def time_range(self):
+        """(first, last) log time [s] over every message, or None if there is none."""
+        times = [rows[k][0] for rows in self.messages.values() for k in (0, -1) if rows]
+        return (min(times) / NS, max(times) / NS) if times else None
+
+    @property
+    def status(self) -> str:
+        """The run's status from its summary; "running" if the log ends before it."""
+        return self.metadata.get("summary", {}).get("status", "running")
+
+    def state(self) -> str:
+        """One line on how complete the log is (every tool prints it)."""
+        span = self.time_range()
+        readable = f"{span[0]:.6g}-{span[1]:.6g} s" if span else "no messages"
+        if self.truncated:
+            return f"TRUNCATED: cut short, readable up to the last complete record ({readable})"
+        return f"complete, run {self.status} ({readable})"
+
 
 def read_log(path) -> LogContents:
     """Read an MCAP log record by record, decoding our channels; a file cut short (crash,
-    SIGKILL) is read up to its last complete record and marked `truncated`."""
+    SIGKILL) is read up to its last complete record and marked `truncated`; LogError if
+    it is not an MCAP file."""
     contents = LogContents()
-    unpackers = {}
+    layouts = {}
     with open(path, "rb") as stream:
+        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            raise LogError("not an MCAP file (no MCAP magic at its start)")
+        stream.seek(0)
         reader = StreamReader(stream, skip_magic=False)
         try:
             for record in reader.records:
-                if isinstance(record, Schema):
+                if isinstance(record, Header):
+                    contents.library = record.library
+                elif isinstance(record, Schema):
                     contents.schemas[record.id] = record
                 elif isinstance(record, Channel):
                     contents.channels[record.id] = record
-                    if record.message_encoding == "cdr":
-                        count = len(json.loads(record.metadata["variables"]))
-                        unpackers[record.id] = struct.Struct(f"<4s{count}d")
+                    if record.message_encoding == "cdr" and "variables" in record.metadata:
+                        names = json.loads(record.metadata["variables"])
+                        types = json.loads(record.metadata.get("types", "null")) \
+                            or ["Real"] * len(names)
+                        layouts[record.id] = Layout(types)
                 elif isinstance(record, Message):
                     channel = contents.channels[record.channel_id]
-                    if record.channel_id in unpackers:
-                        payload = unpackers[record.channel_id].unpack(record.data)[1:]
-                    else:
+                    if record.channel_id in layouts:
+                        payload = layouts[record.channel_id].decode(record.data)
+                    elif channel.message_encoding == "json":
                         payload = json.loads(record.data)
+                    else:
+                        payload = record.data
                     contents.messages.setdefault(channel.topic, []).append(
                         (record.log_time, payload))
                 elif isinstance(record, Attachment):

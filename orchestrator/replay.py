@@ -18,7 +18,7 @@ import numpy as np
 
 from .instance import FmuInstance
 from .errors import UserError
-from .mcap_log import read_log
+from .mcap_log import LogError, read_log
 from .scenario import parse_override
 
 
@@ -33,9 +33,15 @@ class ChannelDifference:
     max_rel: float        # max |difference| / max |recorded| over the channel
 
 
-def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.ndarray, dict]:
-    """(differences per output, times, {output: (recorded, replayed)})."""
-    contents = read_log(log_path)
+def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.ndarray, dict,
+                                                                     str]:
+    """(differences per output, times, {output: (recorded, replayed)}, the log's state)."""
+    try:
+        contents = read_log(log_path)
+    except LogError as error:
+        raise ReplayError(f"{log_path}: {error}") from None
+    if contents.library != "hht-cosim" or "scenario.resolved.json" not in contents.attachments:
+        raise ReplayError(f"{log_path}: not a complete log of hht-cosim (no resolved scenario)")
     topics = {c.topic: c for c in contents.channels.values()}
     inputs_topic, outputs_topic = f"/{instance_name}/inputs", f"/{instance_name}/outputs"
     if outputs_topic not in topics:
@@ -70,7 +76,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     write = instance.writer(input_names)
     read = instance.reader(outputs)
     columns = [np.array(recorded_inputs[n]) for n in input_names]
-    replayed = np.empty((len(times), len(outputs)))
+    replayed = np.empty((len(times), len(outputs)), dtype=object)
     k = 0                                       # the sample a failure is reported at
     try:
         write([c[0] for c in columns])
@@ -87,14 +93,19 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
         instance.close()
     differences, pairs = [], {}
     for j, name in enumerate(outputs):
-        recorded = np.array(recorded_outputs[name])
-        difference = np.abs(replayed[:, j] - recorded)
-        scale = float(np.abs(recorded).max())
+        if variables[name].type == "String":       # a mismatch counts 1
+            recorded = np.array(recorded_outputs[name], dtype=object)
+            difference = (replayed[:, j] != recorded).astype(float)
+            scale = 1.0
+        else:
+            recorded = np.array(recorded_outputs[name], dtype=float)
+            difference = np.abs(replayed[:, j].astype(float) - recorded)
+            scale = float(np.abs(recorded).max())
         differences.append(ChannelDifference(name, float(difference.max()),
                                              float(difference.max()) / scale if scale else
                                              float(difference.max())))
         pairs[name] = (recorded, replayed[:, j])
-    return differences, np.array(times), pairs
+    return differences, np.array(times), pairs, contents.state()
 
 
 def plot(times, pairs, differences, path):

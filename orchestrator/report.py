@@ -50,6 +50,8 @@ class Run:
     def __init__(self, path, contents=None):
         """`contents`: the log as `read_log(path)` already returned it (else read here)."""
         contents = read_log(path) if contents is None else contents
+        if contents.library != "hht-cosim":
+            raise ValueError(f"{path}: an MCAP file, but not a log of hht-cosim")
         self.path = Path(path)
         self.instances = {}
         for channel in contents.channels.values():
@@ -72,6 +74,18 @@ class Run:
         self.time = np.array(times)[self.start:]
         self.elevation = elevation[self.start:]
         self.truncated = contents.truncated
+        self.state = contents.state()
+        self.status = contents.status
+        self.reached_deg = float(self.elevation.max()) if self.elevation.size else 0.0
+
+    def reached(self, angle) -> bool:
+        """Did the run get to `angle` deg (within 1 deg)?"""
+        return self.reached_deg >= angle - 1.0
+
+    @property
+    def complete(self) -> bool:
+        """The whole of the paper's motion is in the log (150 deg, run finished)."""
+        return self.status == "finished" and not self.truncated and self.reached(150.0)
 
     def arm(self, name):
         return np.array(self.instances[self.identifiers["ArmDynamics"]][1][name])[self.start:]
@@ -89,7 +103,10 @@ class Run:
         return np.sqrt(sum(self.arm(f"joint_reaction_force_{a}") ** 2 for a in "xyz"))
 
     def at(self, values, angle):
-        """Value at the sample whose elevation is closest to `angle` deg."""
+        """Value at the sample whose elevation is closest to `angle` deg; None if the run
+        did not reach it."""
+        if not self.reached(angle):
+            return None
         return float(values[int(np.argmin(np.abs(self.elevation - angle)))])
 
 
@@ -107,6 +124,8 @@ def metrics(run: Run, other: Run | None) -> dict:
     speed = 1e3 * np.sqrt(sum(run.arm(f"head_velocity_{a}") ** 2 for a in "xyz"))
     result = {
         "settled_from_deg": SETTLED_ELEVATION_DEG,
+        "reached_deg": run.reached_deg,
+        "complete_motion": run.complete,
         "head_speed_max_settling_mm_s": float(speed[~settled].max()) if (~settled).any() else 0.0,
         "head_speed_max_settled_mm_s": float(speed[settled].max()),
         "is_range_mm": float(superior.max() - superior.min()),
@@ -122,12 +141,13 @@ def metrics(run: Run, other: Run | None) -> dict:
     if run.has_contact():
         pressure, strain = run.contact("peak_pressure"), run.contact("peak_strain")
         area = run.contact("contact_area")
+        scaled = (lambda value, factor: None if value is None else value * factor)
         result.update({
-            "peak_pressure_30_MPa": run.at(pressure, 30) / 1e6,
-            "peak_pressure_90_MPa": run.at(pressure, 90) / 1e6,
-            "peak_pressure_150_MPa": run.at(pressure, 150) / 1e6,
+            "peak_pressure_30_MPa": scaled(run.at(pressure, 30), 1e-6),
+            "peak_pressure_90_MPa": scaled(run.at(pressure, 90), 1e-6),
+            "peak_pressure_150_MPa": scaled(run.at(pressure, 150), 1e-6),
             "peak_strain_90": run.at(strain, 90), "peak_strain_150": run.at(strain, 150),
-            "contact_area_cm2": {str(a): run.at(area, a) * 1e4 for a in FIGURE_ANGLES},
+            "contact_area_cm2": {str(a): scaled(run.at(area, a), 1e4) for a in FIGURE_ANGLES},
         })
     if other is not None:
         other_force = np.interp(elevation, other.elevation, other.contact_force())
@@ -146,25 +166,41 @@ def agreement(key, ours):
     return "yes" if abs(ours - paper) <= tolerance * abs(paper) else "no"
 
 
-def markdown(values: dict, log: Path, other: Path | None) -> str:
+# Metrics taken at one elevation (the others are ranges and peaks over the whole motion).
+AT_ANGLE = {"peak_pressure_30_MPa": 30, "peak_pressure_90_MPa": 90, "peak_strain_90": 90,
+            "peak_strain_150": 150}
+
+
+def markdown(values: dict, log: Path, other: Path | None, state: str = "") -> str:
     lines = ["# Paper §3 vs this run", "",
              f"log: `{log}`" + (f", 3-DOF: `{other}`" if other else ""),
-             f"(ranges and peaks over elevations >= {values['settled_from_deg']:g} deg)",
-             "", "| quantity | paper | ours | agrees |", "|---|---|---|---|"]
+             f"(ranges and peaks over elevations >= {values['settled_from_deg']:g} deg)"]
+    partial = not values["complete_motion"]
+    if partial:
+        lines += ["", f"**Incomplete motion**: the log reaches {values['reached_deg']:.1f} deg "
+                  f"({state}). Quantities at angles not reached read 'not reached'; ranges "
+                  "and peaks cover the part in the log and are not scored against the paper."]
+    lines += ["", "| quantity | paper | ours | agrees |", "|---|---|---|---|"]
     for key, (paper, label, unit, tolerance) in PAPER.items():
-        if key not in values:
-            lines.append(f"| {label} [{unit}] | {paper:g} | n/a | n/a |")
-            continue
         criterion = "<= paper" if key in UPPER_BOUNDS else (
             ">= 0.5" if key == "posterior_fraction" else f"within {100 * tolerance:.0f} %")
-        lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} | "
-                     f"{agreement(key, values[key])} ({criterion}) |")
+        if key not in values:
+            lines.append(f"| {label} [{unit}] | {paper:g} | n/a | n/a |")
+        elif values[key] is None:
+            lines.append(f"| {label} [{unit}] | {paper:g} | not reached | n/a |")
+        elif partial and key not in AT_ANGLE:
+            lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} (up to "
+                         f"{values['reached_deg']:.0f} deg) | n/a |")
+        else:
+            lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} | "
+                         f"{agreement(key, values[key])} ({criterion}) |")
     lines += ["", f"Rattle indicator, max |head velocity| [mm/s]: "
               f"{values['head_speed_max_settling_mm_s']:.1f} below "
               f"{values['settled_from_deg']:g} deg, {values['head_speed_max_settled_mm_s']:.1f}"
               " above"]
     if "contact_area_cm2" in values:
-        areas = ", ".join(f"{a} deg: {v:.1f}" for a, v in values["contact_area_cm2"].items())
+        areas = ", ".join(f"{a} deg: " + ("not reached" if v is None else f"{v:.1f}")
+                          for a, v in values["contact_area_cm2"].items())
         lines += ["", f"Contact area [cm^2]: {areas} (Soslowsky 1992 in vitro: max 5.07 at 120 deg)"]
     return "\n".join(lines) + "\n"
 
@@ -207,9 +243,14 @@ def figure_pressure(run, folder):
     extent = spacing * (size - 1) / 2 + spacing / 2
     grids = {angle: np.array([[run.at(run.contact(f"pressure_grid_r{i}_c{j}"), angle)
                                for j in range(size)] for i in range(size)]) / 1e6
-             for angle in FIGURE_ANGLES}
+             for angle in FIGURE_ANGLES if run.reached(angle)}
     peak = max(max(grid.max() for grid in grids.values()), 1e-9)
+    image = None
     for axis, angle in zip(axes, FIGURE_ANGLES):
+        if angle not in grids:
+            axis.set_title(f"{angle} deg: not reached", fontsize=9)
+            axis.set_axis_off()
+            continue
         image = axis.imshow(grids[angle], origin="lower", vmin=0.0, vmax=peak, cmap="viridis",
                             extent=(-extent, extent, -extent, extent))
         axis.set_xlim(-extent, extent)
@@ -220,7 +261,8 @@ def figure_pressure(run, folder):
         axis.set_title(f"{angle} deg, area {area:.1f} cm$^2$", fontsize=9)
         axis.set_xlabel("posterior - anterior [mm]", fontsize=8)
     axes[0].set_ylabel("inferior - superior [mm]", fontsize=8)
-    figure.colorbar(image, ax=list(axes), label="pressure [MPa]", shrink=0.8)
+    if image is not None:
+        figure.colorbar(image, ax=list(axes), label="pressure [MPa]", shrink=0.8)
     figure.suptitle("Fig. 6: pressure on the glenoid cartilage (x: centre of pressure)")
     figure.savefig(folder / "fig6_pressure_maps.png", dpi=110)
     plt.close(figure)
@@ -238,7 +280,9 @@ def figure_strain(run, folder):
     plt.close(figure)
 
 
-def write_report(log, against=None) -> tuple[Path, dict]:
+def write_report(log, against=None) -> tuple[Path, dict, list[str]]:
+    """Figures, metrics.json and report.md into `<log stem>_report/`; (folder, metrics,
+    names of the files written)."""
     run = Run(log)
     other = Run(against) if against else None
     folder = run.path.parent / f"{run.path.stem}_report"
@@ -246,9 +290,12 @@ def write_report(log, against=None) -> tuple[Path, dict]:
     values = metrics(run, other)
     figure_hht(run, folder)
     figure_force(run, other, folder)
+    written = ["fig4_hht.png", "fig5_contact_force.png"]
     if run.has_contact():
         figure_pressure(run, folder)
         figure_strain(run, folder)
+        written += ["fig6_pressure_maps.png", "fig7_peak_strain.png"]
     (folder / "metrics.json").write_text(json.dumps(values, indent=2) + "\n")
-    (folder / "report.md").write_text(markdown(values, run.path, other.path if other else None))
-    return folder, values
+    (folder / "report.md").write_text(markdown(values, run.path, other.path if other else None,
+                                               run.state))
+    return folder, values, written + ["metrics.json", "report.md"]

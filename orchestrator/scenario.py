@@ -73,6 +73,9 @@ SCHEMA = {
                 "absolute_tolerance": POSITIVE,
                 "rollback": {"type": "boolean"},
                 "max_rejections": {"type": "integer", "minimum": 0},
+                "max_steps_at_min_step": {"type": "integer", "minimum": 1, "description":
+                                          "the run fails when this many steps in a row are "
+                                          "accepted at min_step above tolerance (collapse)"},
                 "watch": {"type": "array", "items": {"type": "string"}, "description":
                           "connected outputs the error indicator (variable, richardson) "
                           "watches ('instance.output' glob patterns; default all)"},
@@ -94,7 +97,7 @@ SCHEMA = {
 
 EXPERIMENT_DEFAULTS = dict(start_time=0.0, algorithm="fixed", coupling="gauss-seidel",
                            relative_tolerance=1e-3, absolute_tolerance=1e-6, rollback=True,
-                           max_rejections=50, watch=["*"])
+                           max_rejections=50, max_steps_at_min_step=100, watch=["*"])
 LOGGING_DEFAULTS = dict(include=["*"], exclude=[], decimation=1, scene=False,
                         scene_interval=0.02)
 

@@ -13,6 +13,7 @@ from orchestrator.master import Master
 from orchestrator.mcap_log import McapLogger, read_log
 from orchestrator.run import run
 from orchestrator.scenario import load_scenario
+from tests.corpus_fmus import build_corpus
 from tests.master_fixtures import build_test_fmus, two_mass_exact, two_mass_scenario, write_scenario
 
 TRANSIENT = dict(m2=0.01, k2=100.0, c2=2.0, c1=8.0, stop=10.0)
@@ -21,6 +22,11 @@ TRANSIENT = dict(m2=0.01, k2=100.0, c2=2.0, c1=8.0, stop=10.0)
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
     return build_test_fmus(tmp_path_factory.mktemp("test_fmus"))
+
+
+@pytest.fixture(scope="module")
+def corpus(tmp_path_factory):
+    return build_corpus(tmp_path_factory.mktemp("corpus"))
 
 
 def position_error(result, **problem):
@@ -180,14 +186,19 @@ def test_a_failing_component_stops_the_run_with_status_1_and_a_readable_log(tmp_
     assert times[-1] == pytest.approx(0.5)
 
 
-def test_variable_step_retries_a_discarded_step_smaller(tmp_path, fmus):
-    scenario = integrating_one(tmp_path, fmus, "discarding",
-                               "name: picky, parameters: {max_step: 0.003}",
-                               "stop_time: 0.1, step: 0.01, algorithm: variable, max_step: 0.01")
+def test_variable_step_retries_a_discarded_step_smaller(tmp_path, corpus):
+    """StepLimited discards (without terminating) steps over 3 ms: rolled back, retried."""
+    scenario = write_scenario(tmp_path, "discarding", f"""
+        components:
+          - {{name: picky, fmu: {corpus['StepLimited']}, parameters: {{max_step: 0.003}}}}
+        experiment: {{stop_time: 0.1, step: 0.01, algorithm: variable, max_step: 0.01}}
+        logging: {{output: {tmp_path / 'discarding.mcap'}}}
+        """)
     result = run(scenario)
     assert result.summary.status == "finished" and result.summary.rejected_steps > 0
     times, series = read_log(result.log_path).series("/picky/outputs")
-    assert series["y"][-1] == pytest.approx(0.1, rel=1e-9)       # integral of 1 over 0.1 s
+    assert series["x"][-1] == pytest.approx(0.1, rel=1e-9)       # integral of 1 over 0.1 s
+    assert max(np.diff(times)) <= 0.003 * (1 + 1e-9)
 
 
 def test_multi_rate_component_steps_at_its_multiple(tmp_path, fmus):

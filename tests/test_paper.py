@@ -158,7 +158,7 @@ def test_report_of_a_log_without_the_motion_says_so(tmp_path, built_fmus):
 
 def test_report_writes_figures_metrics_and_table(short_runs):
     cosim, _, folder = short_runs
-    report_folder, values = write_report(cosim)
+    report_folder, values, _ = write_report(cosim)
     for name in ("fig4_hht.png", "fig5_contact_force.png", "fig6_pressure_maps.png",
                  "fig7_peak_strain.png", "metrics.json", "report.md"):
         assert (report_folder / name).stat().st_size > 0

@@ -15,7 +15,8 @@ def log(tmp_path_factory, built_fmus):
 
 
 def test_replaying_the_contact_reproduces_its_outputs_bit_identically(log):
-    differences, times, _ = replay(log, "contact")
+    differences, times, _, state = replay(log, "contact")
+    assert state.startswith("complete, run finished")
     # 0.3 s at rest: a first 2.5-ms step, then the controller's 5-ms samples
     assert len(times) == 62 and len(differences) > 100
     assert all(d.max_abs == 0.0 for d in differences)

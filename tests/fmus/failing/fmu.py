@@ -1,5 +1,6 @@
-"""Integrates its input; fails (fmi2Error logged, then fmi2Discard) from `fail_at` on,
-and discards without an error any step longer than `max_step` (step-control tests)."""
+"""Integrates its input; fails (fmi2Error logged, then fmi2Discard) from `fail_at` on.
+(A discard without an error would read as a termination request: pythonfmu sets
+fmi2Terminated on every discard; the C corpus's StepLimited discards without one.)"""
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable
 
 
@@ -8,7 +9,6 @@ class FailingComponent(ComponentSlave):
         Variable("u", "input", 0.0, "1", "Input"),
         Variable("y", "output", 0.0, "1", "Integral of u", depends_on=()),
         Variable("fail_at", "parameter", 1e9, "s", "Time from which every step fails"),
-        Variable("max_step", "parameter", 1e9, "s", "Steps longer than this are discarded"),
     )
 
     def configure(self, p):
@@ -16,11 +16,6 @@ class FailingComponent(ComponentSlave):
 
     def compute_outputs(self, inputs):
         return {"y": self.integral}
-
-    def do_step(self, current_time, step_size):
-        if self.failure is None and step_size > self.values["max_step"]:
-            return False
-        return super().do_step(current_time, step_size)
 
     def advance(self, time, step):
         if time + step > self.values["fail_at"]:
