@@ -56,6 +56,14 @@ def field_name(name: str) -> str:
     return text if text and text[0].isalpha() else f"v_{text}"
 
 
+def message_name(*words: str) -> str:
+    """A ROS 2 message name (CamelCase, [A-Z][A-Za-z0-9]*) from words such as an instance
+    name and 'outputs'."""
+    parts = [p for w in words for p in re.split(r"[^A-Za-z0-9]+", w) if p]
+    text = "".join(p[0].upper() + p[1:] for p in parts)
+    return text if text[:1].isalpha() else f"V{text}"
+
+
 def ros2_schema(title: str, names, units, descriptions, types=None) -> bytes:
     types = types or ["Real"] * len(names)
     lines = [f"# {title}: FMI variables (Real float64, Integer and Enumeration int32, "
@@ -140,7 +148,7 @@ class McapLogger(Observer):
                 units = [getattr(variables[n], "unit", None) or "1" for n in names]
                 types = [variables[n].type for n in names]
                 schema = self.writer.register_schema(
-                    f"hht_cosim/msg/{field_name(spec.name)}_{kind}", "ros2msg",
+                    f"hht_cosim/msg/{message_name(spec.name, kind)}", "ros2msg",
                     ros2_schema(f"{spec.name} {kind}", names, units,
                                 [variables[n].description or "" for n in names], types))
                 topic = f"/{spec.name}/{kind}"
@@ -150,7 +158,7 @@ class McapLogger(Observer):
                                                     "types": json.dumps(types)})
                 self.packers[topic] = Layout(types)
         step_schema = self.writer.register_schema(
-            "hht_cosim/msg/master_step", "ros2msg",
+            "hht_cosim/msg/MasterStep", "ros2msg",
             ros2_schema("master step", STEP_FIELDS, STEP_UNITS, STEP_FIELDS))
         for topic in ("/master/step", "/master/rejected"):
             self.channels[topic] = self.writer.register_channel(

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .graph import AlgebraicLoopError, analyse
-from .master import Master, RunSummary
+from .master import Master, RunSummary, capability_problems
 from .mcap_log import McapLogger
 from .progress import ProgressBar
 from .scenario import Scenario, ScenarioError, load_scenario
@@ -31,6 +31,9 @@ def prepare(scenario_path, overrides=(), output=None) -> Scenario:
         analyse(scenario.components, scenario.connections)
     except AlgebraicLoopError as error:
         raise ScenarioError(f"{scenario.path}: connections: {error}") from None
+    problems = capability_problems(scenario)
+    if problems:
+        raise ScenarioError(f"{scenario.path}: experiment.algorithm: {problems[0]}")
     return scenario
 
 

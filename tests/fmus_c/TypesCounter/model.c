@@ -19,7 +19,7 @@ enum { RISING = 1, FALLING = 2, IDLE = 3 };
 
 void model_start(ModelState *s) {
     s->real[U] = 1.0;
-    s->real[GAIN] = 2.0;
+    s->real[GAIN] = 2.1;
     s->real[THRESHOLD] = 1.5;
     s->real[X0] = 0.0;
     s->integer[INCREMENT] = 1;

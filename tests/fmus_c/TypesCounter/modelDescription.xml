@@ -16,7 +16,7 @@
   <ModelVariables>
     <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous"><Real start="1"/></ScalarVariable>
     <ScalarVariable name="x" valueReference="1" causality="output" variability="continuous" initial="calculated"><Real/></ScalarVariable>
-    <ScalarVariable name="gain" valueReference="2" causality="parameter" variability="fixed"><Real start="2"/></ScalarVariable>
+    <ScalarVariable name="gain" valueReference="2" causality="parameter" variability="fixed"><Real start="2.1"/></ScalarVariable>
     <ScalarVariable name="level" valueReference="3" causality="output" variability="discrete" initial="calculated"><Real/></ScalarVariable>
     <ScalarVariable name="threshold" valueReference="4" causality="parameter" variability="fixed"><Real start="1.5"/></ScalarVariable>
     <ScalarVariable name="x0" valueReference="5" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
