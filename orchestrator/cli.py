@@ -56,10 +56,15 @@ def command_run(args) -> int:
     from .run import run
     result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
                  monolithic=args.monolithic)
-    for line in summary_lines(result.summary):
+    summary = result.summary
+    if summary.status == "failed" and not summary.initialized:
+        # a parameter an FMU refused, or an FMU its host cannot load: the user's to mend
+        print(f"log: {result.log_path}")
+        raise UserError(f"{args.scenario}: {summary.message}")
+    for line in summary_lines(summary):
         print(line)
     print(f"log: {result.log_path}")
-    return exit_status(result.summary)
+    return exit_status(summary)
 
 
 def command_inspect(args) -> int:
@@ -130,7 +135,7 @@ def open_log(path, ours=False):
     try:
         contents = read_log(path)
     except LogError as error:
-        raise UserError(f"{path}: {error}") from None
+        raise UserError(str(error)) from None
     except OSError as error:
         raise UserError(f"{path}: cannot read the log ({error.strerror})") from None
     if ours and contents.library != "hht-cosim":
@@ -312,6 +317,9 @@ def main(argv=None) -> int:
         number = error.number if isinstance(error, SignalExit) else signal.SIGINT
         print(f"hht: interrupted ({signal.Signals(number).name})", file=sys.stderr)
         return 128 + number
+    except BrokenPipeError:              # `hht inspect LOG | head`: the reader left
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     finally:
         signal.signal(signal.SIGTERM, previous)
 
@@ -323,8 +331,11 @@ def console_main():
     pythonfmu issue #228 reports the same after fmpy simulations). Everything is written and
     closed by then, so nothing is lost by skipping it."""
     code = main()
-    sys.stdout.flush()
-    sys.stderr.flush()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:
+        pass
     os._exit(code)
 
 

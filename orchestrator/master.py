@@ -123,6 +123,7 @@ class RunSummary:
     rejected_steps: int = 0
     above_tolerance_steps: int = 0     # accepted at min_step (or budget) with indicator > 1
     signal_number: int = 0             # the signal that interrupted the run
+    initialized: bool = False          # every FMU instantiated and initialised
     simulated_time: float = 0.0
     wall_time: float = 0.0
     component_time: dict = field(default_factory=dict)   # in the FMU's calls: step, get, set
@@ -365,6 +366,7 @@ class Master:
         for _ in self.instances:          # initial values through every chain of connections
             self.exchange()
         self.fail_if_errors(self.time_ns, None)
+        self.summary.initialized = True
 
     def run(self) -> RunSummary:
         """The whole run; every ending is a status in the summary, the observers always

@@ -348,7 +348,7 @@ def read_log(path) -> LogContents:
     layouts = {}
     with open(path, "rb") as stream:
         if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise LogError("not an MCAP file (no MCAP magic at its start)")
+            raise LogError(f"{path}: not an MCAP file (no MCAP magic at its start)")
         stream.seek(0)
         reader = StreamReader(stream, skip_magic=False)
         try:

@@ -105,6 +105,7 @@ class MonolithicRun:
         controller.time = plant.time
         for _ in self.slaves:             # initial values through every chain, as the master
             self.exchange()
+        self.summary.initialized = True
         self.notify("start", self)
         self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
                     self.snapshot())

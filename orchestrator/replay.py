@@ -39,7 +39,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     try:
         contents = read_log(log_path)
     except LogError as error:
-        raise ReplayError(f"{log_path}: {error}") from None
+        raise ReplayError(str(error)) from None
     if contents.library != "hht-cosim" or "scenario.resolved.json" not in contents.attachments:
         raise ReplayError(f"{log_path}: not a complete log of hht-cosim (no resolved scenario)")
     topics = {c.topic: c for c in contents.channels.values()}

@@ -1,0 +1,162 @@
+"""Bad input and faults, tried as a careless or hostile user would (issue 18): every user
+error exits 2 with at most three lines and no traceback, every fault stops non-zero with
+its cause, the log is closed with its status, nothing is left in the temporary folder.
+The probes run the real `hht` command in a subprocess."""
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from mcap.writer import Writer
+
+from orchestrator.mcap_log import read_log
+from tests.corpus_fmus import build_corpus, compiler
+from tests.master_fixtures import write_scenario
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+SHOULDER = REPOSITORY / "scenarios" / "abduction_6dof.yaml"
+
+
+def hht(*args, cwd=None, env=None, preexec_fn=None, timeout=300):
+    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)],
+                          capture_output=True, text=True, cwd=cwd or REPOSITORY,
+                          env=env, preexec_fn=preexec_fn, timeout=timeout)
+
+
+def assert_user_error(result, *fragments):
+    """Exit 2, at most three lines on stderr, no traceback, the fragments said."""
+    lines = result.stderr.strip().splitlines()
+    assert result.returncode == 2, (result.returncode, result.stdout, result.stderr)
+    assert "Traceback" not in result.stdout + result.stderr
+    assert 1 <= len(lines) <= 3, lines
+    for fragment in fragments:
+        assert fragment in result.stderr, (fragment, result.stderr)
+
+
+def assert_fault(result, *fragments):
+    """A run that stopped non-zero with its cause (one status line), no traceback."""
+    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
+    assert "Traceback" not in result.stdout + result.stderr
+    status = [line for line in result.stdout.splitlines() if line.startswith("status: failed")]
+    assert len(status) == 1, result.stdout
+    for fragment in fragments:
+        assert fragment in status[0], (fragment, status[0])
+
+
+@pytest.fixture(scope="module")
+def corpus(tmp_path_factory):
+    if not compiler():
+        pytest.skip("the C corpus needs a C compiler")
+    return build_corpus(tmp_path_factory.mktemp("corpus"))
+
+
+@pytest.fixture(scope="module")
+def corpus_log(tmp_path_factory, corpus):
+    folder = tmp_path_factory.mktemp("log")
+    scenario = write_scenario(folder, "two", f"""
+        components:
+          - {{name: a, fmu: {corpus['TypesCounter']}}}
+          - {{name: b, fmu: {corpus['TypesCounter']}}}
+        connections: ["a.x -> b.u", "a.label -> b.prefix"]
+        experiment: {{stop_time: 2.0, step: 0.0005}}
+        logging: {{output: {folder / 'two.mcap'}}}
+        """)
+    assert hht("run", scenario, "--quiet").returncode == 0
+    return folder / "two.mcap"
+
+
+# ----- logs that are not logs, or not whole ------------------------------------------
+@pytest.mark.parametrize("content", [b"", os.urandom(4096), (REPOSITORY / "README.md").read_bytes()],
+                         ids=["empty", "random", "readme"])
+@pytest.mark.parametrize("command", [["inspect"], ["export", "--csv", "out"], ["report"],
+                                     ["replay", "--component", "a"]])
+def test_a_file_that_is_not_an_mcap_log_is_refused(tmp_path, content, command):
+    path = tmp_path / "not_a_log.mcap"
+    path.write_bytes(content)
+    result = hht(command[0], path, *command[1:], cwd=tmp_path)
+    assert_user_error(result, str(path), "not an MCAP file")
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_mcap_file_of_another_tool_is_not_taken_for_a_log(tmp_path):
+    path = tmp_path / "other.mcap"
+    with open(path, "wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="", library="another tool")
+        writer.finish()
+    assert hht("inspect", path).returncode == 0                  # any MCAP can be inspected
+    for command in (["export", path, "--csv", tmp_path / "out"], ["report", path],
+                    ["replay", path, "--component", "a"]):
+        assert_user_error(hht(*command), "not a", "hht-cosim")
+
+
+def test_a_truncated_log_says_so_with_its_readable_time_range_in_every_tool(tmp_path, corpus_log):
+    cut = tmp_path / "cut.mcap"
+    data = corpus_log.read_bytes()
+    cut.write_bytes(data[:len(data) // 2])
+    inspected = hht("inspect", cut)
+    assert inspected.returncode == 0 and "TRUNCATED" in inspected.stdout
+    span = read_log(cut).time_range()
+    assert 0.0 == span[0] < span[1] < 2.0
+    assert f"({span[0]:.6g}-{span[1]:.6g} s)" in inspected.stdout
+    exported = hht("export", cut, "--csv", tmp_path / "csv")
+    assert exported.returncode == 0 and "TRUNCATED" in exported.stderr
+    replayed = hht("replay", cut, "--component", "b")
+    assert "TRUNCATED" in replayed.stdout and "Traceback" not in replayed.stderr
+
+
+def test_a_complete_log_says_how_its_run_ended(corpus_log):
+    result = hht("inspect", corpus_log)
+    assert result.returncode == 0 and "complete, run finished (0-2 s)" in result.stdout
+
+
+# ----- FMU messages during initialisation -----------------------------------------------
+def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus):
+    result = hht("run", SHOULDER, "--set", "contact.glenoid_radius=0.028", "--quiet",
+                 "--out", tmp_path / "bad.mcap")
+    assert_user_error(result, "contact: glenoid_radius: must exceed humeral_head_radius "
+                              "(0.03), got 0.028")
+    assert "arm:" not in result.stderr and "controller:" not in result.stderr
+    contents = read_log(tmp_path / "bad.mcap")
+    assert not contents.truncated and contents.status == "failed"
+    errors = [m for _, m in contents.messages["/log"] if m["level"] >= 4]
+    assert errors[0]["name"] == "contact" and "glenoid_radius" in errors[0]["message"]
+
+
+# ----- output that cannot be written -------------------------------------------------------
+def test_a_log_that_stops_being_writable_fails_the_run_with_one_line(tmp_path, corpus):
+    """RLIMIT_FSIZE makes writes beyond 64 kB fail (EFBIG), as a full disk does (ENOSPC)."""
+    scenario = write_scenario(tmp_path, "big", f"""
+        components: [{{name: a, fmu: {corpus['TypesCounter']}}}]
+        experiment: {{stop_time: 10.0, step: 0.0001}}
+        logging: {{output: {tmp_path / 'big.mcap'}}}
+        """)
+
+    def limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (64_000, 64_000))
+    result = hht("run", scenario, "--quiet", preexec_fn=limit)
+    assert_fault(result, "the log:", "File too large")
+    assert read_log(tmp_path / "big.mcap").truncated          # what reached the disk is readable
+
+
+# ----- signals -------------------------------------------------------------------------------
+def test_ctrl_c_in_a_shoulder_run_closes_the_log_as_interrupted(tmp_path, built_fmus):
+    """The FMUs run Python inside pythonfmu: the signal must not land in their code."""
+    log = tmp_path / "abduction.mcap"
+    process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", SHOULDER,
+                                "--quiet", "--out", log], cwd=REPOSITORY, text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while (not log.exists() or log.stat().st_size < 600_000) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, (out, err)
+    assert "Traceback" not in out + err and "interrupted by SIGINT at t = " in out
+    contents = read_log(log)
+    assert not contents.truncated and contents.status == "interrupted"
