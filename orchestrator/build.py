@@ -6,6 +6,11 @@ share one interpreter, so two FMUs with the same module name would silently shar
 A component is rebuilt only when the hash of its sources (and of pythonfmu's version)
 differs from the one recorded inside the existing FMU. The result is checked with fmpy's
 validation; a failure names the component and the cause.
+
+What an FMU needs at run time is what its slave class declares (`REQUIREMENTS`, written into
+the modelDescription's VendorAnnotations): `resources/requirements.txt` lists it, the file
+`pythonfmu deploy` installs. YAML data files travel as exact JSON copies (no YAML parser in
+the host), and an ImportError in the host names the missing module and the pip line.
 """
 from __future__ import annotations
 
@@ -17,18 +22,23 @@ import shutil
 import sys
 import tempfile
 import zipfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import pythonfmu
+import yaml
 from fmpy.validation import validate_fmu
 from pythonfmu import FmuBuilder
+
+from components.common.fmi_adapter import VENDOR_TOOL
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 COMPONENTS = REPOSITORY / "components"
 FMU_DIRECTORY = REPOSITORY / "fmus"
 SHARED_PACKAGE = "common"
 BUILD_INFO = "resources/hht_build.json"
+REQUIREMENTS_FILE = "resources/requirements.txt"
 FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                    canHandleVariableCommunicationStepSize=True)
 
@@ -37,8 +47,38 @@ FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
 # namespace at every fmi2Instantiate; after two instances the dict is freed and the host
 # reads freed memory ("module 'numpy.polynomial' has no attribute ..."). Each instance of
 # the entry class puts the reference back.
+#
+# A module the host's Python lacks makes pythonfmu's fmi2Instantiate fail, and pythonfmu passes
+# the exception to the FMI logger only when debug logging is on (fmpy then says "Failed to
+# instantiate model" and nothing else). The entry script writes the module's name and the
+# pip line to stderr, and raises them as the ImportError pythonfmu logs.
 ENTRY_SCRIPT = '''"""Entry point of the {identifier} FMU (written by hht build)."""
-from {package}.{folder}.fmu import {identifier} as _Slave
+
+
+def _missing_module(error):
+    """The message naming the module the host lacks and what to install."""
+    import re
+    import sys
+    from pathlib import Path
+    requirements = Path(__file__).with_name("requirements.txt")
+    lines = requirements.read_text().split() if requirements.exists() else []
+    module = (error.name or "").split(".")[0]
+    wanted = [line for line in lines if re.match("[A-Za-z0-9_.-]*", line).group() == module
+              ] or lines
+    return (f"{identifier} FMU: the host's Python ({{sys.prefix}}) cannot import "
+            f"'{{module or error}}' ({{error}}); install what the FMU needs: pip install "
+            + " ".join(f'"{{line}}"' for line in wanted)
+            + " (all of them: resources/requirements.txt in the FMU, or pythonfmu deploy -f "
+            "{identifier}.fmu)")
+
+
+try:
+    from {package}.{folder}.fmu import {identifier} as _Slave
+except ImportError as _error:
+    import sys as _sys
+    _message = _missing_module(_error)
+    print(_message, file=_sys.stderr, flush=True)
+    raise ImportError(_message, name=_error.name) from _error
 
 _namespace_references = []
 
@@ -113,10 +153,31 @@ def stage(component: Component, staging: Path) -> Path:
     for folder in source_folders(component):
         shutil.copytree(folder, package / folder.name,
                         ignore=shutil.ignore_patterns("__pycache__"))
+    for data in package.glob("*/data/*.yaml"):     # exact JSON copies (common.shoulder)
+        data.with_suffix(".json").write_text(json.dumps(yaml.safe_load(data.read_text(
+            encoding="utf-8"))), encoding="utf-8")
     script = staging / f"{component.model_identifier}.py"
     script.write_text(ENTRY_SCRIPT.format(identifier=component.model_identifier,
                                           package=package.name, folder=component.folder))
     return script
+
+
+def requirements(fmu: Path) -> list[str]:
+    """The pip requirement lines an FMU declares in its modelDescription."""
+    with zipfile.ZipFile(fmu) as archive:
+        root = ET.fromstring(archive.read("modelDescription.xml"))
+    node = root.find(f"VendorAnnotations/Tool[@name='{VENDOR_TOOL}']/Requirements")
+    return node.text.split() if node is not None and node.text else []
+
+
+def add_requirements(fmu: Path) -> None:
+    """resources/requirements.txt (what `pythonfmu deploy` installs) from the
+    modelDescription's requirements."""
+    entry = zipfile.ZipInfo(REQUIREMENTS_FILE, date_time=(1980, 1, 1, 0, 0, 0))
+    entry.external_attr = 0o644 << 16
+    lines = requirements(fmu)
+    with zipfile.ZipFile(fmu, "a", compression=zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr(entry, "".join(f"{line}\n" for line in lines))
 
 
 def build_component(component: Component, force: bool = False) -> bool:
@@ -143,6 +204,7 @@ def build_component(component: Component, force: bool = False) -> bool:
             for name in list(sys.modules):
                 if name == script.stem or name.startswith(f"hht_{component.model_identifier}"):
                     del sys.modules[name]
+        add_requirements(output)
         problems = validate_fmu(str(output))
         if problems:
             raise BuildError(f"{component.model_identifier}: fmpy validation failed: "

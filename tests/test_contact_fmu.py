@@ -54,7 +54,7 @@ def test_contract_names_units_and_dependencies(fmu):
     assert variables["head_position_x"].find("Real").get("nominal") == "0.001"
     assert variables["contact_stiffness_xy"].find("Real").get("nominal") == "100000.0"
     assert variables["humerus_angular_velocity_x"].find("Real").get("nominal") is None
-    assert all(variables[n].get("initial") == "exact" for n in CONTRACT_OUTPUTS)
+    assert all(variables[n].get("initial") == "calculated" for n in CONTRACT_OUTPUTS)
     position_index = str(list(variables).index("head_position_x") + 1)
     unknowns = root.find("ModelStructure/Outputs")
     assert len(unknowns) == sum(1 for c in causality.values() if c == "output")

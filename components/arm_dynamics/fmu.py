@@ -64,12 +64,13 @@ VARIABLES = (
     Variable("potential_energy", "output", 0.0, "J", "Gravitational energy m g y_c",
              depends_on=()),
     Variable("integrator_substeps", "output", 0, "1", "Accepted integrator sub-steps so far",
-             depends_on=()),
+             depends_on=(), type="Integer"),
     *ARM_MODEL_PARAMETERS,
-    parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated"),
+    parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated",
+              type="Boolean"),
     parameter("contact_point_from_inputs", False, "1",
               "Linearise the contact about contact_head_* (else about the arm's own state at "
-              "the start of the step)"),
+              "the start of the step)", type="Boolean"),
     *(parameter(f"initial_gh_angle_{k}", start, "rad", f"Initial theta_{k} (default: the arm "
                 "hanging vertically, HT = 0 of common.motion)")
       for k, start in zip((1, 2, 3), HANGING_GH_ANGLES)),
@@ -80,7 +81,7 @@ VARIABLES = (
     parameter("absolute_tolerance", 1e-10, "1", "Integrator absolute tolerance", 0.0),
     parameter("max_substep", 1e-3, "s", "Largest integrator sub-step", 0.0),
     parameter("integrator", 0, "1", "Sub-step method: " + ", ".join(
-        f"{k} = {v}" for k, v in enumerate(INTEGRATORS)), 0, len(INTEGRATORS) - 1),
+        f"{k} = {v}" for k, v in enumerate(INTEGRATORS)), 0, len(INTEGRATORS) - 1, "Integer"),
 )
 
 

@@ -10,8 +10,8 @@ INERTIA = ArmInertia()
 AXES = "xyz"
 
 
-def parameter(name, start, unit, description, minimum=None, maximum=None):
-    return Variable(name, "parameter", start, unit, description, minimum, maximum)
+def parameter(name, start, unit, description, minimum=None, maximum=None, type=None):
+    return Variable(name, "parameter", start, unit, description, minimum, maximum, type=type)
 
 
 ARM_MODEL_PARAMETERS = (
@@ -23,9 +23,10 @@ ARM_MODEL_PARAMETERS = (
     parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration along -y_T"),
     parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
     parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
-    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)"),
+    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)",
+              type="Boolean"),
     parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
-        f"{k} = {v}" for k, v in RHYTHMS.items()), min(RHYTHMS), max(RHYTHMS)),
+        f"{k} = {v}" for k, v in RHYTHMS.items()), min(RHYTHMS), max(RHYTHMS), "Integer"),
     parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
     parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
     parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),

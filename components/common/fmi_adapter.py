@@ -17,8 +17,13 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
   fmi2Discard), since the physics built from it would no longer match its value;
 * the FMU state holds everything (`internal_state`), kept in memory and serialised as
   exact JSON when a host asks for bytes;
-* `to_xml` writes units (UnitDefinitions), min/max, nominal values and the output
-  dependencies into modelDescription.xml, and registers outputs with initial="exact".
+* `to_xml` writes units (UnitDefinitions), min/max, nominal values, the output
+  dependencies and the Python packages the FMU needs (`REQUIREMENTS`, in the description
+  and a VendorAnnotation) into modelDescription.xml. Every output is computed by the
+  component, so it is initial="calculated" (no start value) and listed in
+  ModelStructure/InitialUnknowns with what it depends on in initialization mode: the
+  parameters and its direct inputs (every input for a component whose held sample follows
+  the inputs at the start time, `INITIAL_OUTPUTS_READ_EVERY_INPUT`), FMI 2.0 §2.2.8.
 """
 from __future__ import annotations
 
@@ -30,7 +35,12 @@ from typing import Any, Optional
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+# The FMI type of a Variable, declared (`Variable.type`); "Real" unless declared otherwise.
+TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+VENDOR_TOOL = "hht-cosim"
 
 # SI base-unit exponents (kg, m, s, rad) of every unit the components use.
 UNITS = {
@@ -61,7 +71,9 @@ class ComponentError(Exception):
 @dataclass(frozen=True)
 class Variable:
     """One declared FMI variable. `depends_on` (outputs only) lists the inputs it depends on
-    directly; None means every input."""
+    directly; None means every input. `type` is the FMI type, "Real" unless declared: a
+    Real's start is a float (an int start is refused as ambiguous unless type="Real" is
+    declared), an Integer's an int, a Boolean's a bool."""
 
     name: str
     causality: str                      # "input" | "output" | "parameter"
@@ -71,10 +83,31 @@ class Variable:
     minimum: Optional[float] = None
     maximum: Optional[float] = None
     depends_on: Optional[tuple] = None
+    type: Optional[str] = None          # "Real" (default) | "Integer" | "Boolean"
+
+    def __post_init__(self):
+        declared, start = self.type or "Real", self.start
+        if declared not in TYPES:
+            raise TypeError(f"{self.name}: type must be one of {', '.join(TYPES)}, "
+                            f"got {declared!r}")
+        if declared == "Real":
+            if isinstance(start, bool) or not isinstance(start, (int, float)) or (
+                    isinstance(start, int) and self.type is None):
+                raise TypeError(
+                    f"{self.name}: start {start!r} is not a float: write it as a float for a "
+                    "Real, or declare type='Integer' or type='Boolean'")
+            start = float(start)
+        elif declared == "Integer" and (isinstance(start, bool) or not isinstance(start, int)):
+            raise TypeError(f"{self.name}: an Integer's start must be an int, got {start!r}")
+        elif declared == "Boolean" and not isinstance(start, bool):
+            raise TypeError(f"{self.name}: a Boolean's start must be a bool, got {start!r}")
+        object.__setattr__(self, "type", declared)
+        object.__setattr__(self, "start", start)
 
     @property
     def kind(self):
-        return {bool: Boolean, int: Integer}.get(type(self.start), Real)
+        """The pythonfmu variable class of `type`."""
+        return TYPES[self.type]
 
     @property
     def nominal(self) -> float:
@@ -112,6 +145,12 @@ class ComponentSlave(Fmi2Slave):
     """Base of every hht-cosim FMU; subclasses set VARIABLES and the three hooks."""
 
     VARIABLES: tuple = ()
+    # Python packages the FMU needs in its host (pip requirement lines; pythonfmu itself
+    # travels inside the FMU)
+    REQUIREMENTS: tuple = ("numpy>=1.26",)
+    # Do the outputs at the start time follow every input (a held sample taken from the
+    # inputs in initialization mode), not only the ones they depend on directly?
+    INITIAL_OUTPUTS_READ_EVERY_INPUT = False
     # Does `advance` read outputs (then they are brought up to date with the inputs first)?
     ADVANCE_READS_OUTPUTS = True
     # Are the outputs a function of inputs and parameters alone (no state a step moves)?
@@ -120,6 +159,9 @@ class ComponentSlave(Fmi2Slave):
     description = ""
     author = "hht-cosim"
     license = "MIT"
+    # what `fmpy simulate` and other tools run by default: the paper's abduction (0.5 s of
+    # rest and 7.2 s of motion, scenarios/abduction_6dof.yaml) at its base step
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=7.7, step_size=0.0025)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -177,7 +219,7 @@ class ComponentSlave(Fmi2Slave):
                        getter=lambda name=variable.name: self._read(name),
                        setter=lambda value, name=variable.name: self._write(name, value))
         if variable.causality == "output":
-            options["initial"] = Fmi2Initial.exact
+            options["initial"] = Fmi2Initial.calculated
         return variable.kind(variable.name, **options)
 
     def get_real(self, vrs):
@@ -329,9 +371,15 @@ class ComponentSlave(Fmi2Slave):
 
     # ----- modelDescription.xml ---------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:
-        # Start values of the initial="exact" outputs: those of the default configuration.
-        self.exit_initialization_mode()
         root = super().to_xml(model_options)
+        needs = (f"Needs Python >= 3.10 with {', '.join(self.REQUIREMENTS)} "
+                 "(resources/requirements.txt)")
+        summary = type(self).description
+        root.set("description", f"{summary}. {needs}" if summary else needs)
+        annotations = Element("VendorAnnotations")
+        tool = SubElement(SubElement(annotations, "Tool", name=VENDOR_TOOL), "Requirements")
+        tool.text = "\n".join(self.REQUIREMENTS)
+        root.insert(list(root).index(root.find("ModelVariables")), annotations)
         declared = {v.name: v for v in self.VARIABLES}
         units = sorted({v.unit for v in self.VARIABLES if v.kind is Real})
         unit_definitions = Element("UnitDefinitions")
@@ -357,9 +405,19 @@ class ComponentSlave(Fmi2Slave):
             for attribute, bound in (("min", variable.minimum), ("max", variable.maximum)):
                 if typed is not None and bound is not None:
                     typed.set(attribute, repr(number(bound)))
-        outputs = root.find("ModelStructure/Outputs")
+        structure = root.find("ModelStructure")
+        outputs = structure.find("Outputs")
+        initial_unknowns = SubElement(structure, "InitialUnknowns")
+        parameters = [index_of[name] for name in self.parameter_names]
         for unknown in (outputs if outputs is not None else []):
             variable = declared[self.vars[int(unknown.get("index")) - 1].name]
-            sources = inputs if variable.depends_on is None else variable.depends_on
-            unknown.set("dependencies", " ".join(str(index_of[s]) for s in sources))
+            direct = [index_of[s] for s in (inputs if variable.depends_on is None
+                                            else variable.depends_on)]
+            unknown.set("dependencies", " ".join(map(str, direct)))
+            at_start = ([index_of[s] for s in inputs] if self.INITIAL_OUTPUTS_READ_EVERY_INPUT
+                        else direct)
+            SubElement(initial_unknowns, "Unknown", index=unknown.get("index"),
+                       dependencies=" ".join(map(str, sorted(at_start + parameters))))
+        if not len(initial_unknowns):
+            structure.remove(initial_unknowns)
         return root

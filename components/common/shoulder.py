@@ -9,7 +9,8 @@ Frames (docs/architecture.md §2):
 * H, humerus: the data set's humerus axes (X lateral, Y anterior, Z proximal along the
   shaft), origin at the humeral head centre HH.
 
-Data (components/common/data/shoulder_model.yaml, copied with its sources): rest-pose
+Data (components/common/data/shoulder_model.yaml, copied with its sources; an FMU carries
+its exact JSON copy, written by `hht build`, so that it needs no YAML parser): rest-pose
 orientations and landmarks of the EPFL VHP model, the 2018 anatomical glenoid centre GC and
 normal n. The glenoid sphere centre is GC + r_g n and the seated head centre GC + r_h n
 (data set's suggestion), so the fossa's deepest point is at -r_g z_J.
@@ -27,15 +28,16 @@ rotating the humerus about the scapula's own axis instead gives HT = beta + thet
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "shoulder_model.yaml"
+BUILT_DATA_FILE = DATA_FILE.with_suffix(".json")      # inside an FMU only (orchestrator.build)
 DEGREE = math.pi / 180.0
 INMAN, DE_GROOT_BRAND = 0, 1
 RHYTHMS = {INMAN: "Inman 2:1 above 30 deg", DE_GROOT_BRAND: "de Groot & Brand 2001 slope"}
@@ -49,7 +51,11 @@ UPWARD_AXIS_S = np.array([0.0, -1.0, 0.0])        # upward rotation, about -Y_S
 
 @lru_cache(maxsize=1)
 def shoulder_data() -> dict:
-    """The project's copy of the shoulder model data set (SI units)."""
+    """The project's copy of the shoulder model data set (SI units): the JSON copy an FMU
+    carries, else the YAML source."""
+    if BUILT_DATA_FILE.exists():
+        return json.loads(BUILT_DATA_FILE.read_text(encoding="utf-8"))
+    import yaml
     with open(DATA_FILE, encoding="utf-8") as stream:
         return yaml.safe_load(stream)
 

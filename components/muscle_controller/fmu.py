@@ -7,6 +7,7 @@ its outputs depend on no input directly (no algebraic loop with the arm or the c
 from __future__ import annotations
 
 import numpy as np
+from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
@@ -19,8 +20,8 @@ from .static_optimization import STATUS_NAMES
 AXES = "xyz"
 
 
-def held(name, start, unit, description):
-    return Variable(name, "output", start, unit, description, depends_on=())
+def held(name, start, unit, description, type=None):
+    return Variable(name, "output", start, unit, description, depends_on=(), type=type)
 
 
 VARIABLES = (
@@ -39,13 +40,16 @@ VARIABLES = (
     *(held(f"force_{m}", 0.0, "N", f"Force of {m.replace('_', ' ')}") for m in MUSCLES),
     *(held(f"desired_gh_angle_{k}", 0.0, "rad", f"Desired theta_{k}") for k in (1, 2, 3)),
     held("tracking_error", 0.0, "rad", "|q_r - q_rd| at the last sample"),
-    held("qp_status", 0, "1", "; ".join(f"{k} = {v}" for k, v in STATUS_NAMES.items())),
+    held("qp_status", 0, "1", "; ".join(f"{k} = {v}" for k, v in STATUS_NAMES.items()),
+         "Integer"),
     held("qp_solve_time", 0.0, "s", "Wall time of the last static optimisation"),
     held("torque_residual", 0.0, "N.m", "|W_g f - tau| of the last solution"),
-    held("fallback_count", 0, "1", "Samples solved by the least-squares fallback so far"),
+    held("fallback_count", 0, "1", "Samples solved by the least-squares fallback so far",
+         "Integer"),
     parameter("gain_lambda", 10.0, "1", "Feedback gain lambda of eq. 12 [1/s]", 0.0),
     *ARM_MODEL_PARAMETERS,
-    parameter("stability_constraint", False, "1", "3-DOF mode: keep the reaction in the cone"),
+    parameter("stability_constraint", False, "1", "3-DOF mode: keep the reaction in the cone",
+              type="Boolean"),
     parameter("rim_half_axis_superior", 0.0156, "m", "Rim half axes of the stability cone",
               0.0),
     parameter("rim_half_axis_anterior", 0.0119, "m", "Rim half axes of the stability cone",
@@ -57,7 +61,7 @@ VARIABLES = (
               "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
     parameter("elevation_plane", THORAX_SCAPULAR_PLANE, "1", "Plane of the abduction: " + ", ".join(
         f"{k} = {v}" for k, v in ELEVATION_PLANES.items()), min(ELEVATION_PLANES),
-        max(ELEVATION_PLANES)),
+        max(ELEVATION_PLANES), "Integer"),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
     *(parameter(f"pcsa_scale_{m}", 1.0, "1", f"Scales the PCSA of {m.replace('_', ' ')} (its "
@@ -70,7 +74,11 @@ class MuscleController(ComponentSlave):
     """Computed-torque feedforward + PD feedback with a static optimisation of 11 muscles."""
 
     VARIABLES = VARIABLES
+    REQUIREMENTS = ("numpy>=1.26", "daqp>=0.5")
+    INITIAL_OUTPUTS_READ_EVERY_INPUT = True     # the held sample at the start time
     description = "Muscle controller of Sarshari et al. 2017 (eqs. 9-13)"
+    # sampled every 5 ms in the paper's run (step_multiple 2 x 2.5 ms)
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=7.7, step_size=0.005)
 
     def configure(self, p):
         geometry, inertia, profile = arm_model(

@@ -4,8 +4,8 @@
 
 (sum of squared muscle stresses). Solved in activations a = f / f_max, where the problem
 is well scaled (H ~ I), by DAQP directly every step (~10 us); the same problem is
-formulated once in cvxpy with DPP parameters (`cvxpy_problem`) and the tests prove the two
-equal. When no forces within the bounds produce tau, the bounded least-squares residual
+formulated once in cvxpy with DPP parameters (`cvxpy_problem`, which alone imports cvxpy: the
+FMU does not need it) and the tests prove the two equal. When no forces within the bounds produce tau, the bounded least-squares residual
 min |W_g f - tau|^2 + eps f^T E f is solved instead and reported (status FALLBACK).
 
 3-DOF mode (the paper's comparator): the joint reaction must point into the glenoid within
@@ -17,7 +17,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import cvxpy as cp
 import daqp
 import numpy as np
 
@@ -110,6 +109,7 @@ class StaticOptimization:
 
     def cvxpy_problem(self):
         """The same QP in cvxpy with DPP parameters W_g and tau (reference formulation)."""
+        import cvxpy as cp
         n = self.max_force.size
         forces = cp.Variable(n)
         moment_map, torque = cp.Parameter((3, n)), cp.Parameter(3)
