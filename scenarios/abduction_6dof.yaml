@@ -87,7 +87,11 @@ components:
                  initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact
     fmu: CartilageContact
-    parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}
+    # Physics faults stop the run naming the cause and the time: the head leaving the fossa,
+    # or a peak strain above max_strain (1 = the cartilage crushed through; this run peaks at
+    # 0.23). Relax them on purpose: --set contact.fault_on_overcompression=false etc.
+    parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6,
+                 max_strain: 1.0, fault_on_overcompression: true, fault_on_leaving_fossa: true}
 connections:
   - arm.head_position_{x,y,z} -> contact.head_position_{x,y,z}
   - arm.head_velocity_{x,y,z} -> contact.head_velocity_{x,y,z}

@@ -2,6 +2,12 @@
 
 Ports, units and names follow DESIGN §3. Every output is a direct function of the inputs
 (no internal state), so the outputs are recomputed whenever an input changes.
+
+Physics faults stop the run (fmi2Error naming the cause, the value and the time, then
+fmi2Discard): the head leaving the fossa (`outside_fossa`) and the cartilage crushed past
+the model (peak strain above `max_strain`, 1 = penetration through the whole cartilage).
+A user relaxes them on purpose with `fault_on_leaving_fossa` / `fault_on_overcompression`
+= false (or a larger `max_strain`); a peak strain above `strain_limit` only warns.
 """
 from __future__ import annotations
 
@@ -91,6 +97,13 @@ VARIABLES = (
               0.0),
     Variable("pressure_grid_spacing", "parameter", 0.004, "m",
              f"Spacing of the {GRID_SIZE} x {GRID_SIZE} pressure grid over the fossa", 0.0),
+    Variable("max_strain", "parameter", 1.0, "1",
+             "Peak strain u/b past which the run stops (1 = cartilage crushed through)", 0.0),
+    Variable("fault_on_overcompression", "parameter", True, "1",
+             "Stop when the peak strain exceeds max_strain (false: run on)", type="Boolean"),
+    Variable("fault_on_leaving_fossa", "parameter", True, "1",
+             "Stop when the head leaves the fossa, outside_fossa (false: run on)",
+             type="Boolean"),
 )
 
 
@@ -112,6 +125,11 @@ class CartilageContact(ComponentSlave):
             raise ComponentError("pressure_grid_spacing", "must be > 0")
         self.pressure_grid = PressureGrid(self.contact, parameters["pressure_grid_spacing"],
                                           GRID_SIZE)
+        if not parameters["max_strain"] > 0.0:
+            raise ComponentError("max_strain", f"must be > 0, got {parameters['max_strain']}")
+        self.max_strain = parameters["max_strain"]
+        self.fault_on_overcompression = bool(parameters["fault_on_overcompression"])
+        self.fault_on_leaving_fossa = bool(parameters["fault_on_leaving_fossa"])
         self.warned_overcompressed = False
 
     def compute_outputs(self, inputs):
@@ -136,7 +154,30 @@ class CartilageContact(ComponentSlave):
                            .tolist()))
         return outputs
 
+    def check_faults(self, time):
+        """ComponentError naming the physics fault of the current outputs, if any."""
+        values = self.values
+        head_mm = ", ".join(f"{1e3 * values[n]:.3g}" for n in POSITION)
+        force = sum(values[f"contact_force_{a}"] ** 2 for a in AXES) ** 0.5
+        if values["outside_fossa"] and self.fault_on_leaving_fossa:
+            beyond = ("the glenoid rim" if self.contact.rim_half_axis_anterior > 0.0
+                      else "the glenoid's equator (no rim)")
+            raise ComponentError(
+                f"head left the fossa at t = {time:.6g} s",
+                f"the head centre r_HH = ({head_mm}) mm points beyond {beyond}, contact "
+                f"force {force:.4g} N; set fault_on_leaving_fossa = false to run on anyway")
+        strain = values["peak_strain"]
+        if strain > self.max_strain and self.fault_on_overcompression:
+            thickness = self.contact.cartilage_thickness
+            raise ComponentError(
+                f"cartilage crushed past its model at t = {time:.6g} s",
+                f"peak strain {strain:.4g} (penetration {1e3 * strain * thickness:.4g} mm "
+                f"through {1e3 * thickness:.4g} mm of cartilage) exceeds max_strain "
+                f"{self.max_strain:g}, contact force {force:.4g} N; raise max_strain or set "
+                "fault_on_overcompression = false to run on anyway")
+
     def advance(self, time, step):
+        self.check_faults(time + step)
         overcompressed = self.values["overcompressed"]
         if overcompressed and not self.warned_overcompressed:
             self.log(f"{self.instance_name}: peak strain {self.values['peak_strain']:.3f} beyond"
