@@ -65,8 +65,9 @@ def _missing_module(error):
     module = (error.name or "").split(".")[0]
     wanted = [line for line in lines if re.match("[A-Za-z0-9_.-]*", line).group() == module
               ] or lines
-    return (f"{identifier} FMU: the host's Python ({{sys.prefix}}) cannot import "
-            f"'{{module or error}}' ({{error}}); install what the FMU needs: pip install "
+    # no single quotes: pythonfmu logs the repr of the ImportError
+    return (f"{identifier} FMU: the host Python ({{sys.prefix}}) lacks the module "
+            f"{{module or error}}; install what the FMU needs: pip install "
             + " ".join(f'"{{line}}"' for line in wanted)
             + " (all of them: resources/requirements.txt in the FMU, or pythonfmu deploy -f "
             "{identifier}.fmu)")
