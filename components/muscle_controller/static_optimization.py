@@ -4,9 +4,10 @@
 
 (sum of squared muscle stresses). Solved in activations a = f / f_max, where the problem
 is well scaled (H ~ I), by DAQP directly every step (~10 us); the same problem is
-formulated once in cvxpy with DPP parameters (`cvxpy_problem`, which alone imports cvxpy: the
-FMU does not need it) and the tests prove the two equal. When no forces within the bounds produce tau, the bounded least-squares residual
-min |W_g f - tau|^2 + eps f^T E f is solved instead and reported (status FALLBACK).
+formulated once in cvxpy with DPP parameters (`cvxpy_problem`, the only user of cvxpy: the
+FMU does not need it) and the tests prove the two equal. When no forces within the bounds
+produce tau, the bounded least-squares residual min |W_g f - tau|^2 + eps f^T E f is
+solved instead and reported (status FALLBACK).
 
 3-DOF mode (the paper's comparator): the joint reaction must point into the glenoid within
 the rim, a polyhedral cone of `CONE_FACETS` planes inscribed in the elliptical cone of the
