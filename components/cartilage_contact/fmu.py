@@ -157,24 +157,26 @@ class CartilageContact(ComponentSlave):
     def check_faults(self, time):
         """ComponentError naming the physics fault of the current outputs, if any."""
         values = self.values
-        head_mm = ", ".join(f"{1e3 * values[n]:.3g}" for n in POSITION)
+        strain = values["peak_strain"]
+        leaving = values["outside_fossa"] and self.fault_on_leaving_fossa
+        if not (leaving or strain > self.max_strain and self.fault_on_overcompression):
+            return
         force = sum(values[f"contact_force_{a}"] ** 2 for a in AXES) ** 0.5
-        if values["outside_fossa"] and self.fault_on_leaving_fossa:
+        if leaving:
+            head_mm = ", ".join(f"{1e3 * values[n]:.3g}" for n in POSITION)
             beyond = ("the glenoid rim" if self.contact.rim_half_axis_anterior > 0.0
                       else "the glenoid's equator (no rim)")
             raise ComponentError(
                 f"head left the fossa at t = {time:.6g} s",
                 f"the head centre r_HH = ({head_mm}) mm points beyond {beyond}, contact "
                 f"force {force:.4g} N; set fault_on_leaving_fossa = false to run on anyway")
-        strain = values["peak_strain"]
-        if strain > self.max_strain and self.fault_on_overcompression:
-            thickness = self.contact.cartilage_thickness
-            raise ComponentError(
-                f"cartilage crushed past its model at t = {time:.6g} s",
-                f"peak strain {strain:.4g} (penetration {1e3 * strain * thickness:.4g} mm "
-                f"through {1e3 * thickness:.4g} mm of cartilage) exceeds max_strain "
-                f"{self.max_strain:g}, contact force {force:.4g} N; raise max_strain or set "
-                "fault_on_overcompression = false to run on anyway")
+        thickness = self.contact.cartilage_thickness
+        raise ComponentError(
+            f"cartilage crushed past its model at t = {time:.6g} s",
+            f"peak strain {strain:.4g} (penetration {1e3 * strain * thickness:.4g} mm "
+            f"through {1e3 * thickness:.4g} mm of cartilage) exceeds max_strain "
+            f"{self.max_strain:g}, contact force {force:.4g} N; raise max_strain or set "
+            "fault_on_overcompression = false to run on anyway")
 
     def advance(self, time, step):
         self.check_faults(time + step)
