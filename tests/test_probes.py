@@ -160,3 +160,18 @@ def test_ctrl_c_in_a_shoulder_run_closes_the_log_as_interrupted(tmp_path, built_
     assert "Traceback" not in out + err and "interrupted by SIGINT at t = " in out
     contents = read_log(log)
     assert not contents.truncated and contents.status == "interrupted"
+
+
+# ----- impossible physics ----------------------------------------------------------------------
+@pytest.mark.parametrize("override, cause", [
+    ("contact.aggregate_modulus=1e3", "contact: cartilage crushed past its model at t = 0.54 s"),
+    ("arm.initial_hht_z=0.05", "contact: head left the fossa at t = 0.0025 s"),
+])
+def test_impossible_physics_stops_with_its_cause_and_a_closed_log(tmp_path, built_fmus,
+                                                                   override, cause):
+    result = hht("run", SHOULDER, "--set", override, "--quiet", "--out", tmp_path / "f.mcap")
+    assert_fault(result, cause)
+    assert "contact: contact:" not in result.stdout
+    contents = read_log(tmp_path / "f.mcap")
+    assert not contents.truncated and contents.status == "failed"
+    assert cause in contents.metadata["summary"]["message"]
