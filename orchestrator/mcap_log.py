@@ -321,6 +321,28 @@ class LogContents:
         times = [t / NS for t, _ in rows]
         return times, {name: [row[k] for _, row in rows] for k, name in enumerate(names)}
 
+    def parameters(self, instance: str) -> dict:
+        """{name: value} of an instance's parameters in the run: the scenario's values over
+        the start values of its modelDescription (both attached to the log)."""
+        from xml.etree import ElementTree
+        values = {}
+        xml = self.attachments.get(f"{instance}/modelDescription.xml")
+        if xml:
+            for variable in ElementTree.fromstring(xml).iter("ScalarVariable"):
+                if variable.get("causality") != "parameter" or not len(variable):
+                    continue
+                typed, start = variable[0], variable[0].get("start")
+                if start is not None:
+                    values[variable.get("name")] = (
+                        start == "true" if typed.tag == "Boolean" else
+                        float(start) if typed.tag == "Real" else
+                        int(start) if typed.tag in ("Integer", "Enumeration") else start)
+        resolved = json.loads(self.attachments.get("scenario.resolved.json", b"{}") or b"{}")
+        for component in resolved.get("components", []):
+            if component.get("name") == instance:
+                values.update(component.get("parameters", {}))
+        return values
+
     def time_range(self):
         """(first, last) log time [s] over every message, or None if there is none."""
         times = [rows[k][0] for rows in self.messages.values() for k in (0, -1) if rows]

@@ -76,6 +76,11 @@ class Run:
         self.truncated = contents.truncated
         self.state = contents.state()
         self.status = contents.status
+        arm_parameters = contents.parameters(self.identifiers["ArmDynamics"])
+        self.joint = "3-DOF" if arm_parameters.get("translations_locked") else "6-DOF"
+        controller = self.identifiers.get("MuscleController")
+        self.stability_constraint = bool(controller and contents.parameters(controller).get(
+            "stability_constraint"))
         self.reached_deg = float(self.elevation.max()) if self.elevation.size else 0.0
 
     def reached(self, angle) -> bool:
@@ -222,7 +227,9 @@ def figure_hht(run, folder):
 
 def figure_force(run, other, folder):
     figure, axis = plt.subplots(figsize=(7, 4))
-    axis.plot(run.elevation, run.contact_force(), label="6-DOF (deformable contact)")
+    label = "6-DOF (deformable contact)" if run.joint == "6-DOF" else \
+        "3-DOF" + (" + stability" if run.stability_constraint else "")
+    axis.plot(run.elevation, run.contact_force(), label=label)
     if other is not None:
         axis.plot(other.elevation, other.contact_force(), "--", label="3-DOF + stability")
     axis.set_xlabel("abduction [deg]")
@@ -282,9 +289,20 @@ def figure_strain(run, folder):
 
 def write_report(log, against=None) -> tuple[Path, dict, list[str]]:
     """Figures, metrics.json and report.md into `<log stem>_report/`; (folder, metrics,
-    names of the files written)."""
+    names of the files written). `against` must be the 3-DOF comparator (checked from
+    the log's own parameters), `log` the 6-DOF run."""
     run = Run(log)
     other = Run(against) if against else None
+    if other is not None:
+        if run.joint != "6-DOF":
+            raise ValueError(f"{log}: a {run.joint} run (arm.translations_locked); the report "
+                             "with --against compares a 6-DOF run with the 3-DOF comparator")
+        if other.joint != "3-DOF" or not other.stability_constraint:
+            what = other.joint + ("" if other.joint == "6-DOF" else " without the stability "
+                                  "constraint")
+            raise ValueError(f"{against}: a {what} run; --against needs the 3-DOF comparator "
+                             "(arm.translations_locked and controller.stability_constraint "
+                             "true, as scenarios/abduction_3dof.yaml)")
     folder = run.path.parent / f"{run.path.stem}_report"
     folder.mkdir(parents=True, exist_ok=True)
     values = metrics(run, other)

@@ -175,3 +175,22 @@ def test_impossible_physics_stops_with_its_cause_and_a_closed_log(tmp_path, buil
     contents = read_log(tmp_path / "f.mcap")
     assert not contents.truncated and contents.status == "failed"
     assert cause in contents.metadata["summary"]["message"]
+
+
+# ----- reports that would compare the wrong runs ---------------------------------------------
+def test_report_against_a_log_that_is_not_the_3dof_comparator_is_refused(tmp_path, built_fmus):
+    six = tmp_path / "six.mcap"
+    three = tmp_path / "three.mcap"
+    assert hht("run", SHOULDER, "--set", "experiment.stop_time=0.05", "--quiet",
+               "--out", six).returncode == 0
+    assert hht("run", SHOULDER.with_name("abduction_3dof.yaml"), "--set",
+               "experiment.stop_time=0.05", "--quiet", "--out", three).returncode == 0
+    assert_user_error(hht("report", six, "--against", six), f"{six}: a 6-DOF run",
+                      "needs the 3-DOF comparator")
+    assert_user_error(hht("report", three, "--against", three), f"{three}: a 3-DOF run")
+    unconstrained = tmp_path / "unconstrained.mcap"
+    assert hht("run", SHOULDER.with_name("abduction_3dof.yaml"), "--set",
+               "experiment.stop_time=0.05", "--set", "controller.stability_constraint=false",
+               "--quiet", "--out", unconstrained).returncode == 0
+    assert_user_error(hht("report", six, "--against", unconstrained),
+                      "3-DOF without the stability constraint")
