@@ -7,8 +7,12 @@ Channels
   little-endian: ~1 us to encode an all-Real message with struct, readable by Foxglove and
   by `read_log` below;
 * /master/step, /master/rejected           h, error indicator, accepted, wall time;
-* /log (foxglove.Log), /events (JSON), and, when asked for, /scene (foxglove.SceneUpdate)
-  and /tf (foxglove.FrameTransform) from `scene.py`.
+* /log (foxglove.Log: the run's start and end, every FMU message), and, when asked for,
+  /scene (foxglove.SceneUpdate) and /tf (foxglove.FrameTransform) from `scene.py`: protobuf,
+  encoded by the foxglove-sdk's message classes with the SDK's schemas (FileDescriptorSets);
+* /events (JSON, `EVENT_SCHEMA`): start, rollbacks and the run's end.
+The header's profile is PROFILE, a custom one (the MCAP spec's `x-` prefix): the ros2
+profile would require every channel to be CDR.
 log_time = simulated time in ns. Attachments: the scenario as given and as resolved, every
 modelDescription.xml. Metadata: versions, git revision, platform, algorithm settings.
 Chunks of 256 kB are handed to the OS as soon as they are complete: after a crash or a
@@ -29,24 +33,32 @@ from mcap.stream_reader import StreamReader
 from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 
+from foxglove import messages as fox
+
 from .cdr import ROS2_TYPES, Layout
 from .master import NS, Observer
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
 STEP_UNITS = ("s", "s", "1", "1", "s")
-LOG_LEVELS = {0: 2, 1: 3, 2: 3, 3: 4, 4: 5}       # FMI status -> foxglove.Log level
-LOG_SCHEMA = {
-    "title": "foxglove.Log", "type": "object",
+PROFILE = "x-hht-cosim"
+LOG_LEVELS = {0: fox.LogLevel.Info, 1: fox.LogLevel.Warning, 2: fox.LogLevel.Warning,
+              3: fox.LogLevel.Error, 4: fox.LogLevel.Fatal}     # FMI status -> foxglove.Log
+END_LEVELS = {"finished": fox.LogLevel.Info, "terminated": fox.LogLevel.Info,
+              "failed": fox.LogLevel.Error}
+EVENT_SCHEMA = {
+    "$schema": "https://json-schema.org/draft/2020-12/schema",
+    "title": "hht.Event", "description": "A run event at simulated time `time` [s]",
+    "type": "object", "required": ["event", "time"], "additionalProperties": False,
     "properties": {
-        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"},
-                                                       "nsec": {"type": "integer"}}},
-        "level": {"type": "integer"}, "message": {"type": "string"},
-        "name": {"type": "string"}, "file": {"type": "string"}, "line": {"type": "integer"},
+        "event": {"type": "string", "description": "start, rollback, or the run's status "
+                  "at its end (finished, terminated, failed, interrupted)"},
+        "time": {"type": "number", "description": "simulated time [s]"},
+        "attempted_step": {"type": "number", "description": "rollback: the step size "
+                           "rejected [s]"},
+        "message": {"type": "string", "description": "end: why the run ended early"},
     },
 }
-EVENT_SCHEMA = {"title": "hht.Event", "type": "object",
-                "properties": {"event": {"type": "string"}, "time": {"type": "number"}}}
 
 
 def field_name(name: str) -> str:
@@ -136,7 +148,7 @@ class McapLogger(Observer):
         self.stream = FlushingFile(self.path)
         self.writer = Writer(self.stream, chunk_size=256 * 1024,
                              compression=CompressionType.ZSTD)
-        self.writer.start(profile="", library="hht-cosim")
+        self.writer.start(profile=PROFILE, library="hht-cosim")
         self.channels, self.packers = {}, {}
         self.logged = master.logged
         for spec in self.scenario.components:
@@ -165,16 +177,35 @@ class McapLogger(Observer):
                 topic, "cdr", step_schema, metadata={"variables": json.dumps(STEP_FIELDS),
                                                      "units": json.dumps(STEP_UNITS)})
             self.packers[topic] = Layout(["Real"] * len(STEP_FIELDS))
-        for topic, title, schema in (("/log", "foxglove.Log", LOG_SCHEMA),
-                                     ("/events", "hht.Event", EVENT_SCHEMA)):
-            schema_id = self.writer.register_schema(title, "jsonschema",
-                                                    json.dumps(schema).encode())
-            self.channels[topic] = self.writer.register_channel(topic, "json", schema_id)
+        self.register_foxglove("/log", fox.Log)
+        schema_id = self.writer.register_schema("hht.Event", "jsonschema",
+                                                json.dumps(EVENT_SCHEMA).encode())
+        self.channels["/events"] = self.writer.register_channel("/events", "json", schema_id)
         if self.scene is not None:
-            self.scene.register(self.writer, self.channels)
+            self.scene.register(self)
         self.write_attachments(master)
         self.write_json("/events", master.time_ns, {"event": "start",
                                                      "time": master.time_ns / NS})
+        experiment = self.scenario.experiment
+        self.write_log(master.time_ns, fox.LogLevel.Info, "master", (
+            f"run {self.scenario.name} started: {len(self.scenario.components)} instances ("
+            + ", ".join(spec.name for spec in self.scenario.components)
+            + f"), {experiment['algorithm']} steps from {experiment['start_time']:g} to "
+            f"{experiment['stop_time']:g} s"))
+
+    def register_foxglove(self, topic, message):
+        """A protobuf channel of a foxglove-sdk message class, with the SDK's schema."""
+        schema = message.get_schema()
+        schema_id = self.writer.register_schema(schema.name, schema.encoding, schema.data)
+        self.channels[topic] = self.writer.register_channel(topic, schema.encoding, schema_id)
+
+    def write_foxglove(self, topic, time_ns, message):
+        self.add_message(topic, time_ns, message.encode())
+
+    def write_log(self, time_ns, level, name, text):
+        self.write_foxglove("/log", time_ns, fox.Log(
+            timestamp=fox.Timestamp(time_ns // NS, time_ns % NS), level=level, message=text,
+            name=name))
 
     def write_attachments(self, master):
         now = clock.time_ns()
@@ -258,10 +289,7 @@ class McapLogger(Observer):
     def message(self, time_ns, instance, status, text):
         if self.writer is None:
             return
-        self.write_json("/log", time_ns, {
-            "timestamp": {"sec": time_ns // NS, "nsec": time_ns % NS},
-            "level": LOG_LEVELS.get(status, 0), "message": text, "name": instance,
-            "file": "", "line": 0})
+        self.write_log(time_ns, LOG_LEVELS.get(status, fox.LogLevel.Unknown), instance, text)
 
     def finish(self, summary):
         if self.writer is None:
@@ -274,16 +302,15 @@ class McapLogger(Observer):
     def write_summary(self, summary):
         if self.skipped:                             # the run's last sample, decimated away
             self.write_step(*self.skipped)
+        self.write_log(self.last_ns, END_LEVELS.get(summary.status, fox.LogLevel.Warning),
+                       "master", f"run {summary.status} at t = {self.last_ns / NS:.6g} s"
+                       + (f": {summary.message}" if summary.message else "")
+                       + f"; {summary.accepted_steps} steps accepted, "
+                       f"{summary.rejected_steps} rejected, {summary.wall_time:.3g} s wall")
+        event = {"event": summary.status, "time": summary.simulated_time}
         if summary.message:
-            level = {"failed": 4, "terminated": 2}.get(summary.status, 3)
-            self.write_json("/log", self.last_ns, {
-                "timestamp": {"sec": self.last_ns // NS, "nsec": self.last_ns % NS},
-                "level": level,
-                "message": f"run {summary.status}: {summary.message}", "name": "master",
-                "file": "", "line": 0})
-        self.write_json("/events", self.last_ns,
-                        {"event": summary.status, "time": summary.simulated_time,
-                         "message": summary.message})
+            event["message"] = summary.message
+        self.write_json("/events", self.last_ns, event)
         self.writer.add_metadata("summary", {
             "status": summary.status, "message": summary.message,
             "accepted_steps": str(summary.accepted_steps),
@@ -362,6 +389,32 @@ class LogContents:
         return f"complete, run {self.status} ({readable})"
 
 
+class ProtobufDecoder:
+    """Decodes a protobuf channel's messages into dicts (field names as in the schema, enums
+    as integers, google.protobuf.Timestamp as an RFC 3339 string) from the FileDescriptorSet
+    in its Schema record."""
+
+    def __init__(self, schema):
+        from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+        files = list(descriptor_pb2.FileDescriptorSet.FromString(schema.data).file)
+        pool, added = descriptor_pool.DescriptorPool(), set()
+        while files:                                  # dependencies before dependants
+            ready = [f for f in files if set(f.dependency) <= added]
+            if not ready:
+                raise LogError(f"schema {schema.name}: unresolved protobuf imports")
+            for item in ready:
+                pool.Add(item)
+                added.add(item.name)
+                files.remove(item)
+        self.message = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
+
+    def decode(self, data) -> dict:
+        from google.protobuf.json_format import MessageToDict
+        return MessageToDict(self.message.FromString(data), preserving_proto_field_name=True,
+                             use_integers_for_enums=True,
+                             always_print_fields_with_no_presence=True)
+
+
 def read_log(path) -> LogContents:
     """Read an MCAP log record by record, decoding our channels; a file cut short (crash,
     SIGKILL) is read up to its last complete record and marked `truncated`; LogError if
@@ -381,6 +434,8 @@ def read_log(path) -> LogContents:
                     contents.schemas[record.id] = record
                 elif isinstance(record, Channel):
                     contents.channels[record.id] = record
+                    if record.message_encoding == "protobuf":
+                        layouts[record.id] = ProtobufDecoder(contents.schemas[record.schema_id])
                     if record.message_encoding == "cdr" and "variables" in record.metadata:
                         names = json.loads(record.metadata["variables"])
                         types = json.loads(record.metadata.get("types", "null")) \

@@ -2,6 +2,10 @@
 (foxglove.SceneUpdate): glenoid and humeral head spheres, the contact force arrow, and the
 muscle lines (recomputed from the arm's pose when the scenario has a MuscleController). Written every `scene_interval` of simulated
 time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
+
+The messages are built and encoded (protobuf) by the foxglove-sdk's own classes and are
+registered with the SDK's schemas (binary FileDescriptorSets), so the log carries
+Foxglove's published message definitions (docs/foxglove.md).
 """
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ import json
 import math
 
 import numpy as np
+from foxglove import messages as fox
 
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
@@ -17,14 +22,12 @@ from components.muscle_controller.muscles import muscle_geometry
 from .master import NS
 
 FORCE_SCALE = 1e-4            # m of arrow per N
-SCHEMAS = {
-    "foxglove.FrameTransform": {"title": "foxglove.FrameTransform", "type": "object"},
-    "foxglove.SceneUpdate": {"title": "foxglove.SceneUpdate", "type": "object"},
-}
+SCENE_SCHEMAS = {"/tf": fox.FrameTransform, "/scene": fox.SceneUpdate}
+IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 
-def quaternion(rotation) -> dict:
-    """Unit quaternion {x, y, z, w} of a rotation matrix (Shepperd's method)."""
+def quaternion(rotation) -> tuple:
+    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method)."""
     m = np.asarray(rotation)
     trace = m[0, 0] + m[1, 1] + m[2, 2]
     if trace > 0:
@@ -36,10 +39,10 @@ def quaternion(rotation) -> dict:
         s = 2.0 * math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
         q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
         q[i], q[j], q[k] = s / 4, (m[j, i] + m[i, j]) / s, (m[k, i] + m[i, k]) / s
-    return dict(zip("xyzw", map(float, q)))
+    return tuple(map(float, q))
 
 
-def along_x(direction) -> dict:
+def along_x(direction) -> tuple:
     """Quaternion turning +x onto `direction`."""
     d = np.asarray(direction, float)
     d = d / np.linalg.norm(d)
@@ -49,12 +52,31 @@ def along_x(direction) -> dict:
     return quaternion(np.column_stack([d, y, np.cross(d, y)]))
 
 
-def vector(v) -> dict:
-    return dict(zip("xyz", map(float, v)))
+def vector(v) -> fox.Vector3:
+    x, y, z = map(float, v)
+    return fox.Vector3(x=x, y=y, z=z)
 
 
-def stamp(time_ns) -> dict:
-    return {"sec": time_ns // NS, "nsec": time_ns % NS}
+def point(v) -> fox.Point3:
+    x, y, z = map(float, v)
+    return fox.Point3(x=x, y=y, z=z)
+
+
+def rotation(q) -> fox.Quaternion:
+    x, y, z, w = q
+    return fox.Quaternion(x=x, y=y, z=z, w=w)
+
+
+def pose(position, orientation=IDENTITY) -> fox.Pose:
+    return fox.Pose(position=vector(position), orientation=rotation(orientation))
+
+
+def color(r, g, b, a) -> fox.Color:
+    return fox.Color(r=r, g=g, b=b, a=a)
+
+
+def stamp(time_ns) -> fox.Timestamp:
+    return fox.Timestamp(time_ns // NS, time_ns % NS)
 
 
 class ShoulderScene:
@@ -78,10 +100,9 @@ class ShoulderScene:
         return cls(scenario, roles["ArmDynamics"], roles.get("CartilageContact"),
                    roles.get("MuscleController"))
 
-    def register(self, writer, channels):
-        for topic, name in (("/tf", "foxglove.FrameTransform"), ("/scene", "foxglove.SceneUpdate")):
-            schema = writer.register_schema(name, "jsonschema", json.dumps(SCHEMAS[name]).encode())
-            channels[topic] = writer.register_channel(topic, "json", schema)
+    def register(self, logger):
+        for topic, message in SCENE_SCHEMAS.items():
+            logger.register_foxglove(topic, message)
 
     def write(self, logger, time_ns, values):
         if time_ns < self.next_ns:
@@ -101,35 +122,31 @@ class ShoulderScene:
         head = np.array([output(arm, f"head_position_{a}") for a in "xyz"])
         angles = [output(arm, f"gh_angle_{k}") for k in (1, 2, 3)]
         humerus_in_joint = geometry.joint_axes_in_scapula.T @ humerus_orientation(geometry, angles)[0]
-        for parent, child, translation, rotation in (
+        for parent, child, translation, turn in (
                 ("thorax", "joint", joint_origin, joint_rotation),
                 ("joint", "humerus", head, humerus_in_joint)):
-            logger.write_json("/tf", time_ns, {
-                "timestamp": stamp(time_ns), "parent_frame_id": parent, "child_frame_id": child,
-                "translation": vector(translation), "rotation": quaternion(rotation)})
-        identity = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+            logger.write_foxglove("/tf", time_ns, fox.FrameTransform(
+                timestamp=stamp(time_ns), parent_frame_id=parent, child_frame_id=child,
+                translation=vector(translation), rotation=rotation(quaternion(turn))))
         r_g, r_h = geometry.glenoid_radius, geometry.humeral_head_radius
-        entity = {"timestamp": stamp(time_ns), "frame_id": "joint", "id": "shoulder",
-                  "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": False, "metadata": [],
-                  "arrows": [], "cubes": [], "cylinders": [], "lines": [], "triangles": [],
-                  "texts": [], "models": [],
-                  "spheres": [
-                      {"pose": {"position": vector([0, 0, 0]), "orientation": identity},
-                       "size": vector([2 * r_g] * 3), "color": {"r": 0.3, "g": 0.5, "b": 0.9, "a": 0.25}},
-                      {"pose": {"position": vector(head), "orientation": identity},
-                       "size": vector([2 * r_h] * 3), "color": {"r": 0.9, "g": 0.8, "b": 0.6, "a": 0.6}}]}
+        spheres = [fox.SpherePrimitive(pose=pose([0, 0, 0]), size=vector([2 * r_g] * 3),
+                                       color=color(0.3, 0.5, 0.9, 0.25)),
+                   fox.SpherePrimitive(pose=pose(head), size=vector([2 * r_h] * 3),
+                                       color=color(0.9, 0.8, 0.6, 0.6))]
+        arrows = []
         if self.contact is not None:
             force = np.array([output(self.contact, f"contact_force_{a}") for a in "xyz"])
             magnitude = float(np.linalg.norm(force))
             if magnitude > 0.0:
-                entity["arrows"].append({
-                    "pose": {"position": vector(head), "orientation": along_x(force)},
-                    "shaft_length": FORCE_SCALE * magnitude, "shaft_diameter": 0.002,
-                    "head_length": 0.006, "head_diameter": 0.005,
-                    "color": {"r": 0.9, "g": 0.1, "b": 0.1, "a": 1.0}})
-        if self.controller is not None:
-            entity["lines"] = self.muscle_lines(beta, angles, head)
-        logger.write_json("/scene", time_ns, {"deletions": [], "entities": [entity]})
+                arrows.append(fox.ArrowPrimitive(
+                    pose=pose(head, along_x(force)), shaft_length=FORCE_SCALE * magnitude,
+                    shaft_diameter=0.002, head_length=0.006, head_diameter=0.005,
+                    color=color(0.9, 0.1, 0.1, 1.0)))
+        lines = self.muscle_lines(beta, angles, head) if self.controller is not None else []
+        entity = fox.SceneEntity(timestamp=stamp(time_ns), frame_id="joint", id="shoulder",
+                                 lifetime=fox.Duration(0, 0), frame_locked=False,
+                                 spheres=spheres, arrows=arrows, lines=lines)
+        logger.write_foxglove("/scene", time_ns, fox.SceneUpdate(entities=[entity]))
 
     def muscle_lines(self, beta, angles, head):
         """Every muscle line's path (origin, via and tangent points, insertion) in J."""
@@ -137,10 +154,69 @@ class ShoulderScene:
         muscles = muscle_geometry(geometry, beta, np.asarray(angles), head)
         to_joint = geometry.joint_axes_in_scapula.T
         origin = geometry.joint_origin_in_scapula
-        identity = {"position": vector([0, 0, 0]),
-                    "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
-        return [{"type": 0, "pose": identity, "thickness": 0.002, "scale_invariant": False,
-                 "points": [vector(to_joint @ (point - origin)) for _, point in path.points],
-                 "color": {"r": 0.8, "g": 0.2, "b": 0.2, "a": 0.8}, "colors": [],
-                 "indices": []} for path in muscles.paths]
+        return [fox.LinePrimitive(
+            type=fox.LinePrimitiveLineType.LineStrip, pose=pose([0, 0, 0]), thickness=0.002,
+            scale_invariant=False, color=color(0.8, 0.2, 0.2, 0.8),
+            points=[point(to_joint @ (p - origin)) for _, p in path.points])
+            for path in muscles.paths]
 
+
+LAYOUT_PATH = "docs/foxglove_layout.json"
+FORCE_SCRIPT = '''// |contact force| [N] of the CartilageContact instance `contact` (paper Fig. 5)
+import { Input } from "./types";
+
+type Output = { magnitude: number };
+
+export const inputs = ["/contact/outputs"];
+export const output = "/foxglove_script/contact_force";
+
+export default function script(event: Input<"/contact/outputs">): Output {
+  const m = event.message as { contact_force_x: number; contact_force_y: number;
+                               contact_force_z: number };
+  return { magnitude: Math.hypot(m.contact_force_x, m.contact_force_y, m.contact_force_z) };
+}
+'''
+
+
+def foxglove_layout() -> str:
+    """The Foxglove layout shipped as LAYOUT_PATH (built with the foxglove-sdk's layout
+    types) for the shipped scenarios' instance names (arm, contact): the 3D scene in the
+    joint frame J, HHT [mm] (FoxQL `.@mul(1000)` of the SI channels) and the contact force
+    [N] against simulated time, the elevation [deg] and the run's /log."""
+    import foxglove.layouts as fl
+
+    def plot(title, axis, series):
+        return fl.PlotPanel(title=title, config=fl.PlotConfig(
+            paths=[fl.PlotSeries(value=value, label=label) for value, label in series],
+            y_axis_label=axis, x_axis_label="simulated time [s]", show_legend=True,
+            legend_display="top", is_synced=True))
+
+    scene = fl.ThreeDeePanel(title="shoulder: glenoid, head, muscle lines, contact force",
+                             config=fl.ThreeDeeConfig(
+                                 follow_tf="joint", follow_mode="follow-pose",
+                                 topics={"/scene": fl.BaseRendererSceneUpdateTopicSettings(
+                                     visible=True)},
+                                 camera_state=fl.ThreeDeeCameraState(
+                                     distance=0.5, perspective=True, phi=60.0,
+                                     target=(0.0, 0.0, 0.0), theta_offset=45.0)))
+    hht = plot("HHT in the glenoid frame (Fig. 4)", "HHT [mm]", [
+        (f"/arm/outputs.hht_{name}.@mul(1000)", label) for name, label in (
+            ("superior", "inferior (-) / superior (+)"),
+            ("anterior", "posterior (-) / anterior (+)"),
+            ("lateral", "medial (-) / lateral (+)"))])
+    force = plot("glenohumeral contact force (Fig. 5)", "force [N]", [
+        ("/foxglove_script/contact_force.magnitude", "|F| (user script)"),
+        *((f"/contact/outputs.contact_force_{a}", f"F_{a} (joint frame)") for a in "xyz")])
+    elevation = plot("thoracohumeral elevation", "elevation [deg]", [
+        ("/arm/outputs.thoracohumeral_elevation.@degrees", "elevation")])
+    plots = fl.SplitContainer(direction="column", items=[
+        fl.SplitItem(proportion=2, content=hht), fl.SplitItem(proportion=2, content=force),
+        fl.SplitItem(proportion=1, content=elevation),
+        fl.SplitItem(proportion=1, content=fl.LogPanel(title="/log"))])
+    layout = fl.Layout(
+        content=fl.SplitContainer(direction="row", items=[
+            fl.SplitItem(proportion=1, content=scene), fl.SplitItem(proportion=1,
+                                                                    content=plots)]),
+        user_scripts={"contact_force": fl.UserScript(name="contact force magnitude",
+                                                     source_code=FORCE_SCRIPT)})
+    return json.dumps(json.loads(layout.to_json()), indent=2) + "\n"
