@@ -44,6 +44,7 @@ STEP_UNITS = ("s", "s", "1", "1", "s")
 PROFILE = "x-hht-cosim"
 LOG_LEVELS = {0: fox.LogLevel.Info, 1: fox.LogLevel.Warning, 2: fox.LogLevel.Warning,
               3: fox.LogLevel.Error, 4: fox.LogLevel.Fatal}     # FMI status -> foxglove.Log
+# a run's end (a finished run with a message, steps above the tolerance, is a warning)
 END_LEVELS = {"finished": fox.LogLevel.Info, "terminated": fox.LogLevel.Info,
               "failed": fox.LogLevel.Error}
 EVENT_SCHEMA = {
@@ -98,7 +99,8 @@ def git_revision() -> str:
 def versions() -> dict:
     from importlib.metadata import PackageNotFoundError, version
     result = {"python": sys.version.split()[0], "platform": platform.platform()}
-    for package in ("hht-cosim", "numpy", "scipy", "fmpy", "pythonfmu", "mcap", "cvxpy"):
+    for package in ("hht-cosim", "numpy", "scipy", "fmpy", "pythonfmu", "mcap", "cvxpy",
+                    "foxglove-sdk", "protobuf"):
         try:
             result[package] = version(package)
         except PackageNotFoundError:
@@ -302,7 +304,10 @@ class McapLogger(Observer):
     def write_summary(self, summary):
         if self.skipped:                             # the run's last sample, decimated away
             self.write_step(*self.skipped)
-        self.write_log(self.last_ns, END_LEVELS.get(summary.status, fox.LogLevel.Warning),
+        level = END_LEVELS.get(summary.status, fox.LogLevel.Warning)
+        if summary.status == "finished" and summary.message:
+            level = fox.LogLevel.Warning
+        self.write_log(self.last_ns, level,
                        "master", f"run {summary.status} at t = {self.last_ns / NS:.6g} s"
                        + (f": {summary.message}" if summary.message else "")
                        + f"; {summary.accepted_steps} steps accepted, "

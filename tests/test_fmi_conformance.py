@@ -169,7 +169,8 @@ def test_steps_above_tolerance_at_min_step_are_warned_counted_and_collapse_fails
     result = run(path)
     assert result.summary.status == "finished" and result.summary.above_tolerance_steps == 20
     contents = read_log(result.log_path)
-    warnings = [m for _, m in contents.messages["/log"] if m["name"] == "master"]
+    warnings = [m for _, m in contents.messages["/log"] if m["name"] == "master"
+                and m["level"] >= 3]                   # foxglove.Log WARNING and above
     assert len(warnings) == 1 and "accepted with error indicator" in warnings[0]["message"]
     assert contents.metadata["summary"]["above_tolerance_steps"] == "20"
     path = scenario(tmp_path, "collapse", [f"{{name: a, fmu: {fmu}}}", f"{{name: b, fmu: {fmu}}}"],
