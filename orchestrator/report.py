@@ -82,6 +82,8 @@ class Run:
         self.stability_constraint = bool(controller and contents.parameters(controller).get(
             "stability_constraint"))
         self.reached_deg = float(self.elevation.max()) if self.elevation.size else 0.0
+        self.contact_parameters = contents.parameters(self.identifiers["CartilageContact"]) \
+            if "CartilageContact" in self.identifiers else {}
 
     def reached(self, angle) -> bool:
         """Did the run get to `angle` deg (within 1 deg)?"""
@@ -162,13 +164,29 @@ def metrics(run: Run, other: Run | None) -> dict:
     return result
 
 
-def agreement(key, ours):
+def agreement(key, ours) -> str:
+    """'yes' or 'no' with the criterion and, for a miss, by how much, e.g. 'no (off by
+    38 %; tolerance 25 %)'."""
     paper, _, _, tolerance = PAPER[key]
     if key in UPPER_BOUNDS:
-        return "yes" if ours <= paper else "no"
+        if ours <= paper:
+            return "yes (<= the paper's bound)"
+        return f"no ({100 * (ours - paper) / abs(paper):.0f} % above the paper's bound)"
     if key == "posterior_fraction":
-        return "yes" if ours >= 0.5 else "no"
-    return "yes" if abs(ours - paper) <= tolerance * abs(paper) else "no"
+        return "yes (>= 0.5)" if ours >= 0.5 else "no (< 0.5)"
+    off = abs(ours - paper) / abs(paper)
+    if off <= tolerance:
+        return f"yes (off by {100 * off:.0f} %; tolerance {100 * tolerance:.0f} %)"
+    return f"no (off by {100 * off:.0f} %; tolerance {100 * tolerance:.0f} %)"
+
+
+def cell(text) -> str:
+    """A markdown table cell: `|` escaped so that the row keeps its columns."""
+    return str(text).replace("|", "\\|")
+
+
+def row(*cells) -> str:
+    return "| " + " | ".join(cell(c) for c in cells) + " |"
 
 
 # Metrics taken at one elevation (the others are ranges and peaks over the whole motion).
@@ -187,18 +205,17 @@ def markdown(values: dict, log: Path, other: Path | None, state: str = "") -> st
                   "and peaks cover the part in the log and are not scored against the paper."]
     lines += ["", "| quantity | paper | ours | agrees |", "|---|---|---|---|"]
     for key, (paper, label, unit, tolerance) in PAPER.items():
-        criterion = "<= paper" if key in UPPER_BOUNDS else (
-            ">= 0.5" if key == "posterior_fraction" else f"within {100 * tolerance:.0f} %")
+        quantity = f"{label} [{unit}]"
         if key not in values:
-            lines.append(f"| {label} [{unit}] | {paper:g} | n/a | n/a |")
+            lines.append(row(quantity, f"{paper:g}", "n/a", "n/a"))
         elif values[key] is None:
-            lines.append(f"| {label} [{unit}] | {paper:g} | not reached | n/a |")
+            lines.append(row(quantity, f"{paper:g}", "not reached", "n/a"))
         elif partial and key not in AT_ANGLE:
-            lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} (up to "
-                         f"{values['reached_deg']:.0f} deg) | n/a |")
+            lines.append(row(quantity, f"{paper:g}", f"{values[key]:.3g} (up to "
+                             f"{values['reached_deg']:.0f} deg)", "n/a"))
         else:
-            lines.append(f"| {label} [{unit}] | {paper:g} | {values[key]:.3g} | "
-                         f"{agreement(key, values[key])} ({criterion}) |")
+            lines.append(row(quantity, f"{paper:g}", f"{values[key]:.3g}",
+                             agreement(key, values[key])))
     lines += ["", f"Rattle indicator, max |head velocity| [mm/s]: "
               f"{values['head_speed_max_settling_mm_s']:.1f} below "
               f"{values['settled_from_deg']:g} deg, {values['head_speed_max_settled_mm_s']:.1f}"
@@ -210,80 +227,156 @@ def markdown(values: dict, log: Path, other: Path | None, state: str = "") -> st
     return "\n".join(lines) + "\n"
 
 
-def figure_hht(run, folder):
-    figure, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+# What the paper's §3 text says of its figures (their curves are not published as data):
+# points (elevation [deg], value in the figure's unit, the source), drawn as such.
+PAPER_POINTS = {
+    "fig5": [(90.0, 660.0, "§3: 660 N (87 % BW) at 90 deg")],
+    "fig7": [(0.0, 0.0, "§3: 0 % at 0 deg"), (90.0, 31.0, "§3: almost 31 % at 90 deg"),
+             (150.0, 24.0, "§3: almost 24 % at the end (150 deg)")],
+}
+# Peak pressure [MPa] per Fig. 6 panel (§3: 0.50 at 30 deg, +130 % at 90 deg, back to almost
+# its initial amount by the end of the motion).
+PAPER_PEAK_PRESSURE = {30: "0.50", 90: "1.15", 150: "~0.5"}
+ELEVATION_AXIS = (0.0, 155.0)          # deg: the paper's motion, whatever the run reached
+PAPER_STYLE = dict(color="k", marker="D", markersize=6, linestyle="none", zorder=5)
+
+
+def range_bar(axis, angle, top, length, label):
+    """A vertical bar of the paper's range `length` [mm] hanging from our maximum `top`."""
+    axis.errorbar([angle], [top - length / 2], yerr=[[length / 2], [length / 2]], color="k",
+                  capsize=4, linewidth=1.2, label=label)
+
+
+def hht_figure(run):
+    """Fig. 4 with what §3 says: IS most superior at 90 deg over a ~2.5 mm range; PA
+    posterior throughout, anterior translation 60-100 deg, range < 0.5 mm; medial until
+    90 deg, at most 1.2 mm."""
+    figure, axes = plt.subplots(3, 1, figsize=(7, 8.5), sharex=True)
     for axis, (name, label) in zip(axes, (("hht_superior", "inferior (-) / superior (+)"),
                                           ("hht_anterior", "posterior (-) / anterior (+)"),
                                           ("hht_lateral", "medial (-) / lateral (+)"))):
-        axis.plot(run.elevation, 1e3 * run.arm(name))
+        axis.plot(run.elevation, 1e3 * run.arm(name), label="this run")
         axis.set_ylabel(f"{label} [mm]")
         axis.grid(alpha=0.3)
+    superior, anterior = 1e3 * run.arm("hht_superior"), 1e3 * run.arm("hht_anterior")
+    axes[0].axvline(90.0, color="k", linestyle=":", label="§3: most superior at 90 deg")
+    if superior.size:
+        range_bar(axes[0], 95.0, float(superior.max()), 2.5,
+                  "§3: IS range around 2.5 mm (from our maximum)")
+    axes[1].axhline(0.0, color="k", linewidth=0.8, label="§3: posterior (< 0) throughout")
+    axes[1].axvspan(60.0, 100.0, color="0.5", alpha=0.15,
+                    label="§3: translates anteriorly 60-100 deg")
+    if anterior.size:
+        range_bar(axes[1], 105.0, float(anterior.max()), 0.5,
+                  "§3: PA range < 0.5 mm (from our maximum)")
+    axes[2].axvline(90.0, color="k", linestyle=":", label="§3: medial until 90 deg")
+    axes[2].axhline(-1.2, color="k", linestyle="--", label="§3: medial HHT < 1.2 mm")
+    for axis in axes:
+        axis.legend(fontsize=7, loc="best")
     axes[-1].set_xlabel("abduction (thoracohumeral elevation) [deg]")
+    axes[-1].set_xlim(*ELEVATION_AXIS)
     axes[0].set_title("Fig. 4: humeral head translation in the glenoid frame")
     figure.tight_layout()
-    figure.savefig(folder / "fig4_hht.png", dpi=110)
-    plt.close(figure)
+    return figure
 
 
-def figure_force(run, other, folder):
+def force_figure(run, other):
     figure, axis = plt.subplots(figsize=(7, 4))
     label = "6-DOF (deformable contact)" if run.joint == "6-DOF" else \
         "3-DOF" + (" + stability" if run.stability_constraint else "")
     axis.plot(run.elevation, run.contact_force(), label=label)
     if other is not None:
         axis.plot(other.elevation, other.contact_force(), "--", label="3-DOF + stability")
+    for angle, value, source in PAPER_POINTS["fig5"]:
+        axis.plot([angle], [value], label=f"paper {source}", **PAPER_STYLE)
     axis.set_xlabel("abduction [deg]")
+    axis.set_xlim(*ELEVATION_AXIS)
     axis.set_ylabel("GH contact force [N]")
     axis.set_title("Fig. 5: glenohumeral contact force")
     axis.grid(alpha=0.3)
-    axis.legend()
+    axis.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(folder / "fig5_contact_force.png", dpi=110)
-    plt.close(figure)
+    return figure
 
 
-def figure_pressure(run, folder):
-    size = int(round(math.sqrt(sum(1 for n in run.instances[run.identifiers[
-        "CartilageContact"]][1] if n.startswith("pressure_grid_")))))
-    figure, axes = plt.subplots(1, len(FIGURE_ANGLES), figsize=(3.2 * len(FIGURE_ANGLES), 3.4))
-    spacing = 4.0                                       # mm, the contact's default grid
-    extent = spacing * (size - 1) / 2 + spacing / 2
+def nice_step(span, count=4) -> float:
+    """A 1-2-5 tick step giving about `count` ticks over `span`."""
+    raw = span / count
+    power = 10 ** math.floor(math.log10(raw))
+    return next(m * power for m in (1, 2, 5, 10) if m * power >= raw)
+
+
+def pressure_figure(run):
+    """Fig. 6 from the contact's pressure grid outputs; node spacing and count from the
+    log (`pressure_grid_spacing`, the pressure_grid_r*_c* channels), drawn with linear
+    interpolation between the nodes; §3's peak pressures in the titles and its
+    superior-posterior quarter (centre of pressure 30-145 deg) outlined."""
+    contact = run.identifiers["CartilageContact"]
+    size = int(round(math.sqrt(sum(1 for n in run.instances[contact][1]
+                                   if n.startswith("pressure_grid_")))))
+    spacing = 1e3 * run.contact_parameters["pressure_grid_spacing"]          # mm
+    half = spacing * (size - 1) / 2
+    nodes = np.linspace(-half, half, size)
     grids = {angle: np.array([[run.at(run.contact(f"pressure_grid_r{i}_c{j}"), angle)
                                for j in range(size)] for i in range(size)]) / 1e6
              for angle in FIGURE_ANGLES if run.reached(angle)}
-    peak = max(max(grid.max() for grid in grids.values()), 1e-9)
+    peak = max([grid.max() for grid in grids.values()] + [1e-9])
+    figure, axes = plt.subplots(1, len(FIGURE_ANGLES), figsize=(3.0 * len(FIGURE_ANGLES), 3.9),
+                                sharey=True, layout="constrained")
+    step = nice_step(2 * half)
+    ticks = np.arange(-math.floor(half / step), math.floor(half / step) + 1) * step
     image = None
     for axis, angle in zip(axes, FIGURE_ANGLES):
+        paper = PAPER_PEAK_PRESSURE.get(angle)
         if angle not in grids:
             axis.set_title(f"{angle} deg: not reached", fontsize=9)
             axis.set_axis_off()
             continue
-        image = axis.imshow(grids[angle], origin="lower", vmin=0.0, vmax=peak, cmap="viridis",
-                            extent=(-extent, extent, -extent, extent))
-        axis.set_xlim(-extent, extent)
-        axis.set_ylim(-extent, extent)
+        image = axis.pcolormesh(nodes, nodes, grids[angle], shading="gouraud", vmin=0.0,
+                                vmax=peak, cmap="viridis")
+        axis.plot(*np.meshgrid(nodes, nodes), ".", color="w", markersize=1.5, alpha=0.5)
+        axis.add_patch(plt.Rectangle((-half, 0.0), half, half, fill=False, edgecolor="w",
+                                     linestyle="--", linewidth=0.8))
+        axis.set_aspect("equal")
+        axis.set_xlim(-half, half)
+        axis.set_ylim(-half, half)
+        axis.set_xticks(ticks)
+        axis.set_yticks(ticks)
+        axis.tick_params(labelsize=7)
         cop = [1e3 * run.at(run.contact(f"center_of_pressure_{a}"), angle) for a in "xy"]
-        axis.plot(*np.clip(cop, -extent, extent), "kx", markersize=9)   # on the edge if beyond
+        axis.plot(*np.clip(cop, -half, half), "kx", markersize=9)   # on the edge if beyond
         area = run.at(run.contact("contact_area"), angle) * 1e4
-        axis.set_title(f"{angle} deg, area {area:.1f} cm$^2$", fontsize=9)
-        axis.set_xlabel("posterior - anterior [mm]", fontsize=8)
+        ours = run.at(run.contact("peak_pressure"), angle) * 1e-6
+        axis.set_title(f"{angle} deg, area {area:.1f} cm$^2$\npeak {ours:.2f} MPa"
+                       + (f" (paper {paper})" if paper else ""), fontsize=8)
+        axis.set_xlabel("post. - ant. [mm]", fontsize=8)
     axes[0].set_ylabel("inferior - superior [mm]", fontsize=8)
     if image is not None:
         figure.colorbar(image, ax=list(axes), label="pressure [MPa]", shrink=0.8)
-    figure.suptitle("Fig. 6: pressure on the glenoid cartilage (x: centre of pressure)")
-    figure.savefig(folder / "fig6_pressure_maps.png", dpi=110)
-    plt.close(figure)
+    figure.suptitle(f"Fig. 6: pressure on the glenoid cartilage ({size} x {size} nodes "
+                    f"{spacing:g} mm apart; x: centre of pressure; dashed: superior-posterior "
+                    "quarter, where §3 puts it 30-145 deg)", fontsize=9)
+    return figure
 
 
-def figure_strain(run, folder):
+def strain_figure(run):
     figure, axis = plt.subplots(figsize=(7, 4))
-    axis.plot(run.elevation, 100 * run.contact("peak_strain"))
+    axis.plot(run.elevation, 100 * run.contact("peak_strain"), label="this run")
+    angles, values, _ = zip(*PAPER_POINTS["fig7"])
+    axis.plot(angles, values, label="paper §3: " + ", ".join(
+        f"{v:g} % at {a:g} deg" for a, v in zip(angles, values)), **PAPER_STYLE)
     axis.set_xlabel("abduction [deg]")
+    axis.set_xlim(*ELEVATION_AXIS)
     axis.set_ylabel("maximum cartilage strain [%]")
     axis.set_title("Fig. 7: maximum normal strain of the glenoid cartilage")
     axis.grid(alpha=0.3)
+    axis.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(folder / "fig7_peak_strain.png", dpi=110)
+    return figure
+
+
+def save(figure, path):
+    figure.savefig(path, dpi=110)
     plt.close(figure)
 
 
@@ -306,12 +399,12 @@ def write_report(log, against=None) -> tuple[Path, dict, list[str]]:
     folder = run.path.parent / f"{run.path.stem}_report"
     folder.mkdir(parents=True, exist_ok=True)
     values = metrics(run, other)
-    figure_hht(run, folder)
-    figure_force(run, other, folder)
+    save(hht_figure(run), folder / "fig4_hht.png")
+    save(force_figure(run, other), folder / "fig5_contact_force.png")
     written = ["fig4_hht.png", "fig5_contact_force.png"]
     if run.has_contact():
-        figure_pressure(run, folder)
-        figure_strain(run, folder)
+        save(pressure_figure(run), folder / "fig6_pressure_maps.png")
+        save(strain_figure(run), folder / "fig7_peak_strain.png")
         written += ["fig6_pressure_maps.png", "fig7_peak_strain.png"]
     (folder / "metrics.json").write_text(json.dumps(values, indent=2) + "\n")
     (folder / "report.md").write_text(markdown(values, run.path, other.path if other else None,
