@@ -181,8 +181,10 @@ def command_report(args) -> int:
 
 
 def command_replay(args) -> int:
-    from .replay import plot, replay
+    from .replay import plot, replay, verdict
     require_file(args.log, "log")
+    if not args.tolerance >= 0.0:
+        raise UserError(f"--tolerance: a relative difference >= 0, got {args.tolerance}")
     differences, times, pairs, state = replay(args.log, args.component, args.fmu, args.set or ())
     print(f"{args.log}: {state}")
     print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
@@ -192,7 +194,9 @@ def command_replay(args) -> int:
     plot(times, pairs, differences, figure)
     identical = sum(1 for d in differences if d.max_abs == 0.0)
     print(f"{identical} of {len(differences)} outputs bit-identical; plot: {figure}")
-    return 0
+    passed, line = verdict(differences, args.tolerance, args.ignore or ())
+    print(line)
+    return 0 if passed else 1
 
 
 def command_export_ssp(args) -> int:
@@ -275,6 +279,12 @@ def parser() -> argparse.ArgumentParser:
     replay.add_argument("--component", required=True, metavar="INSTANCE")
     replay.add_argument("--fmu", help="replay this FMU in the component's place")
     replay.add_argument("--set", action="append", metavar="PARAMETER=VALUE")
+    replay.add_argument("--tolerance", type=float, default=0.0, metavar="REL",
+                        help="pass if every output's max |replayed - recorded| / max "
+                        "|recorded| is <= REL (default 0: bit-identical); exit 1 otherwise")
+    replay.add_argument("--ignore", action="append", metavar="OUTPUT",
+                        help="leave outputs matching this pattern out of the verdict, e.g. "
+                        "the controller's wall-clock qp_solve_time (repeatable)")
     replay.set_defaults(run=command_replay)
 
     ssp = commands.add_parser("export-ssp", help="write a scenario as an SSP 1.0 archive")

@@ -1,57 +1,60 @@
-"""Observers for people: a progress line (simulated time, real-time factor, ETA) and the
+"""Observers for people: a tqdm progress bar of simulated time (wall/sim, ETA) and the
 end-of-run metrics summary."""
 from __future__ import annotations
 
 import sys
 import time as clock
 
+from tqdm import tqdm
+
 from .master import NS, Observer
+
+BAR_FORMAT = ("{desc}: {percentage:5.1f}%|{bar:30}| t = {n:.3f}/{total:.3g} s "
+              "[{elapsed}<{remaining}{postfix}]")
 
 
 class ProgressBar(Observer):
-    """One updating line on a terminal; every 10 % a plain line otherwise (CI logs)."""
-
-    WIDTH = 30
+    """A tqdm bar of simulated time on a terminal; on anything else (CI logs, pipes) the
+    same line, plain, every 10 % of the run."""
 
     def __init__(self, stream=None, interval=0.25):
         self.stream = stream or sys.stderr
         self.interactive = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.interval = interval
-        self.last_print = 0.0
+        self.bar = None
         self.last_decile = -1
 
     def start(self, master):
         self.begin = clock.perf_counter()
-        self.start_ns, self.stop_ns = master.time_ns, master.stop_ns
+        self.start_ns = master.time_ns
+        self.total = (master.stop_ns - master.time_ns) / NS
         self.name = master.scenario.name
+        if self.interactive:
+            self.bar = tqdm(total=self.total, desc=self.name, file=self.stream,
+                            mininterval=self.interval, bar_format=BAR_FORMAT,
+                            dynamic_ncols=True)
 
     def step(self, record, values):
-        now = clock.perf_counter()
-        done = (record.time_ns + record.step_ns - self.start_ns) / max(1, self.stop_ns - self.start_ns)
-        decile = int(done * 10)
-        if self.interactive and now - self.last_print < self.interval and done < 1.0:
-            return
-        if not self.interactive and decile == self.last_decile:
-            return
-        self.last_print, self.last_decile = now, decile
-        wall = now - self.begin
         simulated = (record.time_ns + record.step_ns - self.start_ns) / NS
-        factor = wall / simulated if simulated > 0 else 0.0
-        eta = wall * (1.0 - done) / done if done > 0 else 0.0
-        filled = int(self.WIDTH * done)
-        line = (f"{self.name} [{'#' * filled}{'.' * (self.WIDTH - filled)}] "
-                f"t = {simulated:7.3f} s  {100 * done:5.1f} %  wall/sim {factor:6.3f}  "
-                f"ETA {eta:6.1f} s")
-        if self.interactive:
-            self.stream.write("\r" + line)
-        else:
-            self.stream.write(line + "\n")
+        wall = clock.perf_counter() - self.begin
+        postfix = f"wall/sim {wall / simulated:.3f}" if simulated > 0 else ""
+        if self.bar is not None:
+            self.bar.set_postfix_str(postfix, refresh=False)
+            self.bar.update(simulated - self.bar.n)
+            return
+        decile = int(10 * simulated / self.total) if self.total > 0 else 10
+        if decile == self.last_decile:
+            return
+        self.last_decile = decile
+        self.stream.write(tqdm.format_meter(simulated, self.total, wall, prefix=self.name,
+                                            bar_format=BAR_FORMAT, postfix=postfix,
+                                            ncols=100) + "\n")
         self.stream.flush()
 
     def finish(self, summary):
-        if self.interactive:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def summary_lines(summary) -> list[str]:

@@ -1,4 +1,5 @@
-"""`hht replay LOG --component INSTANCE [--fmu OTHER.fmu] [--set name=value]`.
+"""`hht replay LOG --component INSTANCE [--fmu OTHER.fmu] [--set name=value]
+[--tolerance REL] [--ignore OUTPUT]`.
 
 Drives one component alone with the inputs recorded in a log and compares its outputs
 with the recorded ones: the regression check for a swapped component. For each recorded
@@ -7,9 +8,13 @@ recorded at t_k (so that direct-feedthrough outputs refer to t_k, as in the log)
 outputs are compared with those recorded at t_k. That is exact for a stateless component
 and for Jacobi runs; for a stateful instance stepped after others in Gauss-Seidel order the
 inputs it saw inside the step were partly newer, which shows up as small differences.
+The verdict: every output's max |replayed - recorded| / max |recorded| within the stated
+tolerance (default 0: bit-identical), outputs matching --ignore left out (wall-clock ones
+such as the controller's qp_solve_time).
 """
 from __future__ import annotations
 
+import fnmatch
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,6 +111,24 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
                                              float(difference.max())))
         pairs[name] = (recorded, replayed[:, j])
     return differences, np.array(times), pairs, contents.state()
+
+
+def verdict(differences, tolerance=0.0, ignore=()) -> tuple[bool, str]:
+    """(passed, one line): every output not matching an `ignore` pattern within the
+    relative `tolerance` (0: bit-identical)."""
+    judged = [d for d in differences if not any(fnmatch.fnmatchcase(d.name, p) for p in ignore)]
+    if not judged:
+        raise ReplayError(f"--ignore {' '.join(ignore)}: leaves none of the "
+                          f"{len(differences)} outputs to judge")
+    failed = sorted((d for d in judged if not d.max_rel <= tolerance), key=lambda d: -d.max_rel)
+    criterion = "bit-identical" if tolerance == 0.0 else f"within a relative {tolerance:g}"
+    left_out = f" ({len(differences) - len(judged)} ignored)" if len(judged) < len(differences) \
+        else ""
+    if not failed:
+        return True, f"PASS: all {len(judged)} outputs {criterion}{left_out}"
+    worst = ", ".join(f"{d.name} {d.max_rel:.3g}" for d in failed[:3])
+    return False, (f"FAIL: {len(failed)} of {len(judged)} outputs not {criterion}{left_out}; "
+                   f"worst relative differences: {worst}")
 
 
 def plot(times, pairs, differences, path):

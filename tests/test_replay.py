@@ -36,3 +36,27 @@ def test_replay_mistakes_exit_with_status_2(log, capsys, built_fmus):
     assert "has no input(s)" in capsys.readouterr().err
     assert main(["replay", str(log), "--component", "contact"]) == 0
     assert "bit-identical" in capsys.readouterr().out
+
+
+def test_replay_ends_with_a_verdict_against_the_stated_tolerance(log, capsys):
+    """Exit 0 with PASS when every output is within the relative tolerance (default 0:
+    bit-identical), 1 with FAIL naming the worst outputs otherwise, 2 for a negative one."""
+    assert main(["replay", str(log), "--component", "contact"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "PASS: all 120 outputs bit-identical"
+    stiffer = ["replay", str(log), "--component", "contact", "--set", "aggregate_modulus=3e6"]
+    assert main(stiffer) == 1
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert line.startswith("FAIL: ") and "not bit-identical" in line
+    differences = replay(log, "contact", overrides=["aggregate_modulus=3e6"])[0]
+    worst = max(d.max_rel for d in differences)
+    assert worst > 0.1 and line.split("worst relative differences: ")[1].split(",")[0] \
+        == next(f"{d.name} {d.max_rel:.3g}" for d in differences if d.max_rel == worst)
+    assert main([*stiffer, "--tolerance", repr(worst * 1.001)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1].startswith("PASS: all 120 outputs within")
+    assert main([*stiffer, "--tolerance", repr(worst * 0.999)]) == 1
+    assert main([*stiffer, "--ignore", "contact_*", "--ignore", "pressure_grid_*"]) == 1
+    assert "ignored)" in capsys.readouterr().out
+    assert main([*stiffer, "--ignore", "*"]) == 2                 # nothing left to judge
+    assert "leaves none of the 120 outputs" in capsys.readouterr().err
+    assert main([*stiffer, "--tolerance", "-1"]) == 2
+    assert "--tolerance" in capsys.readouterr().err
