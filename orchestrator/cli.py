@@ -145,14 +145,14 @@ def open_log(path, ours=False):
 
 
 def command_paper(args) -> int:
-    """The main job: the 6-DOF abduction (progress bar), the 3-DOF comparator, the report."""
+    """The main job: the 6-DOF abduction, the 3-DOF comparator (each with its progress
+    bar), the report."""
     from .progress import summary_lines
     from .report import write_report
     from .run import run
     results = []
-    for scenario, progress in (("scenarios/abduction_6dof.yaml", True),
-                               ("scenarios/abduction_3dof.yaml", False)):
-        result = run(scenario, args.set or (), progress=progress and not args.quiet)
+    for scenario in ("scenarios/abduction_6dof.yaml", "scenarios/abduction_3dof.yaml"):
+        result = run(scenario, args.set or (), progress=not args.quiet)
         print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
         if result.summary.status != "finished":
             print(f"log: {result.log_path}")

@@ -71,3 +71,35 @@ def summary_lines(summary) -> list[str]:
     parts.append(f"master {summary.master_time:.2f} s")
     lines.append("time split: " + ", ".join(parts))
     return lines
+
+
+class PointsProgress:
+    """Points of a sweep done out of all (those done before a resume count as done): a tqdm
+    bar on a terminal, one plain line per finished point otherwise."""
+
+    def __init__(self, name, total, done, stream=None):
+        self.stream = stream or sys.stderr
+        self.name, self.total, self.done = name, total, done
+        self.begin = clock.perf_counter()
+        self.first = done
+        interactive = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.bar = tqdm(total=total, initial=done, desc=name, unit="point", file=self.stream,
+                        dynamic_ncols=True) if interactive else None
+
+    def point(self, status):
+        self.done += 1
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"last {status}", refresh=False)
+            self.bar.update(1)
+            return
+        elapsed = clock.perf_counter() - self.begin
+        ran = self.done - self.first
+        eta = elapsed / ran * (self.total - self.done)
+        self.stream.write(f"{self.name}: {self.done}/{self.total} points  {status:9s} "
+                          f"elapsed {tqdm.format_interval(elapsed)}  ETA "
+                          f"{tqdm.format_interval(eta)}\n")
+        self.stream.flush()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()

@@ -292,9 +292,10 @@ def force_figure(run, other):
     axis.set_xlabel("abduction [deg]")
     axis.set_xlim(*ELEVATION_AXIS)
     axis.set_ylabel("GH contact force [N]")
+    axis.set_ylim(bottom=0.0)
     axis.set_title("Fig. 5: glenohumeral contact force")
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="lower center")   # below the curves' 90-deg peak
     figure.tight_layout()
     return figure
 
@@ -368,9 +369,10 @@ def strain_figure(run):
     axis.set_xlabel("abduction [deg]")
     axis.set_xlim(*ELEVATION_AXIS)
     axis.set_ylabel("maximum cartilage strain [%]")
+    axis.set_ylim(bottom=-1.0)
     axis.set_title("Fig. 7: maximum normal strain of the glenoid cartilage")
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="lower center")
     figure.tight_layout()
     return figure
 

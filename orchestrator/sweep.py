@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .progress import PointsProgress
 from .scenario import ScenarioError, load_scenario
 
 @dataclass
@@ -228,17 +229,16 @@ def run_sweep(path, scheduler=None, dask_workers=None, stream=sys.stderr,
                  f"already done, {len(tasks)} to run\n")
     if tasks:
         executor, close = executor_for(scheduler, dask_workers, workers)
-        start = time.perf_counter()
+        progress = PointsProgress(sweep.name, len(sweep.points), len(sweep.points) - len(tasks),
+                                  stream)
         try:
             futures = [executor.submit(run_point, task) for task in tasks]
-            for finished, future in enumerate(as_completed(futures), start=1):
+            for future in as_completed(futures):
                 rows.append(future.result())
                 write_rows(table, rows)                # every finished point is kept
-                elapsed = time.perf_counter() - start
-                eta = elapsed / finished * (len(tasks) - finished)
-                stream.write(f"  [{finished}/{len(tasks)}] {rows[-1]['status']:9s} "
-                             f"elapsed {elapsed:6.1f} s  ETA {eta:6.1f} s\n")
+                progress.point(rows[-1]["status"])
         finally:
+            progress.close()
             close()
     order = {digest: k for k, digest in enumerate(digests)}
     rows.sort(key=lambda r: order.get(r["hash"], math.inf))

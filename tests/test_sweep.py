@@ -71,6 +71,7 @@ def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
                                capture_output=True, text=True)
     assert completed.returncode == 0
     assert f"{len(first)} already done, {8 - len(first)} to run" in completed.stderr
+    assert "test: 8/8 points" in completed.stderr          # progress counts the resumed
     final = table(results)
     assert len(final) == 8 and len({r["hash"] for r in final}) == 8
     kept = {r["hash"]: r for r in first}
