@@ -60,7 +60,12 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
         raise ReplayError(f"{path}: no such FMU")
     times, recorded_inputs = (contents.series(inputs_topic) if inputs_topic in topics
                               else (contents.series(outputs_topic)[0], {}))
-    _, recorded_outputs = contents.series(outputs_topic)
+    output_times, recorded_outputs = contents.series(outputs_topic)
+    if len(output_times) != len(times):          # a truncated log: channels cut apart
+        count = min(len(output_times), len(times))
+        times = times[:count]
+        recorded_inputs = {k: v[:count] for k, v in recorded_inputs.items()}
+        recorded_outputs = {k: v[:count] for k, v in recorded_outputs.items()}
     instance = FmuInstance(path, instance_name)
     variables = instance.variables
     missing = [n for n in recorded_inputs if n not in variables
