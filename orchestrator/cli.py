@@ -84,6 +84,8 @@ def command_inspect(args) -> int:
 
 def command_export(args) -> int:
     import csv
+    import json
+    from .units import labelled
     contents = open_log(args.log, ours=True)
     numeric = [c for c in contents.channels.values()
                if c.message_encoding == "cdr" and "variables" in c.metadata]
@@ -102,11 +104,33 @@ def command_export(args) -> int:
         path = folder / (channel.topic.strip("/").replace("/", "__") + ".csv")
         with open(path, "w", newline="") as stream:
             writer = csv.writer(stream)
-            writer.writerow(["time_s", *series])
+            units = json.loads(channel.metadata.get("units", "null")) or ["1"] * len(series)
+            writer.writerow(["time [s]", *(labelled(name, unit)
+                                           for name, unit in zip(series, units))])
             for k, t in enumerate(times):
                 writer.writerow([repr(t), *(repr(v[k]) for v in series.values())])
         written += 1
     print(f"wrote {written} CSV files to {folder}")
+    return 0
+
+
+def command_compare(args) -> int:
+    from .compare import compare, write_outputs
+    if len(args.logs) < 2:
+        raise UserError("compare needs two or more logs")
+    for path in args.logs:
+        open_log(path, ours=True)
+    label, curves, differences = compare(args.logs, args.channels or ["*"], args.x)
+    folder = Path(args.output) if args.output else \
+        Path(args.logs[0]).with_name(f"{Path(args.logs[0]).stem}_compare")
+    written = write_outputs(args.logs, label, curves, differences, folder)
+    print(f"{'channel':40s} {'log':24s} {'max diff':>11s} {'at':>9s} {'rel':>9s}")
+    for d in sorted(differences, key=lambda d: -(d.max_rel if d.max_rel == d.max_rel else 0))[
+            :args.top]:
+        print(f"{d.channel + ' [' + d.unit + ']':40s} {d.log.name:24s} {d.max_abs:11.4g} "
+              f"{d.at:9.4g} {d.max_rel:9.3g}")
+    print(f"{len(differences)} differences ({len(curves)} channels vs {label}); wrote "
+          + ", ".join(str(p) for p in written))
     return 0
 
 
@@ -253,6 +277,20 @@ def parser() -> argparse.ArgumentParser:
     export.add_argument("log")
     export.add_argument("--csv", required=True, metavar="DIR")
     export.set_defaults(run=command_export)
+
+    compare = commands.add_parser("compare", help="overlay channels of two or more runs, "
+                                  "with a table of their differences from the first")
+    compare.add_argument("logs", nargs="+", metavar="LOG")
+    compare.add_argument("--channels", action="append", metavar="PATTERN",
+                         help="instance.variable glob, e.g. 'arm.hht_*' (repeatable; "
+                              "default every shared channel)")
+    compare.add_argument("--x", metavar="INSTANCE.VARIABLE",
+                         help="plot against this channel (e.g. arm.thoracohumeral_elevation) "
+                              "instead of time")
+    compare.add_argument("-o", "--output", metavar="DIR",
+                         help="where to write (default: <first log>_compare/)")
+    compare.add_argument("--top", type=int, default=20, help="rows printed (default 20)")
+    compare.set_defaults(run=command_compare)
 
     schema = commands.add_parser("schema", help="the JSON Schema of scenario files")
     schema.add_argument("-o", "--output")

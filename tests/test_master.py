@@ -266,4 +266,4 @@ def test_inspect_and_export_read_the_log(tmp_path, fmus, capsys):
     assert "/m1/outputs" in capsys.readouterr().out
     assert main(["export", str(result.log_path), "--csv", str(tmp_path / "csv")]) == 0
     rows = (tmp_path / "csv" / "m1__outputs.csv").read_text().splitlines()
-    assert rows[0] == "time_s,position,velocity" and len(rows) == result.summary.accepted_steps + 2
+    assert rows[0] == "time [s],position [m],velocity [m/s]" and len(rows) == result.summary.accepted_steps + 2

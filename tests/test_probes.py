@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from mcap.writer import Writer
 
@@ -194,3 +195,31 @@ def test_report_against_a_log_that_is_not_the_3dof_comparator_is_refused(tmp_pat
                "--quiet", "--out", unconstrained).returncode == 0
     assert_user_error(hht("report", six, "--against", unconstrained),
                       "3-DOF without the stability constraint")
+
+
+# ----- comparing runs --------------------------------------------------------------------------
+def test_compare_gives_the_analytic_difference_of_two_runs(tmp_path, corpus):
+    """TypesCounter: x = gain t; gains 2.1 and 2.0 differ by 0.1 t, 0.1 at t = 1 s."""
+    logs = []
+    for gain in (2.1, 2.0):
+        scenario = write_scenario(tmp_path, f"g{gain}", f"""
+            components: [{{name: a, fmu: {corpus['TypesCounter']}, parameters: {{gain: {gain}}}}}]
+            experiment: {{stop_time: 1.0, step: 0.01}}
+            logging: {{output: {tmp_path / f'g{gain}.mcap'}}}
+            """)
+        assert hht("run", scenario, "--quiet").returncode == 0
+        logs.append(tmp_path / f"g{gain}.mcap")
+    result = hht("compare", *logs, "--channels", "a.x", "-o", tmp_path / "cmp")
+    assert result.returncode == 0, result.stderr
+    rows = (tmp_path / "cmp" / "compare.csv").read_text().splitlines()
+    assert len(rows) == 2
+    _, unit, _, max_abs, at, rms, relative = rows[1].split(",")
+    assert float(max_abs) == pytest.approx(0.1, rel=1e-9) and float(at) == pytest.approx(1.0)
+    assert float(rms) == pytest.approx(0.1 * np.sqrt(np.mean(np.linspace(0, 1, 101) ** 2)),
+                                       rel=1e-9)
+    assert float(relative) == pytest.approx(0.1 / 2.1, rel=1e-9)
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 0
+    against_x = hht("compare", *logs, "--channels", "a.level", "--x", "a.x", "-o", tmp_path / "x")
+    assert against_x.returncode == 0, against_x.stderr
+    assert_user_error(hht("compare", logs[0]), "two or more logs")
+    assert_user_error(hht("compare", *logs, "--channels", "a.nothing*"), "matches a.nothing*")
