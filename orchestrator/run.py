@@ -1,6 +1,7 @@
 """One run as one call: `run(scenario, overrides) -> RunResult` (what sweeps repeat)."""
 from __future__ import annotations
 
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,15 +19,18 @@ class RunResult:
     scenario: Scenario
 
 
-def prepare(scenario_path, overrides=(), output=None) -> Scenario:
-    """Load and check a scenario (YAML, or an SSP archive run at a fixed step), including
-    its connection graph; ScenarioError if anything is wrong."""
+def prepare(scenario_path, overrides=(), output=None, cleanup: ExitStack | None = None
+            ) -> Scenario:
+    """Load and check a scenario (YAML, or an SSP archive), including its connection
+    graph; ScenarioError if anything is wrong. An SSP's unpacked FMUs live until `cleanup`
+    (an ExitStack; required for an SSP) closes."""
     if str(scenario_path).endswith(".ssp"):
-        from .ssp import unpack_for_run
-        if not Path(scenario_path).is_file():
-            raise ScenarioError(f"{scenario_path}: no such SSP archive")
-        scenario_path = unpack_for_run(scenario_path)
-    scenario = load_scenario(scenario_path, overrides, output)
+        from .ssp import ssp_scenario
+        if cleanup is None:
+            raise TypeError("prepare(X.ssp) needs an ExitStack to remove the unpacked FMUs")
+        scenario = cleanup.enter_context(ssp_scenario(scenario_path, overrides, output))
+    else:
+        scenario = load_scenario(scenario_path, overrides, output)
     try:
         analyse(scenario.components, scenario.connections)
     except AlgebraicLoopError as error:
@@ -37,18 +41,19 @@ def prepare(scenario_path, overrides=(), output=None) -> Scenario:
 def run(scenario_path, overrides=(), output=None, progress=False, observers=(),
         monolithic=False) -> RunResult:
     """Run a scenario (co-simulation, or the monolithic reference) with its MCAP log."""
-    scenario = prepare(scenario_path, overrides, output)
-    log_path = Path(scenario.logging["output"])
-    scene = None
-    if scenario.logging["scene"]:
-        from .scene import ShoulderScene
-        scene = ShoulderScene.for_scenario(scenario)
-    everyone = [McapLogger(log_path, scenario, scene), *observers]
-    if progress:
-        everyone.append(ProgressBar())
-    if monolithic:
-        from .monolithic import MonolithicRun
-        summary = MonolithicRun(scenario, everyone).run()
-    else:
-        summary = Master(scenario, everyone).run()
+    with ExitStack() as cleanup:
+        scenario = prepare(scenario_path, overrides, output, cleanup)
+        log_path = Path(scenario.logging["output"])
+        scene = None
+        if scenario.logging["scene"]:
+            from .scene import ShoulderScene
+            scene = ShoulderScene.for_scenario(scenario)
+        everyone = [McapLogger(log_path, scenario, scene), *observers]
+        if progress:
+            everyone.append(ProgressBar())
+        if monolithic:
+            from .monolithic import MonolithicRun
+            summary = MonolithicRun(scenario, everyone).run()
+        else:
+            summary = Master(scenario, everyone).run()
     return RunResult(summary, log_path, scenario)

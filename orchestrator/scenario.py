@@ -11,16 +11,20 @@ from __future__ import annotations
 import copy
 import fnmatch
 import itertools
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
-from fmpy import read_model_description
 from jsonschema import Draft202012Validator
 
+from . import yaml_input
+from .archives import fmu_description
 from .build import BuildError, discover, ensure_built
-from .errors import UserError
+from .errors import ScenarioError
+from .outputs import check_output_path, default_log_path, scenario_log_path
+from .yaml_input import cut, shorten
 
 NUMBER = {"type": "number"}
 POSITIVE = {"type": "number", "exclusiveMinimum": 0}
@@ -81,7 +85,12 @@ SCHEMA = {
         "logging": {
             "type": "object", "additionalProperties": False,
             "properties": {
-                "output": {"type": "string"},
+                "output": {"type": "string", "description":
+                           "the MCAP log; relative to this file's folder, ending in .mcap and "
+                           "inside this file's folder or the logs/ folder beside it "
+                           "(../logs/); default ../logs/<name>.mcap if that folder exists, "
+                           "else <name>.mcap here. `hht run --out PATH` writes anywhere. An "
+                           "existing file is replaced only if it is an hht-cosim MCAP log"},
                 "include": {"type": "array", "items": {"type": "string"}},
                 "exclude": {"type": "array", "items": {"type": "string"}},
                 "decimation": {"type": "integer", "minimum": 1},
@@ -97,28 +106,6 @@ EXPERIMENT_DEFAULTS = dict(start_time=0.0, algorithm="fixed", coupling="gauss-se
                            max_rejections=50, watch=["*"])
 LOGGING_DEFAULTS = dict(include=["*"], exclude=[], decimation=1, scene=False,
                         scene_interval=0.02)
-
-
-class ScenarioLoader(yaml.SafeLoader):
-    """yaml.safe_load, but '1e-3' is a float (PyYAML's YAML 1.1 floats need a dot)."""
-
-
-ScenarioLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                   |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                   |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                   |[-+]?\.(?:inf|Inf|INF)
-                   |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def safe_load(text):
-    return yaml.load(text, Loader=ScenarioLoader)  # noqa: S506 - a SafeLoader subclass
-
-
-class ScenarioError(UserError):
-    """An invalid scenario: the message is one line naming file, line and field."""
 
 
 @dataclass(frozen=True)
@@ -175,17 +162,21 @@ class Scenario:
 
 
 class _Located:
-    """Maps a JSON-path-like key sequence to the YAML line it came from."""
+    """Maps a JSON-path-like key sequence to the YAML line it came from, and to the
+    `--set` text that put the value there."""
 
-    def __init__(self, path: Path, text: str):
+    def __init__(self, path: Path, root, overrides=None):
         self.path = path
-        self.root = yaml.compose(text, Loader=ScenarioLoader)
+        self.root = root                       # the composed YAML node (None: no lines)
+        self.overrides = overrides or {}       # {key tuple: --set text}
 
-    def line(self, keys) -> int:
+    def line(self, keys):
         node = self.root
+        if node is None:
+            return None
         for key in keys:
             if isinstance(node, yaml.MappingNode):
-                match = [v for k, v in node.value if k.value == key]
+                match = [v for k, v in node.value if getattr(k, "value", None) == key]
                 if not match:
                     break
                 node = match[0]
@@ -194,12 +185,26 @@ class _Located:
                 node = node.value[key]
             else:
                 break
-        return node.start_mark.line + 1 if node is not None else 1
+        return node.start_mark.line + 1
 
-    def error(self, keys, message) -> ScenarioError:
+    def override(self, *key_lists):
+        """The --set text that set a value at (or above) one of these keys, if any."""
+        for keys in key_lists:
+            for key, text in self.overrides.items():
+                if tuple(keys[:len(key)]) == key:
+                    return text
+        return None
+
+    def error(self, keys, message, related=()) -> ScenarioError:
+        """The one-line error at `keys` (or at the --set that set it or a `related` key)."""
+        text = self.override(keys, *related)
+        if text is not None:
+            return ScenarioError(f"--set {cut(text)}: {message}")
         field_name = "".join(f"[{k}]" if isinstance(k, int) else f".{k}" for k in keys)
-        return ScenarioError(f"{self.path}:{self.line(keys)}: {field_name.lstrip('.') or '(top)'}"
-                             f": {message}")
+        line = self.line(keys)
+        where = f"{self.path}:{line}" if line else f"{self.path}"
+        return ScenarioError(f"{where}: {cut(field_name.lstrip('.'), 120) or '(top)'}: "
+                             f"{message}")
 
 
 def expand(pattern: str) -> list[str]:
@@ -211,14 +216,78 @@ def expand(pattern: str) -> list[str]:
 
 def parse_override(text: str):
     """'instance.parameter=value' -> (instance, parameter, value parsed as YAML scalar)."""
-    match = re.fullmatch(r"([A-Za-z_]\w*)\.([\w\[\],.]+)=(.*)", text)
+    match = re.fullmatch(r"([A-Za-z_]\w*)\.([\w\[\],.]+)=(.*)", text, re.S)
     if not match:
-        raise ScenarioError(f"--set {text}: expected instance.parameter=value")
+        raise ScenarioError(f"--set {cut(text)}: expected instance.parameter=value")
     try:
-        value = safe_load(match.group(3))
-    except yaml.YAMLError:
+        value, _ = yaml_input.parse(match.group(3), f"--set {cut(text)}")
+    except ScenarioError:                # not YAML: the text as it is
         value = match.group(3)
     return match.group(1), match.group(2), value
+
+
+def merge_overrides(data: dict, overrides, path) -> dict:
+    """Put the `--set` values into the scenario data (in place), before any check;
+    {key tuple: --set text} of the values they set."""
+    origin = {}
+    components = data.get("components") if isinstance(data.get("components"), list) else []
+    for text in overrides:
+        instance, name, value = parse_override(text)
+        if instance in ("experiment", "logging"):
+            section = data.setdefault(instance, {})
+            if isinstance(section, dict):
+                section[name] = value
+            origin[(instance, name)] = text
+            continue
+        index = next((i for i, c in enumerate(components)
+                      if isinstance(c, dict) and c.get("name") == instance), None)
+        if index is None:
+            names = [c.get("name") for c in components if isinstance(c, dict)]
+            raise ScenarioError(f"--set {cut(text)}: no instance {instance!r} in {path} "
+                                f"(instances: {cut(', '.join(map(str, names)), 160)})")
+        parameters = components[index].setdefault("parameters", {})
+        if isinstance(parameters, dict):
+            parameters[name] = value
+        origin[("components", index, "parameters", name)] = text
+    return origin
+
+
+def number_problem(data, keys=()):
+    """(keys, message) of the first number that is not finite or does not fit 64 bits."""
+    if isinstance(data, dict):
+        items = data.items()
+    elif isinstance(data, list):
+        items = enumerate(data)
+    else:
+        if isinstance(data, float) and not math.isfinite(data):
+            return list(keys), f"must be a finite number, got {data!r}"
+        if isinstance(data, int) and not isinstance(data, bool) and abs(data) >= 2 ** 63:
+            return list(keys), f"too large a number ({shorten(data, 40)})"
+        return None
+    for key, value in items:
+        problem = number_problem(value, (*keys, key))
+        if problem:
+            return problem
+    return None
+
+
+def schema_message(error) -> str:
+    """jsonschema's complaint in one bounded line (never the whole offending value)."""
+    got = shorten(error.instance)
+    kind, value = error.validator, error.validator_value
+    if kind == "type":
+        return f"must be {' or '.join(value) if isinstance(value, list) else value}, got {got}"
+    if kind == "enum":
+        return f"must be one of {', '.join(map(str, value))}; got {got}"
+    if kind == "exclusiveMinimum":
+        return f"must be greater than {value}, got {got}"
+    if kind == "minimum":
+        return f"must be at least {value}, got {got}"
+    if kind == "pattern":
+        return f"{got} does not have the form {error.schema.get('description', value)}"
+    if kind == "minItems":
+        return f"needs at least {value} item(s)"
+    return cut(error.message, 160)
 
 
 def resolve_fmu(reference: str, base: Path) -> Path:
@@ -229,28 +298,32 @@ def resolve_fmu(reference: str, base: Path) -> Path:
     if not candidate.is_absolute():
         candidate = (base / candidate).resolve()
     if candidate.suffix != ".fmu" or not candidate.is_file():
-        raise FileNotFoundError(f"no FMU at {candidate} and no component named {reference!r}"
-                                f" (components: {', '.join(sorted(identifiers))})")
+        raise FileNotFoundError(f"no FMU at {cut(str(candidate), 160)} and no component named "
+                                f"{shorten(reference)} (components: "
+                                f"{', '.join(sorted(identifiers))})")
     return candidate
 
 
 def load_scenario(path, overrides=(), output=None) -> Scenario:
     """Read, validate and resolve a scenario file; raise ScenarioError on any mistake."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ScenarioError(f"{path}: cannot read scenario ({error.strerror})") from None
-    try:
-        data = safe_load(text)
-        located = _Located(path, text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f"{mark.line + 1}" if mark else "?"
-        raise ScenarioError(f"{path}:{line}: not valid YAML "
-                            f"({getattr(error, 'problem', None) or error})") from None
+    text, data, root = yaml_input.read(path, "scenario")
+    return scenario_from_data(path, text, data, root, overrides, output)
+
+
+def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=None,
+                       fmu_folder: Path | None = None) -> Scenario:
+    """The checked Scenario of parsed scenario data (a YAML file's, or an SSP's), with the
+    overrides merged in first: one validation for what the file and the --set texts say.
+    `root` is the YAML node tree for line numbers (None: none); relative FMU paths are
+    relative to `fmu_folder` (default: the scenario's folder)."""
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}:1: (top): a scenario must be a mapping")
+    data = copy.deepcopy(data)
+    located = _Located(path, root, merge_overrides(data, overrides, path))
+    problem = number_problem(data)
+    if problem:
+        raise located.error(*problem)
     errors = sorted(Draft202012Validator(SCHEMA).iter_errors(data),
                     key=lambda e: (len(e.absolute_path), str(e.absolute_path)))
     if errors:
@@ -260,19 +333,21 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
             allowed = error.schema.get("properties", {})
             keys += [next(k for k in error.instance if k not in allowed)]
             raise located.error(keys, "unknown field (allowed: " + ", ".join(allowed) + ")")
-        raise located.error(keys, error.message)
+        raise located.error(keys, schema_message(error))
 
     resolved = copy.deepcopy(data)
     experiment = {**EXPERIMENT_DEFAULTS, **data["experiment"]}
     experiment.setdefault("min_step", experiment["step"] * 1e-3)
     experiment.setdefault("max_step", experiment["step"] * 100.0)
     logging = {**LOGGING_DEFAULTS, **data.get("logging", {})}
-    if output is not None:
-        logging["output"] = str(output)
-    logging.setdefault("output", str(Path("logs") / f"{data.get('name', path.stem)}.mcap"))
-    resolved["experiment"], resolved["logging"] = experiment, logging
     if experiment["stop_time"] <= experiment["start_time"]:
-        raise located.error(["experiment", "stop_time"], "must be after start_time")
+        raise located.error(["experiment", "stop_time"], "must be after start_time",
+                            [["experiment", "start_time"]])
+    if experiment["min_step"] > experiment["max_step"]:
+        raise located.error(["experiment", "min_step"], "must not exceed max_step "
+                            f"({experiment['max_step']!r})", [["experiment", "max_step"]])
+    logging["output"] = str(log_path(path, data, logging, output, located))
+    resolved["experiment"], resolved["logging"] = experiment, logging
 
     components, names = [], set()
     for index, item in enumerate(data["components"]):
@@ -280,26 +355,22 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
             raise located.error(["components", index, "name"], f"duplicate instance {item['name']!r}")
         names.add(item["name"])
         try:
-            fmu = resolve_fmu(item["fmu"], path.parent)
-            description = read_model_description(str(fmu))
-        except (FileNotFoundError, BuildError) as error:
+            fmu = resolve_fmu(item["fmu"], fmu_folder or path.parent)
+            description = fmu_description(fmu)
+        except (FileNotFoundError, BuildError, ValueError) as error:
             raise located.error(["components", index, "fmu"], str(error)) from None
-        except Exception as error:  # noqa: BLE001 - any unreadable FMU
-            raise located.error(["components", index, "fmu"],
-                                f"not a readable FMU: {error}") from None
-        if description.coSimulation is None:
-            raise located.error(["components", index, "fmu"], "not a co-simulation FMU")
         multiple = item.get("step_multiple", 1)
         if multiple > 1 and experiment["algorithm"] == "richardson":
             raise located.error(["components", index, "step_multiple"],
-                                "multi-rate needs algorithm: fixed or variable")
+                                "multi-rate needs algorithm: fixed or variable",
+                                [["experiment", "algorithm"]])
         spec = ComponentSpec(item["name"], fmu, description, dict(item.get("parameters", {})),
                              multiple)
         variables = {v.name: v for v in description.modelVariables}
         for name, value in spec.parameters.items():
             if name not in variables or variables[name].causality != "parameter":
                 raise located.error(["components", index, "parameters", name],
-                                    f"{spec.name} has no parameter {name!r}")
+                                    f"{spec.name} has no parameter {shorten(name)}")
             problem = parameter_value_problem(variables[name], value)
             if problem:
                 raise located.error(["components", index, "parameters", name], problem)
@@ -307,30 +378,6 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
         resolved["components"][index]["fmu"] = str(fmu)
 
     by_name = {c.name: c for c in components}
-    for text_override in overrides:
-        instance, name, value = parse_override(text_override)
-        if instance in ("experiment", "logging"):
-            section = experiment if instance == "experiment" else logging
-            allowed = SCHEMA["properties"][instance]["properties"]
-            if name not in allowed:
-                raise ScenarioError(f"--set {text_override}: {instance} has no field {name!r}")
-            errors = list(Draft202012Validator(allowed[name]).iter_errors(value))
-            if errors:
-                raise ScenarioError(f"--set {text_override}: {errors[0].message}")
-            section[name] = value
-            continue
-        if instance not in by_name:
-            raise ScenarioError(f"--set {text_override}: no instance {instance!r} in {path}")
-        variables = {v.name: v for v in by_name[instance].description.modelVariables}
-        if name not in variables or variables[name].causality != "parameter":
-            raise ScenarioError(f"--set {text_override}: {instance} has no parameter {name!r}")
-        problem = parameter_value_problem(variables[name], value)
-        if problem:
-            raise ScenarioError(f"--set {text_override}: {problem}")
-        by_name[instance].parameters[name] = value
-        index = [c.name for c in components].index(instance)
-        resolved["components"][index].setdefault("parameters", {})[name] = value
-
     connections, driven = [], {}
     for index, line in enumerate(data.get("connections", [])):
         left, right = (side.strip() for side in line.split("->"))
@@ -353,21 +400,44 @@ def load_scenario(path, overrides=(), output=None) -> Scenario:
         sources = {f"{c.source}.{c.output}" for c in connections}
         for index, pattern in enumerate(experiment["watch"]):
             if not fnmatch.filter(sources, pattern):
-                message = f"{pattern!r} matches no connected output"
-                if experiment["watch"] == data["experiment"].get("watch"):
-                    raise located.error(["experiment", "watch", index], message)
-                raise ScenarioError(f"--set experiment.watch: {message}")
+                raise located.error(["experiment", "watch", index],
+                                    f"{shorten(pattern)} matches no connected output")
     return Scenario(path, text, data.get("name", path.stem), components, connections,
                     experiment, logging, resolved)
+
+
+def log_path(path: Path, data: dict, logging: dict, output, located: _Located) -> Path:
+    """The checked log path (outputs.py): --out or --set logging.output as given, else the
+    file's logging.output inside the scenario's log folders, else the default."""
+    command_line = located.override(["logging", "output"])
+    if output is not None or command_line is not None:
+        target = output if output is not None else logging["output"]
+    elif "output" in logging:
+        try:
+            target = scenario_log_path(logging["output"], path)
+        except ValueError as error:
+            raise located.error(["logging", "output"], str(error)) from None
+    else:
+        target = default_log_path(path, data.get("name", path.stem))
+    try:
+        return check_output_path(target, path)
+    except ScenarioError as error:
+        if output is None and command_line is not None:
+            raise ScenarioError(f"--set {cut(command_line)}: {error}") from None
+        if output is None and "output" in logging:
+            raise located.error(["logging", "output"], str(error)) from None
+        raise
 
 
 def parameter_value_problem(variable, value):
     """Why `value` cannot be given to the parameter `variable` (an fmpy ModelVariable):
     wrong type or outside its declared [min, max]; None if it can."""
-    expected = {"Real": (int, float), "Integer": (int,), "Boolean": (bool,),
-                "String": (str,)}.get(variable.type, ())
+    expected = {"Real": (int, float), "Integer": (int,), "Enumeration": (int,),
+                "Boolean": (bool,), "String": (str,)}.get(variable.type, ())
     if isinstance(value, bool) and variable.type != "Boolean" or not isinstance(value, expected):
-        return f"{variable.type} parameter, got {value!r}"
+        return f"{variable.type} parameter, got {shorten(value)}"
+    if variable.type in ("Integer", "Enumeration") and not -2 ** 31 <= value < 2 ** 31:
+        return f"{value!r} does not fit a 32-bit FMI Integer"
     if variable.min is not None and value < float(variable.min):
         return f"{value!r} is below its minimum {variable.min}"
     if variable.max is not None and value > float(variable.max):

@@ -27,4 +27,4 @@ experiment:
   algorithm: fixed
   step: 0.005
 logging:
-  output: logs/abduction_3dof.mcap
+  output: ../logs/abduction_3dof.mcap

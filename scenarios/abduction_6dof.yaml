@@ -114,6 +114,6 @@ experiment:
   absolute_tolerance: 1.0e-2
   watch: [arm.head_position_*, contact.contact_force_*]
 logging:
-  output: logs/abduction_6dof.mcap
+  output: ../logs/abduction_6dof.mcap
   scene: true
   scene_interval: 0.02

@@ -174,7 +174,7 @@ def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmu
     text = text.replace("step_multiple: 2", "step_multiple: 1").replace(
         "step: 0.0025", "step: 0.001")            # libcosim steps every slave at 1 ms
     path = tmp_path / "trio.yaml"
-    path.write_text(text.replace("logs/abduction_6dof.mcap", str(tmp_path / "trio.mcap")))
+    path.write_text(text.replace("../logs/abduction_6dof.mcap", str(tmp_path / "trio.mcap")))
     overrides = ["experiment.stop_time=1.2", "experiment.coupling=jacobi",
                  "experiment.algorithm=fixed",
                  "arm.final_elevation_deg=60", "controller.final_elevation_deg=60",

@@ -130,7 +130,7 @@ def test_bad_overrides_and_files(tmp_path, fmus, capsys):
                            (["run", str(path), "--set", "m9.stiffness=3"], "m9"),
                            (["run", str(path), "--set", "nonsense"], "instance.parameter=value"),
                            (["run", str(path), "--set", "experiment.watch=[m1.nothing]"],
-                            "--set experiment.watch: 'm1.nothing' matches no connected output"),
+                            "--set experiment.watch=[m1.nothing]: 'm1.nothing' matches no connected output"),
                            (["run", str(tmp_path / "none.yaml")], "cannot read"),
                            (["inspect", str(tmp_path / "none.mcap")], "no such log")):
         status, lines = one_error_line(capsys, argv)

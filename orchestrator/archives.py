@@ -1,0 +1,51 @@
+"""Zip archives from outside (FMUs, SSPs): refused before anything is read or unpacked if
+a member path could land outside the folder it is unpacked into."""
+from __future__ import annotations
+
+import re
+import zipfile
+
+from fmpy import read_model_description
+
+from .yaml_input import shorten
+
+
+def unsafe_member(names) -> str | None:
+    """The first member name that is absolute, has a drive, a backslash or a '..' part."""
+    for name in names:
+        if (name.startswith("/") or "\\" in name or re.match(r"^[A-Za-z]:", name)
+                or ".." in name.split("/")):
+            return name
+    return None
+
+
+def open_archive(path, what: str) -> zipfile.ZipFile:
+    """The opened zip archive; ValueError (one line) if it is not one or is unsafe."""
+    try:
+        archive = zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError, ValueError) as error:
+        raise ValueError(f"not a readable {what} (not a zip archive: {error})") from None
+    bad = unsafe_member(archive.namelist())
+    if bad is not None:
+        archive.close()
+        raise ValueError(f"unsafe {what}: member path {shorten(bad)} is absolute, has a "
+                         "backslash or leaves the archive")
+    return archive
+
+
+def fmu_description(path):
+    """The fmpy ModelDescription of an FMI 2.0 co-simulation FMU; ValueError naming what is
+    wrong (not a zip, unsafe member paths, no or unreadable modelDescription.xml, not FMI
+    2.0, not co-simulation)."""
+    with open_archive(path, "FMU") as archive:
+        if "modelDescription.xml" not in archive.namelist():
+            raise ValueError("not a readable FMU (no modelDescription.xml)")
+    try:
+        description = read_model_description(str(path))
+    except Exception as error:  # noqa: BLE001 - any unreadable modelDescription
+        raise ValueError(f"not a readable FMU: {str(error).splitlines()[0][:160]}") from None
+    if description.fmiVersion != "2.0":
+        raise ValueError(f"FMI {description.fmiVersion} FMU; hht runs FMI 2.0")
+    if description.coSimulation is None:
+        raise ValueError("not a co-simulation FMU")
+    return description
