@@ -43,7 +43,8 @@ def fmu_description(path):
     try:
         description = read_model_description(str(path))
     except Exception as error:  # noqa: BLE001 - any unreadable modelDescription
-        raise ValueError(f"not a readable FMU: {str(error).splitlines()[0][:160]}") from None
+        detail = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
+        raise ValueError(f"not a readable FMU: {detail[:200]}") from None
     if description.fmiVersion != "2.0":
         raise ValueError(f"FMI {description.fmiVersion} FMU; hht runs FMI 2.0")
     if description.coSimulation is None:

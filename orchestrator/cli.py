@@ -21,10 +21,17 @@ def command_build(args) -> int:
 
 
 def command_validate(args) -> int:
+    """fmpy's validation on top of the checks `hht run` applies to an FMU (archive, member
+    paths, FMI 2.0 co-simulation, modelDescription): a file that is not an FMU exits 2."""
     from fmpy.validation import validate_fmu
+    from .archives import fmu_description
     status = 0
     for path in args.fmu:
         require_file(path, "FMU")
+        try:
+            fmu_description(path)
+        except ValueError as error:
+            raise UserError(f"{path}: {error}") from None
         problems = validate_fmu(path)
         print(f"{path}: {'valid' if not problems else f'{len(problems)} problem(s)'}")
         for problem in problems:
@@ -158,8 +165,10 @@ def command_replay(args) -> int:
 
 
 def command_export_ssp(args) -> int:
-    from .ssp import export_ssp
-    print(f"wrote {export_ssp(args.scenario, args.output, args.set or ())}")
+    from .outputs import check_output_path
+    from .ssp import export_ssp, is_ssp
+    output = check_output_path(args.output, args.scenario, is_ssp, "an SSP archive")
+    print(f"wrote {export_ssp(args.scenario, output, args.set or ())}")
     return 0
 
 

@@ -51,10 +51,12 @@ def _writable_folder(folder: Path) -> bool:
     return os.access(folder, os.W_OK | os.X_OK) and bool(stat.S_IMODE(mode) & 0o222)
 
 
-def check_output_path(path, scenario_path) -> Path:
-    """The absolute log path, or ScenarioError (one line) if writing it could destroy
+def check_output_path(path, scenario_path, replaceable=is_our_log,
+                      kind="an MCAP log of hht-cosim") -> Path:
+    """The absolute output path, or ScenarioError (one line) if writing it could destroy
     something or cannot work: the scenario file itself, a directory, an existing file that
-    is not an MCAP log of ours, a path under a file, a folder without write permission."""
+    is not `kind` (`replaceable(path)` False), a path under a file, a folder without write
+    permission."""
     target = Path(os.path.abspath(path))
     scenario = Path(os.path.abspath(scenario_path)) if scenario_path else None
     if scenario is not None and (target == scenario or (
@@ -63,9 +65,9 @@ def check_output_path(path, scenario_path) -> Path:
     if target.is_dir():
         raise ScenarioError(f"{target}: is a directory; give the log's file name")
     if target.exists() or target.is_symlink():
-        if not target.is_file() or not is_our_log(target):
-            raise ScenarioError(f"{target}: exists and is not an MCAP log of hht-cosim; "
-                                "not overwritten (remove it or choose another path)")
+        if not target.is_file() or not replaceable(target):
+            raise ScenarioError(f"{target}: exists and is not {kind}; not overwritten "
+                                "(remove it or choose another path)")
     folder = target.parent
     while not folder.exists():
         folder = folder.parent

@@ -19,7 +19,8 @@ import numpy as np
 from .instance import FmuInstance
 from .errors import UserError
 from .mcap_log import read_log
-from .scenario import parse_override
+from .scenario import number_problem, parameter_value_problem, parse_override
+from .yaml_input import cut, shorten
 
 
 class ReplayError(UserError):
@@ -61,6 +62,10 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     parameters = dict(spec.get("parameters", {}))
     for text in overrides:
         _, name, value = parse_override(f"{instance_name}.{text}")
+        problem = override_problem(variables, instance_name, name, value)
+        if problem:
+            instance.close()
+            raise ReplayError(f"--set {cut(text)}: {problem}")
         parameters[name] = value
     parameters = {k: v for k, v in parameters.items() if k in variables}
     outputs = [n for n in recorded_outputs if n in variables]
@@ -95,6 +100,15 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
                                              float(difference.max())))
         pairs[name] = (recorded, replayed[:, j])
     return differences, np.array(times), pairs
+
+
+def override_problem(variables, instance_name, name, value) -> str | None:
+    """Why `--set name=value` cannot go to this FMU (the scenario loader's own checks)."""
+    variable = variables.get(name)
+    if variable is None or variable.causality != "parameter":
+        return f"{instance_name} has no parameter {shorten(name)}"
+    not_finite = number_problem(value)
+    return not_finite[1] if not_finite else parameter_value_problem(variable, value)
 
 
 def plot(times, pairs, differences, path):

@@ -183,6 +183,15 @@ def export_ssp(scenario_path, output, overrides=()) -> Path:
     return output
 
 
+def is_ssp(path) -> bool:
+    """Is `path` a zip archive with a SystemStructure.ssd (one `export_ssp` may replace)?"""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return SSD_ENTRY in archive.namelist()
+    except (zipfile.BadZipFile, OSError):
+        return False
+
+
 def parse_xml(data: bytes, where: str):
     """ElementTree root of trusted-nothing XML: a DOCTYPE (and with it every entity
     declaration, the way to an entity bomb) is refused before ElementTree sees the text."""

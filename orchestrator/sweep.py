@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from . import yaml_input
 from .scenario import ScenarioError, load_scenario
 
 @dataclass
@@ -81,10 +81,7 @@ def sample_points(path, axes, sampling):
 
 def load_sweep(path) -> Sweep:
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as problem:
-        raise ScenarioError(f"{path}: cannot read sweep ({problem})") from None
+    _, data, _ = yaml_input.read(path, "sweep")
     if not isinstance(data, dict):
         raise error(path, "(top)", "a sweep must be a mapping")
     for field in ("base", "axes"):
