@@ -298,7 +298,7 @@ def resolve_fmu(reference: str, base: Path) -> Path:
     if not candidate.is_absolute():
         candidate = (base / candidate).resolve()
     if candidate.suffix != ".fmu" or not candidate.is_file():
-        raise FileNotFoundError(f"no FMU at {cut(str(candidate), 160)} and no component named "
+        raise FileNotFoundError(f"no FMU at {cut(str(candidate), 120)} and no component named "
                                 f"{shorten(reference)} (components: "
                                 f"{', '.join(sorted(identifiers))})")
     return candidate
