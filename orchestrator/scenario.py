@@ -243,7 +243,7 @@ def merge_overrides(data: dict, overrides, path) -> dict:
                       if isinstance(c, dict) and c.get("name") == instance), None)
         if index is None:
             names = [c.get("name") for c in components if isinstance(c, dict)]
-            raise ScenarioError(f"--set {cut(text)}: no instance {instance!r} in {path} "
+            raise ScenarioError(f"--set {cut(text)}: no instance {shorten(instance)} in {path} "
                                 f"(instances: {cut(', '.join(map(str, names)), 160)})")
         parameters = components[index].setdefault("parameters", {})
         if isinstance(parameters, dict):
@@ -352,7 +352,7 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
     components, names = [], set()
     for index, item in enumerate(data["components"]):
         if item["name"] in names:
-            raise located.error(["components", index, "name"], f"duplicate instance {item['name']!r}")
+            raise located.error(["components", index, "name"], f"duplicate instance {shorten(item['name'])}")
         names.add(item["name"])
         try:
             fmu = resolve_fmu(item["fmu"], fmu_folder or path.parent)
@@ -437,26 +437,29 @@ def parameter_value_problem(variable, value):
     if isinstance(value, bool) and variable.type != "Boolean" or not isinstance(value, expected):
         return f"{variable.type} parameter, got {shorten(value)}"
     if variable.type in ("Integer", "Enumeration") and not -2 ** 31 <= value < 2 ** 31:
-        return f"{value!r} does not fit a 32-bit FMI Integer"
+        return f"{shorten(value)} does not fit a 32-bit FMI Integer"
     if variable.min is not None and value < float(variable.min):
-        return f"{value!r} is below its minimum {variable.min}"
+        return f"{shorten(value)} is below its minimum {variable.min}"
     if variable.max is not None and value > float(variable.max):
-        return f"{value!r} is above its maximum {variable.max}"
+        return f"{shorten(value)} is above its maximum {variable.max}"
     return None
 
 
 def check_connection(connection: Connection, components: dict, located: _Located, keys):
     for instance in (connection.source, connection.target):
         if instance not in components:
-            raise located.error(keys, f"unknown instance {instance!r} in {connection}")
+            raise located.error(keys, f"unknown instance {shorten(instance)} in "
+                                f"{cut(str(connection), 160)}")
     outputs = {v.name: v for v in components[connection.source].description.modelVariables}
     inputs = {v.name: v for v in components[connection.target].description.modelVariables}
     source = outputs.get(connection.output)
     target = inputs.get(connection.input)
     if source is None:
-        raise located.error(keys, f"{connection.source} has no variable {connection.output!r}")
+        raise located.error(keys, f"{connection.source} has no variable "
+                            f"{shorten(connection.output)}")
     if target is None:
-        raise located.error(keys, f"{connection.target} has no variable {connection.input!r}")
+        raise located.error(keys, f"{connection.target} has no variable "
+                            f"{shorten(connection.input)}")
     if source.causality != "output":
         raise located.error(keys, f"{connection.source}.{connection.output} is "
                             f"{source.causality}, not an output")
