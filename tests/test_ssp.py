@@ -244,3 +244,35 @@ def test_a_malformed_ssp_gives_one_line_and_leaves_nothing(tmp_path, mode_counte
     assert len(lines[0]) < 300
     assert set(Path(tempfile.gettempdir()).glob("hht_ssp_*")) == before
     assert not (tmp_path / "escape.fmu").exists() and not Path("/tmp/escape.fmu").exists()
+
+
+@pytest.mark.skipif(not __import__("tests.corpus_fmus", fromlist=["x"]).compiler(),
+                    reason="the C corpus needs a C compiler")
+def test_every_fmi_type_goes_through_the_ssp_and_reruns_identically(tmp_path):
+    """TypesCounter (tests/fmus_c) a -> b over Real, Integer, Boolean, Enumeration and
+    String, a String parameter bound: the SSP validates and `hht run X.ssp` logs exactly
+    what the YAML run logs."""
+    from tests.corpus_fmus import build_corpus_fmu
+    fmu = build_corpus_fmu("TypesCounter", tmp_path)
+    path = tmp_path / "chain.yaml"
+    path.write_text(textwrap.dedent(f"""
+        components:
+          - {{name: a, fmu: {fmu}}}
+          - {{name: b, fmu: {fmu}, parameters: {{tag: second}}}}
+        connections: [a.x -> b.u, a.counter -> b.increment, a.above -> b.enabled,
+                      a.phase -> b.mode, a.label -> b.prefix]
+        experiment: {{stop_time: 1.0, step: 0.01}}
+        logging: {{output: {tmp_path / 'chain.mcap'}}}
+        """))
+    archive = export_ssp(path, tmp_path / "chain.ssp")
+    text, _ = ssd_of(archive)
+    assert [str(e) for e in ssd_schema().iter_errors(text.decode())] == []
+    kinds = {c.get("name"): next(iter(c)).tag.split("}")[1]
+             for c in ET.fromstring(text).iter(f"{{{SSD}}}Connector")}
+    assert {kinds[n] for n in ("x", "counter", "above", "phase", "label")} == {
+        "Real", "Integer", "Boolean", "Enumeration", "String"}
+    assert main(["run", str(path), "--quiet"]) == 0
+    assert main(["run", str(archive), "--quiet", "--out", str(tmp_path / "ssp.mcap")]) == 0
+    yaml_log, ssp_log = read_log(tmp_path / "chain.mcap"), read_log(tmp_path / "ssp.mcap")
+    for topic in ("/a/outputs", "/b/inputs", "/b/outputs"):
+        assert ssp_log.series(topic) == yaml_log.series(topic), topic
