@@ -130,6 +130,25 @@ def test_hht_run_of_the_ssp_is_the_scenario_it_came_from(tmp_path, built_fmus):
     assert set(Path(tempfile.gettempdir()).glob("hht_ssp_*")) == before
 
 
+def test_a_failing_ssp_run_leaves_no_folder_either(tmp_path, capsys):
+    from tests.master_fixtures import build_test_fmus
+    fmus = build_test_fmus(tmp_path / "fmus")
+    path = tmp_path / "fails.yaml"
+    path.write_text(textwrap.dedent(f"""
+        components:
+          - {{name: source, fmu: {fmus / 'Passthrough.fmu'}, parameters: {{offset: 1.0}}}}
+          - {{name: sink, fmu: {fmus / 'FailingComponent.fmu'}, parameters: {{fail_at: 0.03}}}}
+        connections: [source.y -> sink.u]
+        experiment: {{stop_time: 0.1, step: 0.01}}
+        logging: {{output: {tmp_path / 'fails.mcap'}}}
+        """))
+    archive = export_ssp(path, tmp_path / "fails.ssp")
+    before = set(Path(tempfile.gettempdir()).glob("hht_ssp_*"))
+    assert main(["run", str(archive), "--quiet", "--out", str(tmp_path / "ssp.mcap")]) == 1
+    assert "failing as asked" in capsys.readouterr().out
+    assert set(Path(tempfile.gettempdir()).glob("hht_ssp_*")) == before
+
+
 def test_an_enumeration_connection_is_exported_typed_and_reruns(tmp_path, mode_counter, capsys):
     archive = export_ssp(enumeration_scenario(tmp_path, mode_counter), tmp_path / "modes.ssp")
     text, _ = ssd_of(archive)
