@@ -1,4 +1,5 @@
-"""Fuzzing the scenario loader (hypothesis, derandomised): mutated shipped scenarios and
+"""Fuzzing the scenario loader (hypothesis, derandomised, 2 x 300 examples, ~7 s): mutated
+shipped scenarios and
 random `--set` texts either load or raise one bounded line (UserError), never anything
 else."""
 import math
@@ -14,7 +15,7 @@ from orchestrator.scenario import load_scenario
 REPOSITORY = Path(__file__).parent.parent
 SHIPPED = [REPOSITORY / "scenarios" / name for name in ("abduction_3dof.yaml",
                                                         "abduction_6dof.yaml")]
-FUZZ = settings(max_examples=120, deadline=None, derandomize=True, database=None,
+FUZZ = settings(max_examples=300, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 
