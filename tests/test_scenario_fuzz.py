@@ -1,7 +1,6 @@
 """Fuzzing the scenario loader (hypothesis, derandomised, 2 x 300 examples, ~7 s): mutated
-shipped scenarios and
-random `--set` texts either load or raise one bounded line (UserError), never anything
-else."""
+shipped scenarios and random `--set` texts either load or raise one bounded line
+(UserError), never anything else."""
 import math
 from pathlib import Path
 
