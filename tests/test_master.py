@@ -133,7 +133,7 @@ def test_log_is_complete_and_readable_by_the_mcap_reader(tmp_path, fmus):
     assert contents.metadata["summary"]["status"] == "finished"
     assert "git_revision" in contents.metadata["hht-cosim"]
     assert "[N]" in next(s.data.decode() for s in contents.schemas.values()
-                         if s.name.endswith("m2_outputs"))
+                         if s.name.endswith("M2Outputs"))
     times, _ = contents.series("/m1/outputs")
     assert times[-1] == 1.0                                   # stop time hit exactly
 
