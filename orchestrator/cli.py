@@ -86,6 +86,22 @@ def command_inspect(args) -> int:
     print("attachments: " + ", ".join(sorted(contents.attachments)))
     for name, values in sorted(contents.metadata.items()):
         print(f"metadata {name}: " + ", ".join(f"{k}={v}" for k, v in sorted(values.items())))
+    if args.variables:
+        import json
+        for channel in sorted(contents.channels.values(), key=lambda c: c.topic):
+            if "variables" in channel.metadata:
+                names = json.loads(channel.metadata["variables"])
+                units = json.loads(channel.metadata.get("units", "null")) or ["1"] * len(names)
+                print(f"{channel.topic}: " + ", ".join(f"{n} [{u}]" for n, u in zip(names, units)))
+    if args.parameters:
+        instances = sorted(name.split("/")[0] for name in contents.attachments
+                           if name.endswith("/modelDescription.xml"))
+        for instance in instances:
+            values = contents.parameters(instance)
+            print(f"parameters {instance}: " + ", ".join(f"{k}={v!r}" for k, v in values.items()))
+    if not (args.variables or args.parameters):
+        print("(--variables: every channel's variables with units; --parameters: the run's "
+              "parameters)")
     return 0
 
 
@@ -138,6 +154,23 @@ def command_compare(args) -> int:
               f"{d.at:9.4g} {d.max_rel:9.3g}")
     print(f"{len(differences)} differences ({len(curves)} channels vs {label}); wrote "
           + ", ".join(str(p) for p in written))
+    return 0
+
+
+def command_params(args) -> int:
+    from .params import format_rows, parameter_rows
+    from .scenario import load_scenario
+    scenario = load_scenario(args.scenario, args.set or ())
+    rows = parameter_rows(scenario)
+    if args.instance:
+        rows = [r for r in rows if r["instance"] == args.instance]
+        if not rows:
+            raise UserError(f"{args.scenario}: no instance {args.instance!r} (instances: "
+                            + ", ".join(c.name for c in scenario.components) + ")")
+    for line in format_rows(rows):
+        print(line)
+    print(f"{len(rows)} parameters; * = shared by several instances (set once under the "
+          "scenario's parameters:, or --set parameters.NAME=VALUE)")
     return 0
 
 
@@ -280,12 +313,23 @@ def parser() -> argparse.ArgumentParser:
 
     inspect = commands.add_parser("inspect", help="channels, counts, time range of a log")
     inspect.add_argument("log")
+    inspect.add_argument("--variables", action="store_true",
+                         help="list every channel's variables with their units")
+    inspect.add_argument("--parameters", action="store_true",
+                         help="list every instance's parameters in the run")
     inspect.set_defaults(run=command_inspect)
 
     export = commands.add_parser("export", help="write a log's numeric channels as CSV")
     export.add_argument("log")
     export.add_argument("--csv", required=True, metavar="DIR")
     export.set_defaults(run=command_export)
+
+    params = commands.add_parser("params", help="every instance's parameters: unit, default, "
+                                 "bounds, the scenario's value")
+    params.add_argument("scenario")
+    params.add_argument("--instance", help="only this instance")
+    params.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
+    params.set_defaults(run=command_params)
 
     compare = commands.add_parser("compare", help="overlay channels of two or more runs, "
                                   "with a table of their differences from the first")

@@ -9,6 +9,7 @@ names the file, the line and the field.
 from __future__ import annotations
 
 import copy
+import difflib
 import fnmatch
 import itertools
 import math
@@ -40,6 +41,12 @@ SCHEMA = {
     "properties": {
         "name": {"type": "string"},
         "description": {"type": "string"},
+        "parameters": {"type": "object", "additionalProperties": SCALAR, "description":
+                       "scenario-level parameters: each is bound to every instance that "
+                       "has a parameter of that name (SSP parameter bindings)"},
+        "shared_parameters": {"type": "array", "items": {"type": "string"},
+                              "description": "parameter names that stand for one quantity "
+                              "in every instance having them: their values must agree"},
         "components": {
             "type": "array", "minItems": 1,
             "items": {
@@ -236,7 +243,7 @@ def merge_overrides(data: dict, overrides, path) -> dict:
     components = data.get("components") if isinstance(data.get("components"), list) else []
     for text in overrides:
         instance, name, value = parse_override(text)
-        if instance in ("experiment", "logging"):
+        if instance in ("experiment", "logging", "parameters"):
             section = data.setdefault(instance, {})
             if isinstance(section, dict):
                 section[name] = value
@@ -373,13 +380,15 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
         for name, value in spec.parameters.items():
             if name not in variables or variables[name].causality != "parameter":
                 raise located.error(["components", index, "parameters", name],
-                                    f"{spec.name} has no parameter {shorten(name)}")
+                                    f"{spec.name} has no parameter {shorten(name)}"
+                                    + suggestion(name, parameter_names(description)))
             problem = parameter_value_problem(variables[name], value)
             if problem:
                 raise located.error(["components", index, "parameters", name], problem)
         components.append(spec)
         resolved["components"][index]["fmu"] = str(fmu)
 
+    bind_shared_parameters(data, components, resolved, located)
     by_name = {c.name: c for c in components}
     connections, driven = [], {}
     for index, line in enumerate(data.get("connections", [])):
@@ -407,6 +416,79 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
                                     f"{shorten(pattern)} matches no connected output")
     return Scenario(path, text, data.get("name", path.stem), components, connections,
                     experiment, logging, resolved)
+
+
+def parameter_names(description) -> list[str]:
+    return [v.name for v in description.modelVariables if v.causality == "parameter"]
+
+
+def suggestion(name: str, known) -> str:
+    """' (did you mean a, b?)' for the closest known names, or ''."""
+    close = difflib.get_close_matches(str(name), list(known), n=3, cutoff=0.8)
+    return f" (did you mean {', '.join(close)}?)" if close else ""
+
+
+def start_value(variable):
+    """A parameter's start value from its modelDescription, as a Python value."""
+    start = variable.start
+    if start is None:
+        return None
+    if variable.type == "Boolean":
+        return start in (True, "true", "1", 1)
+    if variable.type == "Real":
+        return float(start)
+    return int(start) if variable.type in ("Integer", "Enumeration") else start
+
+
+def comparable(value):
+    """Numbers as floats (150 and 150.0 are one value), the rest as they are."""
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) \
+        else value
+
+
+def bind_shared_parameters(data, components, resolved, located):
+    """Scenario-level `parameters:` onto every instance that has them; then each name in
+    `shared_parameters` (and each scenario-level one) must have one value in every
+    instance that has it, given or by default."""
+    bound = data.get("parameters", {})
+    known = {n for spec in components for n in parameter_names(spec.description)}
+    for name, value in bound.items():
+        holders = [(index, spec) for index, spec in enumerate(components)
+                   if name in parameter_names(spec.description)]
+        if not holders:
+            raise located.error(["parameters", name], f"no instance has a parameter "
+                                f"{shorten(name)}" + suggestion(name, known))
+        for index, spec in holders:
+            variable = next(v for v in spec.description.modelVariables if v.name == name)
+            problem = parameter_value_problem(variable, value)
+            if problem:
+                raise located.error(["parameters", name], f"{spec.name}: {problem}")
+            given = spec.parameters.get(name)
+            if given is not None and comparable(given) != comparable(value):
+                raise located.error(["components", index, "parameters", name],
+                                    f"{spec.name}.{name} = {given!r} contradicts the "
+                                    f"scenario-level parameters.{name} = {value!r} "
+                                    f"(set that one instead)", [["parameters", name]])
+            spec.parameters[name] = value
+            resolved["components"][index].setdefault("parameters", {})[name] = value
+    for position, name in enumerate(data.get("shared_parameters", [])):
+        if name not in known:
+            raise located.error(["shared_parameters", position], f"no instance has a "
+                                f"parameter {shorten(name)}" + suggestion(name, known))
+        values = [(index, spec, spec.parameters.get(name, start_value(variable)),
+                   name in spec.parameters)
+                  for index, spec in enumerate(components)
+                  for variable in spec.description.modelVariables
+                  if variable.name == name and variable.causality == "parameter"]
+        if len({repr(comparable(value)) for _, _, value, _ in values}) > 1:
+            index = next((i for i, _, _, given in values if given), values[0][0])
+            listed = ", ".join(f"{spec.name} {value!r}" + ("" if given else " (default)")
+                               for _, spec, value, given in values)
+            raise located.error(["components", index, "parameters", name],
+                                f"{name} is one quantity for {len(values)} instances "
+                                f"(shared_parameters) and they disagree ({listed}); set it "
+                                f"once under the scenario's parameters:",
+                                [["shared_parameters", position]])
 
 
 def log_path(path: Path, data: dict, logging: dict, output, located: _Located) -> Path:

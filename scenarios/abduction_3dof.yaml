@@ -4,17 +4,21 @@
 # The contact force of this model is the joint reaction (arm.joint_reaction_force_*).
 # Muscle tone, rate filter, axial-rotation profile and rest period as abduction_6dof.yaml.
 name: abduction_3dof
+# The motion, which the controller and the arm share (one value for both; --set
+# parameters.final_elevation_deg=90 changes it for every instance that has it).
+parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5}
+# One quantity in every instance that has it: a run whose instances disagree is refused.
+shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mass_distance,
+                    inertia_xx, inertia_yy, inertia_zz, gravity, scapula_moves, rhythm]
 components:
   - name: controller
     fmu: MuscleController
-    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
+    parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2, stability_constraint: true}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
-    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
-                 translations_locked: true, max_substep: 0.005}
+    parameters: {translations_locked: true, max_substep: 0.005}
 connections:
   - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
   - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}

@@ -72,17 +72,21 @@
 #                                (docs/results.md, sensitivity)
 #   motion_start_time 0.5 s    - the arm rests 0.5 s before the paper's 7.2-s motion
 name: abduction_6dof
+# The motion, which the controller and the arm share (one value for both; --set
+# parameters.final_elevation_deg=90 changes it for every instance that has it).
+parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5}
+# One quantity in every instance that has it: a run whose instances disagree is refused.
+shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mass_distance,
+                    inertia_xx, inertia_yy, inertia_zz, gravity, scapula_moves, rhythm]
 components:
   - name: controller
     fmu: MuscleController
-    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
-                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
+    parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2}
     step_multiple: 2
   - name: arm
     fmu: ArmDynamics
-    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
-                 max_substep: 0.0025, contact_point_from_inputs: true,
+    parameters: {max_substep: 0.0025, contact_point_from_inputs: true,
                  integrator: 1, relative_tolerance: 3.0e-3, absolute_tolerance: 3.0e-5,
                  initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact

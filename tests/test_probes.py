@@ -116,16 +116,22 @@ def test_a_complete_log_says_how_its_run_ended(corpus_log):
 
 
 # ----- FMU messages during initialisation -----------------------------------------------
-def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus):
-    result = hht("run", SHOULDER, "--set", "contact.glenoid_radius=0.028", "--quiet",
-                 "--out", tmp_path / "bad.mcap")
-    assert_user_error(result, "contact: glenoid_radius: must exceed humeral_head_radius "
-                              "(0.03), got 0.028")
-    assert "arm:" not in result.stderr and "controller:" not in result.stderr
+@pytest.mark.parametrize("override, instance, text", [
+    ("parameters.glenoid_radius=0.028", "controller",
+     "controller: glenoid_radius: must exceed humeral_head_radius, got 0.028 <= 0.03"),
+    ("contact.max_strain=0", "contact", "contact: max_strain: must be > 0, got 0.0"),
+])
+def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus,
+                                                                  override, instance, text):
+    """The FMU's own message, attributed to it, reaches the user and the log (it used to be
+    hidden behind an AttributeError of a log not yet open)."""
+    result = hht("run", SHOULDER, "--set", override, "--quiet", "--out", tmp_path / "bad.mcap")
+    assert_user_error(result, text)
+    assert f"{instance}: {instance}:" not in result.stderr
     contents = read_log(tmp_path / "bad.mcap")
     assert not contents.truncated and contents.status == "failed"
     errors = [m for _, m in contents.messages["/log"] if m["level"] >= 4]
-    assert errors[0]["name"] == "contact" and "glenoid_radius" in errors[0]["message"]
+    assert errors[0]["name"] == instance and text.split(": ", 1)[1] in errors[0]["message"]
 
 
 # ----- output that cannot be written -------------------------------------------------------
@@ -223,3 +229,64 @@ def test_compare_gives_the_analytic_difference_of_two_runs(tmp_path, corpus):
     assert against_x.returncode == 0, against_x.stderr
     assert_user_error(hht("compare", logs[0]), "two or more logs")
     assert_user_error(hht("compare", *logs, "--channels", "a.nothing*"), "matches a.nothing*")
+
+
+# ----- shared and misspelt parameters ------------------------------------------------------
+def test_a_shared_quantity_set_on_one_instance_only_is_refused(built_fmus):
+    result = hht("run", SHOULDER, "--set", "arm.glenoid_radius=0.033", "--quiet")
+    assert_user_error(result, "--set arm.glenoid_radius=0.033: glenoid_radius is one quantity "
+                              "for 3 instances (shared_parameters) and they disagree "
+                              "(controller 0.032 (default), arm 0.033, contact 0.032 (default))")
+    result = hht("run", SHOULDER, "--set", "controller.final_elevation_deg=90", "--quiet")
+    assert_user_error(result, "controller.final_elevation_deg = 90 contradicts the "
+                              "scenario-level parameters.final_elevation_deg = 150.0 (set that "
+                              "one instead)")
+
+
+def test_a_scenario_level_parameter_reaches_every_instance_that_has_it(built_fmus):
+    from orchestrator.scenario import load_scenario
+    scenario = load_scenario(SHOULDER, ["parameters.final_elevation_deg=90"])
+    assert scenario.component("controller").parameters["final_elevation_deg"] == 90
+    assert scenario.component("arm").parameters["final_elevation_deg"] == 90
+    assert "final_elevation_deg" not in scenario.component("contact").parameters
+
+
+def test_a_misspelt_parameter_gets_the_closest_names(built_fmus):
+    assert_user_error(hht("run", SHOULDER, "--set", "contact.aggregate_modlus=3e6"),
+                      "contact has no parameter 'aggregate_modlus' (did you mean "
+                      "aggregate_modulus?)")
+    assert_user_error(hht("params", SHOULDER, "--set", "parameters.final_elevation=90"),
+                      "no instance has a parameter 'final_elevation' (did you mean "
+                      "final_elevation_deg?)")
+
+
+def test_params_lists_every_parameter_with_unit_default_bounds_and_value(built_fmus):
+    result = hht("params", SHOULDER, "--instance", "contact")
+    assert result.returncode == 0, result.stderr
+    line = next(l for l in result.stdout.splitlines() if l.startswith("contact.aggregate_modulus"))
+    assert line.split()[1:5] == ["Pa", "2000000", "[0.0,", "]"] and "2000000.0" in line
+    assert any(l.startswith("contact.glenoid_radius*") for l in result.stdout.splitlines())
+    assert not any(l.startswith("contact.aggregate_modulus*") for l in result.stdout.splitlines())
+
+
+# ----- every shipped scenario and sweep runs --------------------------------------------------
+SHIPPED = sorted((REPOSITORY / "scenarios").glob("*.yaml"))
+SWEEPS = sorted((REPOSITORY / "scenarios" / "sweeps").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_scenario_runs_on_a_shortened_motion(tmp_path, built_fmus, path):
+    from orchestrator.run import run
+    result = run(path, ["experiment.stop_time=0.02"], tmp_path / "short.mcap")
+    assert result.summary.status == "finished", result.summary.message
+
+
+@pytest.mark.parametrize("path", SWEEPS, ids=[p.stem for p in SWEEPS])
+def test_every_shipped_sweep_point_runs_on_a_shortened_motion(tmp_path, built_fmus, path):
+    from orchestrator.run import run
+    from orchestrator.sweep import load_sweep, point_overrides
+    sweep = load_sweep(path)
+    for point in (sweep.points[0], sweep.points[-1]):
+        overrides = point_overrides(sweep, point) + ["experiment.stop_time=0.02"]
+        result = run(sweep.base, overrides, tmp_path / "point.mcap")
+        assert result.summary.status == "finished", (point, result.summary.message)
