@@ -131,6 +131,7 @@ def metrics(run: Run, other: Run | None) -> dict:
         "settled_from_deg": SETTLED_ELEVATION_DEG,
         "reached_deg": run.reached_deg,
         "complete_motion": run.complete,
+        "run_finished": run.status == "finished" and not run.truncated,
         "head_speed_max_settling_mm_s": float(speed[~settled].max()) if (~settled).any() else 0.0,
         "head_speed_max_settled_mm_s": float(speed[settled].max()),
         "is_range_mm": float(superior.max() - superior.min()),
@@ -182,9 +183,12 @@ def markdown(values: dict, log: Path, other: Path | None, state: str = "") -> st
              f"(ranges and peaks over elevations >= {values['settled_from_deg']:g} deg)"]
     partial = not values["complete_motion"]
     if partial:
-        lines += ["", f"**Incomplete motion**: the log reaches {values['reached_deg']:.1f} deg "
-                  f"({state}). Quantities at angles not reached read 'not reached'; ranges "
-                  "and peaks cover the part in the log and are not scored against the paper."]
+        why = (f"the run's motion ends at {values['reached_deg']:.1f} deg, the paper's at 150"
+               if values.get("run_finished") else
+               f"**incomplete run**: the log reaches {values['reached_deg']:.1f} deg ({state})")
+        lines += ["", f"{why[0].upper()}{why[1:]}. Quantities at angles not reached read 'not "
+                  "reached'; ranges and peaks cover the part in the log and are not scored "
+                  "against the paper's 150-deg motion."]
     lines += ["", "| quantity | paper | ours | agrees |", "|---|---|---|---|"]
     for key, (paper, label, unit, tolerance) in PAPER.items():
         criterion = "<= paper" if key in UPPER_BOUNDS else (

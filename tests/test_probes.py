@@ -2,6 +2,7 @@
 error exits 2 with at most three lines and no traceback, every fault stops non-zero with
 its cause, the log is closed with its status, nothing is left in the temporary folder.
 The probes run the real `hht` command in a subprocess."""
+import json
 import os
 import resource
 import signal
@@ -290,3 +291,35 @@ def test_every_shipped_sweep_point_runs_on_a_shortened_motion(tmp_path, built_fm
         overrides = point_overrides(sweep, point) + ["experiment.stop_time=0.02"]
         result = run(sweep.base, overrides, tmp_path / "point.mcap")
         assert result.summary.status == "finished", (point, result.summary.message)
+
+
+# ----- a report of a motion that stops short of the paper's -----------------------------------
+def test_the_report_of_a_90_degree_run_invents_nothing_beyond_90_degrees(tmp_path, built_fmus):
+    log = tmp_path / "ninety.mcap"
+    result = hht("run", SHOULDER, "--set", "parameters.final_elevation_deg=90",
+                 "--set", "parameters.motion_duration=1.5", "--set", "experiment.stop_time=2.1",
+                 "--quiet", "--out", log)
+    assert result.returncode == 0, result.stderr
+    report = hht("report", log)
+    assert report.returncode == 0, report.stderr
+    table = (tmp_path / "ninety_report" / "report.md").read_text()
+    assert "The run's motion ends at " in table and 88 < json.loads(
+        (tmp_path / "ninety_report" / "metrics.json").read_text())["reached_deg"] <= 90.5
+    assert "| peak strain at 150 deg [1] | 0.24 | not reached | n/a |" in table
+    assert "120 deg: not reached, 150 deg: not reached" in table
+    values = json.loads((tmp_path / "ninety_report" / "metrics.json").read_text())
+    assert values["peak_strain_150"] is None and values["peak_strain_90"] > 0
+    assert values["contact_area_cm2"]["120"] is None and values["contact_area_cm2"]["90"] > 0
+    assert "fig6_pressure_maps.png" in report.stdout
+
+
+def test_the_report_of_a_3dof_log_lists_only_the_figures_it_wrote(tmp_path, built_fmus):
+    log = tmp_path / "three.mcap"
+    assert hht("run", SHOULDER.with_name("abduction_3dof.yaml"), "--set",
+               "parameters.motion_duration=1.0", "--set", "experiment.stop_time=1.6", "--quiet",
+               "--out", log).returncode == 0
+    report = hht("report", log)
+    assert report.returncode == 0, report.stderr
+    listed = report.stdout.splitlines()[-1]
+    assert "fig4_hht.png" in listed and "fig6" not in listed and "fig7" not in listed
+    assert not (tmp_path / "three_report" / "fig6_pressure_maps.png").exists()
