@@ -341,3 +341,24 @@ def test_controller_fmu_validates_replays_and_declares_no_feedthrough(built_fmus
         bad.fmu.doStep(0.0, 0.005)
     assert any("gain_lambda" in e for e in bad.errors())
     bad.close()
+
+
+def test_the_torque_residual_is_correctly_rounded_and_independent_of_memory_layout():
+    """|W f - tau| (reported as torque_residual) against exact rational arithmetic, and bit
+    for bit the same from arrays at other memory offsets and strides (issue 17 item 8: a
+    restored state must replay every output bit for bit)."""
+    from fractions import Fraction
+    from components.muscle_controller.static_optimization import residual_norm
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        moment_map = rng.normal(scale=0.03, size=(3, 11))
+        forces = rng.uniform(0.0, 800.0, size=11)
+        torque = moment_map @ forces + rng.normal(scale=1e-6, size=3)
+        exact = sum((sum(Fraction(w) * Fraction(f) for w, f in zip(row, forces)) - Fraction(t)) ** 2
+                    for row, t in zip(moment_map, torque))
+        value = residual_norm(moment_map, forces, torque)
+        assert abs(value ** 2 - float(exact)) <= 1e-13 * float(exact)
+        buffer = np.zeros(3 * 11 * 2 + 1)
+        shifted = buffer[1:].reshape(3, 22)[:, ::2]          # another offset, strided
+        shifted[:] = moment_map
+        assert residual_norm(shifted, forces.copy(), torque.copy()) == value

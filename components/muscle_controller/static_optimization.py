@@ -15,6 +15,7 @@ rim's half angles: linear inequalities G f <= g added to the same QP.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -89,8 +90,8 @@ class StaticOptimization:
             if activation is None:
                 activation, status = np.clip(np.zeros(n), self.lower, self.upper), FAILED
         forces = np.asarray(activation) * self.max_force
-        residual = float(np.linalg.norm(moment_map @ forces - torque))
-        return Solution(forces, status, residual, time.perf_counter() - start)
+        return Solution(forces, status, residual_norm(moment_map, forces, torque),
+                        time.perf_counter() - start)
 
     def least_squares(self, a_map, torque, cone):
         """Bounded least-squares torque residual (+ a small stress term), cone kept."""
@@ -119,3 +120,12 @@ class StaticOptimization:
                              [moment_map @ forces == torque, forces >= self.min_force,
                               forces <= self.max_force])
         return problem, forces, moment_map, torque
+
+
+def residual_norm(moment_map, forces, torque) -> float:
+    """|W f - tau| with every sum correctly rounded (math.fsum): it does not depend on how
+    BLAS splits and aligns the product in memory, so a restored FMU state replays it bit
+    for bit."""
+    rows = [math.fsum(w * f for w, f in zip(row, forces)) - target
+            for row, target in zip(np.asarray(moment_map).tolist(), np.asarray(torque).tolist())]
+    return math.sqrt(math.fsum(r * r for r in rows))
