@@ -344,9 +344,10 @@ def test_controller_fmu_validates_replays_and_declares_no_feedthrough(built_fmus
 
 
 def test_the_torque_residual_is_correctly_rounded_and_independent_of_memory_layout():
-    """|W f - tau| (reported as torque_residual) against exact rational arithmetic, and bit
-    for bit the same from arrays at other memory offsets and strides (issue 17 item 8: a
-    restored state must replay every output bit for bit)."""
+    """|W f - tau| (reported as torque_residual) against exact rational arithmetic (error
+    only from rounding each product w f: <= 1e-16 of sum |w f|), and bit for bit the same
+    from arrays at other memory offsets and strides (issue 17 item 8: a restored state must
+    replay every output bit for bit)."""
     from fractions import Fraction
     from components.muscle_controller.static_optimization import residual_norm
     rng = np.random.default_rng(7)
@@ -357,7 +358,8 @@ def test_the_torque_residual_is_correctly_rounded_and_independent_of_memory_layo
         exact = sum((sum(Fraction(w) * Fraction(f) for w, f in zip(row, forces)) - Fraction(t)) ** 2
                     for row, t in zip(moment_map, torque))
         value = residual_norm(moment_map, forces, torque)
-        assert abs(value ** 2 - float(exact)) <= 1e-13 * float(exact)
+        scale = float(np.max(np.abs(moment_map) @ forces))
+        assert abs(value - math.sqrt(float(exact))) <= 2e-16 * scale
         buffer = np.zeros(3 * 11 * 2 + 1)
         shifted = buffer[1:].reshape(3, 22)[:, ::2]          # another offset, strided
         shifted[:] = moment_map

@@ -123,9 +123,9 @@ class StaticOptimization:
 
 
 def residual_norm(moment_map, forces, torque) -> float:
-    """|W f - tau| with every sum correctly rounded (math.fsum): it does not depend on how
-    BLAS splits and aligns the product in memory, so a restored FMU state replays it bit
-    for bit."""
-    rows = [math.fsum(w * f for w, f in zip(row, forces)) - target
+    """|W f - tau|, each row one math.fsum of the products w f and -tau (summed without
+    rounding error): it does not depend on how BLAS splits and aligns a product in memory,
+    so a restored FMU state replays it bit for bit."""
+    rows = [math.fsum([*(w * f for w, f in zip(row, forces)), -target])
             for row, target in zip(np.asarray(moment_map).tolist(), np.asarray(torque).tolist())]
     return math.sqrt(math.fsum(r * r for r in rows))
