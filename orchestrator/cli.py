@@ -39,10 +39,17 @@ def command_build(args) -> int:
 
 
 def command_validate(args) -> int:
+    """fmpy's validation on top of the checks `hht run` applies to an FMU (archive, member
+    paths, FMI 2.0 co-simulation, modelDescription): a file that is not an FMU exits 2."""
     from fmpy.validation import validate_fmu
+    from .archives import fmu_description
     status = 0
     for path in args.fmu:
         require_file(path, "FMU")
+        try:
+            fmu_description(path)
+        except ValueError as error:
+            raise UserError(f"{path}: {error}") from None
         problems = validate_fmu(path)
         print(f"{path}: {'valid' if not problems else f'{len(problems)} problem(s)'}")
         for problem in problems:
@@ -79,11 +86,29 @@ def command_inspect(args) -> int:
     print("attachments: " + ", ".join(sorted(contents.attachments)))
     for name, values in sorted(contents.metadata.items()):
         print(f"metadata {name}: " + ", ".join(f"{k}={v}" for k, v in sorted(values.items())))
+    if args.variables:
+        import json
+        for channel in sorted(contents.channels.values(), key=lambda c: c.topic):
+            if "variables" in channel.metadata:
+                names = json.loads(channel.metadata["variables"])
+                units = json.loads(channel.metadata.get("units", "null")) or ["1"] * len(names)
+                print(f"{channel.topic}: " + ", ".join(f"{n} [{u}]" for n, u in zip(names, units)))
+    if args.parameters:
+        instances = sorted(name.split("/")[0] for name in contents.attachments
+                           if name.endswith("/modelDescription.xml"))
+        for instance in instances:
+            values = contents.parameters(instance)
+            print(f"parameters {instance}: " + ", ".join(f"{k}={v!r}" for k, v in values.items()))
+    if not (args.variables or args.parameters):
+        print("(--variables: every channel's variables with units; --parameters: the run's "
+              "parameters)")
     return 0
 
 
 def command_export(args) -> int:
     import csv
+    import json
+    from .units import labelled
     contents = open_log(args.log, ours=True)
     numeric = [c for c in contents.channels.values()
                if c.message_encoding == "cdr" and "variables" in c.metadata]
@@ -102,11 +127,50 @@ def command_export(args) -> int:
         path = folder / (channel.topic.strip("/").replace("/", "__") + ".csv")
         with open(path, "w", newline="") as stream:
             writer = csv.writer(stream)
-            writer.writerow(["time_s", *series])
+            units = json.loads(channel.metadata.get("units", "null")) or ["1"] * len(series)
+            writer.writerow(["time [s]", *(labelled(name, unit)
+                                           for name, unit in zip(series, units))])
             for k, t in enumerate(times):
                 writer.writerow([repr(t), *(repr(v[k]) for v in series.values())])
         written += 1
     print(f"wrote {written} CSV files to {folder}")
+    return 0
+
+
+def command_compare(args) -> int:
+    from .compare import compare, write_outputs
+    if len(args.logs) < 2:
+        raise UserError("compare needs two or more logs")
+    for path in args.logs:
+        open_log(path, ours=True)
+    label, curves, differences = compare(args.logs, args.channels or ["*"], args.x)
+    folder = Path(args.output) if args.output else \
+        Path(args.logs[0]).with_name(f"{Path(args.logs[0]).stem}_compare")
+    written = write_outputs(args.logs, label, curves, differences, folder)
+    print(f"{'channel':40s} {'log':24s} {'max diff':>11s} {'at':>9s} {'rel':>9s}")
+    for d in sorted(differences, key=lambda d: -(d.max_rel if d.max_rel == d.max_rel else 0))[
+            :args.top]:
+        print(f"{d.channel + ' [' + d.unit + ']':40s} {d.log.name:24s} {d.max_abs:11.4g} "
+              f"{d.at:9.4g} {d.max_rel:9.3g}")
+    print(f"{len(differences)} differences ({len(curves)} channels vs {label}); wrote "
+          + ", ".join(str(p) for p in written))
+    return 0
+
+
+def command_params(args) -> int:
+    from .params import format_rows, parameter_rows
+    from .scenario import load_scenario
+    scenario = load_scenario(args.scenario, args.set or ())
+    rows = parameter_rows(scenario)
+    if args.instance:
+        rows = [r for r in rows if r["instance"] == args.instance]
+        if not rows:
+            raise UserError(f"{args.scenario}: no instance {args.instance!r} (instances: "
+                            + ", ".join(c.name for c in scenario.components) + ")")
+    for line in format_rows(rows):
+        print(line)
+    print(f"{len(rows)} parameters; * = shared by several instances (set once under the "
+          "scenario's parameters:, or --set parameters.NAME=VALUE)")
     return 0
 
 
@@ -200,8 +264,10 @@ def command_replay(args) -> int:
 
 
 def command_export_ssp(args) -> int:
-    from .ssp import export_ssp
-    print(f"wrote {export_ssp(args.scenario, args.output, args.set or ())}")
+    from .outputs import check_output_path
+    from .ssp import export_ssp, is_ssp
+    output = check_output_path(args.output, args.scenario, is_ssp, "an SSP archive")
+    print(f"wrote {export_ssp(args.scenario, output, args.set or ())}")
     return 0
 
 
@@ -251,12 +317,37 @@ def parser() -> argparse.ArgumentParser:
 
     inspect = commands.add_parser("inspect", help="channels, counts, time range of a log")
     inspect.add_argument("log")
+    inspect.add_argument("--variables", action="store_true",
+                         help="list every channel's variables with their units")
+    inspect.add_argument("--parameters", action="store_true",
+                         help="list every instance's parameters in the run")
     inspect.set_defaults(run=command_inspect)
 
     export = commands.add_parser("export", help="write a log's numeric channels as CSV")
     export.add_argument("log")
     export.add_argument("--csv", required=True, metavar="DIR")
     export.set_defaults(run=command_export)
+
+    params = commands.add_parser("params", help="every instance's parameters: unit, default, "
+                                 "bounds, the scenario's value")
+    params.add_argument("scenario")
+    params.add_argument("--instance", help="only this instance")
+    params.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
+    params.set_defaults(run=command_params)
+
+    compare = commands.add_parser("compare", help="overlay channels of two or more runs, "
+                                  "with a table of their differences from the first")
+    compare.add_argument("logs", nargs="+", metavar="LOG")
+    compare.add_argument("--channels", action="append", metavar="PATTERN",
+                         help="instance.variable glob, e.g. 'arm.hht_*' (repeatable; "
+                              "default every shared channel)")
+    compare.add_argument("--x", metavar="INSTANCE.VARIABLE",
+                         help="plot against this channel (e.g. arm.thoracohumeral_elevation) "
+                              "instead of time")
+    compare.add_argument("-o", "--output", metavar="DIR",
+                         help="where to write (default: <first log>_compare/)")
+    compare.add_argument("--top", type=int, default=20, help="rows printed (default 20)")
+    compare.set_defaults(run=command_compare)
 
     schema = commands.add_parser("schema", help="the JSON Schema of scenario files")
     schema.add_argument("-o", "--output")

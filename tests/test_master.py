@@ -133,7 +133,7 @@ def test_log_is_complete_and_readable_by_the_mcap_reader(tmp_path, fmus):
     assert contents.metadata["summary"]["status"] == "finished"
     assert "git_revision" in contents.metadata["hht-cosim"]
     assert "[N]" in next(s.data.decode() for s in contents.schemas.values()
-                         if s.name.endswith("m2_outputs"))
+                         if s.name.endswith("M2Outputs"))
     times, _ = contents.series("/m1/outputs")
     assert times[-1] == 1.0                                   # stop time hit exactly
 
@@ -266,4 +266,4 @@ def test_inspect_and_export_read_the_log(tmp_path, fmus, capsys):
     assert "/m1/outputs" in capsys.readouterr().out
     assert main(["export", str(result.log_path), "--csv", str(tmp_path / "csv")]) == 0
     rows = (tmp_path / "csv" / "m1__outputs.csv").read_text().splitlines()
-    assert rows[0] == "time_s,position,velocity" and len(rows) == result.summary.accepted_steps + 2
+    assert rows[0] == "time [s],position [m],velocity [m/s]" and len(rows) == result.summary.accepted_steps + 2

@@ -2,6 +2,7 @@
 error exits 2 with at most three lines and no traceback, every fault stops non-zero with
 its cause, the log is closed with its status, nothing is left in the temporary folder.
 The probes run the real `hht` command in a subprocess."""
+import json
 import os
 import resource
 import signal
@@ -10,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from mcap.writer import Writer
 
@@ -115,16 +117,22 @@ def test_a_complete_log_says_how_its_run_ended(corpus_log):
 
 
 # ----- FMU messages during initialisation -----------------------------------------------
-def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus):
-    result = hht("run", SHOULDER, "--set", "contact.glenoid_radius=0.028", "--quiet",
-                 "--out", tmp_path / "bad.mcap")
-    assert_user_error(result, "contact: glenoid_radius: must exceed humeral_head_radius "
-                              "(0.03), got 0.028")
-    assert "arm:" not in result.stderr and "controller:" not in result.stderr
+@pytest.mark.parametrize("override, instance, text", [
+    ("parameters.glenoid_radius=0.028", "controller",
+     "controller: glenoid_radius: must exceed humeral_head_radius, got 0.028 <= 0.03"),
+    ("contact.max_strain=0", "contact", "contact: max_strain: must be > 0, got 0.0"),
+])
+def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus,
+                                                                  override, instance, text):
+    """The FMU's own message, attributed to it, reaches the user and the log (it used to be
+    hidden behind an AttributeError of a log not yet open)."""
+    result = hht("run", SHOULDER, "--set", override, "--quiet", "--out", tmp_path / "bad.mcap")
+    assert_user_error(result, text)
+    assert f"{instance}: {instance}:" not in result.stderr
     contents = read_log(tmp_path / "bad.mcap")
     assert not contents.truncated and contents.status == "failed"
     errors = [m for _, m in contents.messages["/log"] if m["level"] >= 4]
-    assert errors[0]["name"] == "contact" and "glenoid_radius" in errors[0]["message"]
+    assert errors[0]["name"] == instance and text.split(": ", 1)[1] in errors[0]["message"]
 
 
 # ----- output that cannot be written -------------------------------------------------------
@@ -194,3 +202,124 @@ def test_report_against_a_log_that_is_not_the_3dof_comparator_is_refused(tmp_pat
                "--quiet", "--out", unconstrained).returncode == 0
     assert_user_error(hht("report", six, "--against", unconstrained),
                       "3-DOF without the stability constraint")
+
+
+# ----- comparing runs --------------------------------------------------------------------------
+def test_compare_gives_the_analytic_difference_of_two_runs(tmp_path, corpus):
+    """TypesCounter: x = gain t; gains 2.1 and 2.0 differ by 0.1 t, 0.1 at t = 1 s."""
+    logs = []
+    for gain in (2.1, 2.0):
+        scenario = write_scenario(tmp_path, f"g{gain}", f"""
+            components: [{{name: a, fmu: {corpus['TypesCounter']}, parameters: {{gain: {gain}}}}}]
+            experiment: {{stop_time: 1.0, step: 0.01}}
+            logging: {{output: {tmp_path / f'g{gain}.mcap'}}}
+            """)
+        assert hht("run", scenario, "--quiet").returncode == 0
+        logs.append(tmp_path / f"g{gain}.mcap")
+    result = hht("compare", *logs, "--channels", "a.x", "-o", tmp_path / "cmp")
+    assert result.returncode == 0, result.stderr
+    rows = (tmp_path / "cmp" / "compare.csv").read_text().splitlines()
+    assert len(rows) == 2
+    _, unit, _, max_abs, at, rms, relative = rows[1].split(",")
+    assert float(max_abs) == pytest.approx(0.1, rel=1e-9) and float(at) == pytest.approx(1.0)
+    assert float(rms) == pytest.approx(0.1 * np.sqrt(np.mean(np.linspace(0, 1, 101) ** 2)),
+                                       rel=1e-9)
+    assert float(relative) == pytest.approx(0.1 / 2.1, rel=1e-9)
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 0
+    against_x = hht("compare", *logs, "--channels", "a.level", "--x", "a.x", "-o", tmp_path / "x")
+    assert against_x.returncode == 0, against_x.stderr
+    assert_user_error(hht("compare", logs[0]), "two or more logs")
+    assert_user_error(hht("compare", *logs, "--channels", "a.nothing*"), "matches a.nothing*")
+
+
+# ----- shared and misspelt parameters ------------------------------------------------------
+def test_a_shared_quantity_set_on_one_instance_only_is_refused(built_fmus):
+    result = hht("run", SHOULDER, "--set", "arm.glenoid_radius=0.033", "--quiet")
+    assert_user_error(result, "--set arm.glenoid_radius=0.033: glenoid_radius is one quantity "
+                              "for 3 instances (shared_parameters) and they disagree "
+                              "(controller 0.032 (default), arm 0.033, contact 0.032 (default))")
+    result = hht("run", SHOULDER, "--set", "controller.final_elevation_deg=90", "--quiet")
+    assert_user_error(result, "controller.final_elevation_deg = 90 contradicts the "
+                              "scenario-level parameters.final_elevation_deg = 150.0 (set that "
+                              "one instead)")
+
+
+def test_a_scenario_level_parameter_reaches_every_instance_that_has_it(built_fmus):
+    from orchestrator.scenario import load_scenario
+    scenario = load_scenario(SHOULDER, ["parameters.final_elevation_deg=90"])
+    assert scenario.component("controller").parameters["final_elevation_deg"] == 90
+    assert scenario.component("arm").parameters["final_elevation_deg"] == 90
+    assert "final_elevation_deg" not in scenario.component("contact").parameters
+
+
+def test_a_misspelt_parameter_gets_the_closest_names(built_fmus):
+    assert_user_error(hht("run", SHOULDER, "--set", "contact.aggregate_modlus=3e6"),
+                      "contact has no parameter 'aggregate_modlus' (did you mean "
+                      "aggregate_modulus?)")
+    assert_user_error(hht("params", SHOULDER, "--set", "parameters.final_elevation=90"),
+                      "no instance has a parameter 'final_elevation' (did you mean "
+                      "final_elevation_deg?)")
+
+
+def test_params_lists_every_parameter_with_unit_default_bounds_and_value(built_fmus):
+    result = hht("params", SHOULDER, "--instance", "contact")
+    assert result.returncode == 0, result.stderr
+    line = next(l for l in result.stdout.splitlines() if l.startswith("contact.aggregate_modulus"))
+    assert line.split()[1:5] == ["Pa", "2000000", "[0.0,", "]"] and "2000000.0" in line
+    assert any(l.startswith("contact.glenoid_radius*") for l in result.stdout.splitlines())
+    assert not any(l.startswith("contact.aggregate_modulus*") for l in result.stdout.splitlines())
+
+
+# ----- every shipped scenario and sweep runs --------------------------------------------------
+SHIPPED = sorted((REPOSITORY / "scenarios").glob("*.yaml"))
+SWEEPS = sorted((REPOSITORY / "scenarios" / "sweeps").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_every_shipped_scenario_runs_on_a_shortened_motion(tmp_path, built_fmus, path):
+    from orchestrator.run import run
+    result = run(path, ["experiment.stop_time=0.02"], tmp_path / "short.mcap")
+    assert result.summary.status == "finished", result.summary.message
+
+
+@pytest.mark.parametrize("path", SWEEPS, ids=[p.stem for p in SWEEPS])
+def test_every_shipped_sweep_point_runs_on_a_shortened_motion(tmp_path, built_fmus, path):
+    from orchestrator.run import run
+    from orchestrator.sweep import load_sweep, point_overrides
+    sweep = load_sweep(path)
+    for point in (sweep.points[0], sweep.points[-1]):
+        overrides = point_overrides(sweep, point) + ["experiment.stop_time=0.02"]
+        result = run(sweep.base, overrides, tmp_path / "point.mcap")
+        assert result.summary.status == "finished", (point, result.summary.message)
+
+
+# ----- a report of a motion that stops short of the paper's -----------------------------------
+def test_the_report_of_a_90_degree_run_invents_nothing_beyond_90_degrees(tmp_path, built_fmus):
+    log = tmp_path / "ninety.mcap"
+    result = hht("run", SHOULDER, "--set", "parameters.final_elevation_deg=90",
+                 "--set", "parameters.motion_duration=1.5", "--set", "experiment.stop_time=2.1",
+                 "--quiet", "--out", log)
+    assert result.returncode == 0, result.stderr
+    report = hht("report", log)
+    assert report.returncode == 0, report.stderr
+    table = (tmp_path / "ninety_report" / "report.md").read_text()
+    assert "The run's motion ends at " in table and 88 < json.loads(
+        (tmp_path / "ninety_report" / "metrics.json").read_text())["reached_deg"] <= 90.5
+    assert "| peak strain at 150 deg [1] | 0.24 | not reached | n/a |" in table
+    assert "120 deg: not reached, 150 deg: not reached" in table
+    values = json.loads((tmp_path / "ninety_report" / "metrics.json").read_text())
+    assert values["peak_strain_150"] is None and values["peak_strain_90"] > 0
+    assert values["contact_area_cm2"]["120"] is None and values["contact_area_cm2"]["90"] > 0
+    assert "fig6_pressure_maps.png" in report.stdout
+
+
+def test_the_report_of_a_3dof_log_lists_only_the_figures_it_wrote(tmp_path, built_fmus):
+    log = tmp_path / "three.mcap"
+    assert hht("run", SHOULDER.with_name("abduction_3dof.yaml"), "--set",
+               "parameters.motion_duration=1.0", "--set", "experiment.stop_time=1.6", "--quiet",
+               "--out", log).returncode == 0
+    report = hht("report", log)
+    assert report.returncode == 0, report.stderr
+    listed = report.stdout.splitlines()[-1]
+    assert "fig4_hht.png" in listed and "fig6" not in listed and "fig7" not in listed
+    assert not (tmp_path / "three_report" / "fig6_pressure_maps.png").exists()

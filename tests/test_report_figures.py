@@ -13,8 +13,7 @@ from orchestrator.run import run
 SCENARIO = "scenarios/abduction_6dof.yaml"
 # 60 deg in 1 s after the 0.5-s rest (reaches 30 deg for Fig. 6), on a 3-mm pressure grid
 # (the contact's default is 4 mm): ~3 s here.
-FAST = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
-        "arm.motion_duration=1.0", "controller.motion_duration=1.0",
+FAST = ["parameters.final_elevation_deg=60", "parameters.motion_duration=1.0",
         "experiment.stop_time=1.6", "contact.pressure_grid_spacing=0.003"]
 
 
