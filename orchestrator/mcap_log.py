@@ -394,10 +394,29 @@ class LogContents:
         return f"complete, run {self.status} ({readable})"
 
 
+TIME_TYPES = ("google.protobuf.Timestamp", "google.protobuf.Duration")
+
+
+def message_to_dict(message) -> dict:
+    """A protobuf message as Foxglove shows it: every field under its .proto name, enums as
+    integers, google.protobuf.Timestamp and Duration as {sec, nsec}."""
+    if message.DESCRIPTOR.full_name in TIME_TYPES:
+        return {"sec": message.seconds, "nsec": message.nanos}
+    result = {}
+    for field in message.DESCRIPTOR.fields:
+        value = getattr(message, field.name)
+        if field.message_type is None:
+            result[field.name] = list(value) if field.is_repeated else value
+        elif field.is_repeated:
+            result[field.name] = [message_to_dict(item) for item in value]
+        else:
+            result[field.name] = message_to_dict(value)
+    return result
+
+
 class ProtobufDecoder:
-    """Decodes a protobuf channel's messages into dicts (field names as in the schema, enums
-    as integers, google.protobuf.Timestamp as an RFC 3339 string) from the FileDescriptorSet
-    in its Schema record."""
+    """Decodes a protobuf channel's messages into dicts (`message_to_dict`) from the
+    FileDescriptorSet in its Schema record."""
 
     def __init__(self, schema):
         from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
@@ -414,10 +433,7 @@ class ProtobufDecoder:
         self.message = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
 
     def decode(self, data) -> dict:
-        from google.protobuf.json_format import MessageToDict
-        return MessageToDict(self.message.FromString(data), preserving_proto_field_name=True,
-                             use_integers_for_enums=True,
-                             always_print_fields_with_no_presence=True)
+        return message_to_dict(self.message.FromString(data))
 
 
 def read_log(path) -> LogContents:

@@ -1,7 +1,9 @@
 """What Foxglove reads from a log: every /scene, /tf and /log message of a real short run
 decoded against the published Foxglove schemas (the foxglove-sdk's FileDescriptorSets,
-decoded by mcap-protobuf-support, as a viewer decodes them), /events against its JSON
-Schema, the header profile, and the shipped layout against the channels a run writes.
+decoded by mcap-protobuf-support, as a viewer decodes them) and validated against
+Foxglove's published JSON Schemas (tests/data/foxglove_schemas, @foxglove/schemas 2.1.0),
+/events against its JSON Schema, the header profile, and the shipped layout against the
+channels a run writes.
 No Foxglove viewer runs here: npm has none that runs standalone (docs/foxglove.md)."""
 import json
 import math
@@ -15,13 +17,14 @@ from google.protobuf import unknown_fields
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from orchestrator.mcap_log import EVENT_SCHEMA, PROFILE, read_log
+from orchestrator.mcap_log import EVENT_SCHEMA, PROFILE, message_to_dict, read_log
 from orchestrator.run import run
 from orchestrator.scene import FORCE_SCALE, LAYOUT_PATH, foxglove_layout
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "abduction_6dof.yaml"
 PUBLISHED = {"/scene": fox.SceneUpdate, "/tf": fox.FrameTransform, "/log": fox.Log}
+JSON_SCHEMAS = ROOT / "tests" / "data" / "foxglove_schemas"
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +57,26 @@ def test_scene_tf_and_log_messages_decode_with_the_published_schemas(log):
         # every byte is a field of the published message, and it encodes back to the same
         assert len(unknown_fields.UnknownFieldSet(proto)) == 0
         assert proto.SerializeToString() == data
+
+
+def test_every_message_validates_against_foxgloves_published_json_schemas(log):
+    """As Foxglove presents a protobuf message (fields by .proto name, Timestamp and
+    Duration as {sec, nsec}), each one is an instance of the published JSON Schema, whose
+    required fields and types (e.g. Log.level an integer of the enum) it checks."""
+    validators = {}
+    for topic, message in PUBLISHED.items():
+        schema = json.loads((JSON_SCHEMAS / f"{message.get_schema().name}.json").read_text())
+        jsonschema.Draft7Validator.check_schema(schema)
+        validators[topic] = jsonschema.Draft7Validator(schema)
+    rows = decoded(log)
+    for topic, _, _, _, proto in rows:
+        errors = list(validators[topic].iter_errors(message_to_dict(proto)))
+        assert not errors, (topic, errors[0].message)
+    assert len(rows) == 16 + 32 + 2
+    last = message_to_dict([row for row in rows if row[0] == "/log"][-1][4])
+    assert validators["/log"].is_valid(last)
+    last["level"] = "INFO"                              # the enum's name is not the wire value
+    assert not validators["/log"].is_valid(last)
 
 
 def test_scene_shows_glenoid_head_muscles_and_the_contact_force(log):
