@@ -177,8 +177,7 @@ def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmu
     path.write_text(text.replace("../logs/abduction_6dof.mcap", str(tmp_path / "trio.mcap")))
     overrides = ["experiment.stop_time=1.2", "experiment.coupling=jacobi",
                  "experiment.algorithm=fixed",
-                 "arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
-                 "arm.motion_duration=2.0", "controller.motion_duration=2.0"]
+                 "parameters.final_elevation_deg=60", "parameters.motion_duration=2.0"]
     outputs = ["hht_superior", "hht_anterior", "hht_lateral", "gh_angle_1"]
     theirs = libcosim_series(load_scenario(path, overrides), "arm", outputs, 1200)
     times, series = read_log(run(path, overrides).log_path).series("/arm/outputs")

@@ -13,8 +13,7 @@ from orchestrator.run import run
 SCENARIO = "scenarios/abduction_6dof.yaml"
 # A shortened motion: the scenario's 0.5-s rest, then 60 deg in 2 s, stopped at 1.5 s (the
 # co-simulation and the reference take ~18 s together here).
-SHORT = ["arm.final_elevation_deg=60", "controller.final_elevation_deg=60",
-         "arm.motion_duration=2.0", "controller.motion_duration=2.0",
+SHORT = ["parameters.final_elevation_deg=60", "parameters.motion_duration=2.0",
          "experiment.stop_time=1.5"]
 
 
@@ -95,7 +94,7 @@ def test_the_head_rests_still_before_the_motion(short_runs):
 def resting_speed(folder, name, overrides, stop_time=0.5):
     """Largest head speed [m/s] over the last 0.2 s of a rest of `stop_time` seconds."""
     log = run(SCENARIO, [*overrides, f"experiment.stop_time={stop_time}",
-                         "arm.motion_start_time=10", "controller.motion_start_time=10"],
+                         "parameters.motion_start_time=10"],
               folder / f"{name}.mcap")
     times, speed = head_speed(log.log_path)
     return speed[times >= stop_time - 0.2].max()
