@@ -1,0 +1,138 @@
+"""The project's JIT route: numba `njit` with an on-disk cache that survives FMU extraction.
+
+Every compiled kernel is declared with `@njit` from this module. numba's own cache is keyed
+by the path of the source file; fmpy extracts each FMU into a new temporary folder, so with
+it every run would recompile (~20 s). Here the cache is keyed by content instead:
+
+* the folder of a kernel's cache entries is named by a SHA-256 over the numba and Python
+  versions and the bytes of every .py file of the kernel's top-level package (the FMU's
+  `hht_<ModelIdentifier>` folder, or `components/` in the repository). A kernel inlines
+  the kernels it calls from other modules, so a change anywhere in the package invalidates
+  the package's entries, never leaving a stale callee compiled in;
+* the cache lives in `$HHT_NUMBA_CACHE_DIR`, else `$XDG_CACHE_HOME/hht-cosim/numba`, else
+  `~/.cache/hht-cosim/numba`; entries of outdated sources are left there (a few MB) and can
+  be removed with the folder at any time;
+* when that folder cannot be created or written, the kernels are compiled in memory
+  (`cache=False`): every process then pays the compilation, but runs.
+
+`HHT_NO_JIT=1` turns `njit` into the identity: the kernels run as plain Python (slow;
+for debugging and coverage). `kernel.py_func` is the plain-Python kernel in both cases.
+
+This uses numba's cache-locator internals (numba.core.caching); pyproject pins numba's
+version range accordingly.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+DISABLE_VARIABLE = "HHT_NO_JIT"
+CACHE_VARIABLE = "HHT_NUMBA_CACHE_DIR"
+MARK = "_hht_content_cache"           # set on the functions this module's locator serves
+
+
+def jit_disabled() -> bool:
+    return os.environ.get(DISABLE_VARIABLE, "") not in ("", "0")
+
+
+def cache_root() -> Path:
+    """Where the compiled kernels are kept (see the module docstring)."""
+    explicit = os.environ.get(CACHE_VARIABLE)
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "hht-cosim" / "numba"
+
+
+def writable(folder: Path) -> bool:
+    """Can `folder` be created and written to?"""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+        return True
+    except OSError:
+        return False
+
+
+def package_root(source: Path) -> Path:
+    """The outermost folder above `source` that is still a package (has __init__.py)."""
+    folder = source.parent
+    while (folder.parent / "__init__.py").exists() and folder.parent != folder:
+        folder = folder.parent
+    return folder
+
+
+@functools.lru_cache(maxsize=None)
+def package_digest(root: Path) -> str:
+    """SHA-256 over numba's and Python's versions and every .py file under `root`."""
+    import numba
+    digest = hashlib.sha256(f"numba {numba.__version__} python {sys.version}\n".encode())
+    for path in sorted(root.rglob("*.py")):
+        if "__pycache__" not in path.parts:
+            digest.update(str(path.relative_to(root)).encode() + b"\0")
+            digest.update(path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def _content_locator_class():
+    """numba cache locator keyed by `package_digest` (registered first, serves marked
+    functions only)."""
+    from numba.core import caching
+
+    class ContentCacheLocator(caching._CacheLocator):
+        def __init__(self, py_func, py_file):
+            root = package_root(Path(py_file).resolve())
+            self._digest = package_digest(root)
+            self._lineno = py_func.__code__.co_firstlineno
+            self._cache_path = str(cache_root() / f"{root.name}-{self._digest[:24]}")
+
+        def get_cache_path(self):
+            return self._cache_path
+
+        def get_source_stamp(self):
+            return self._digest
+
+        def get_disambiguator(self):
+            return str(self._lineno)
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not getattr(py_func, MARK, False) or not os.path.exists(py_file):
+                return None
+            locator = cls(py_func, py_file)
+            try:
+                locator.ensure_cache_path()
+            except OSError:
+                return None
+            return locator
+
+    implementation = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
+    implementation._locator_classes.insert(0, ContentCacheLocator)
+    return ContentCacheLocator
+
+
+@functools.lru_cache(maxsize=None)
+def caching_possible() -> bool:
+    return writable(cache_root())
+
+
+def njit(function=None, **options):
+    """numba.njit with the content-keyed cache (fastmath stays off: results must match the
+    numpy reference to rounding). Use as `@njit` or `@njit(inline="always")`."""
+    def decorate(python_function):
+        if jit_disabled():
+            python_function.py_func = python_function
+            return python_function
+        import numba
+        cache = caching_possible()
+        if cache:
+            _content_locator_class()
+            setattr(python_function, MARK, True)
+        return numba.njit(cache=cache, **options)(python_function)
+
+    return decorate if function is None else decorate(function)

@@ -1,0 +1,102 @@
+"""The content-keyed numba cache of components/common/jit.py.
+
+Each check runs a kernel in a fresh interpreter (as an FMU process would) and reads numba's
+own dispatcher statistics: a cache miss is a compilation, a hit a load from disk.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from components.common import jit
+
+KERNEL = textwrap.dedent('''
+    from .common.jit import njit
+
+    @njit
+    def total(values):
+        sum_ = 0.0
+        for value in values:
+            sum_ += value
+        return sum_
+''')
+
+PROBE = textwrap.dedent('''
+    import json, sys
+    import numpy as np
+    sys.path.insert(0, sys.argv[1])
+    from {package}.kernel import total
+    stats = getattr(total, "stats", None)
+    print(json.dumps({{
+        "value": total(np.arange(5.0)),
+        "compiled": hasattr(total, "stats"),
+        "hits": sum(stats.cache_hits.values()) if stats else 0,
+        "misses": sum(stats.cache_misses.values()) if stats else 0,
+        "cache_path": stats.cache_path if stats else None,
+    }}))
+''')
+
+
+def lay_out_package(folder: Path, package: str = "hht_Probe", kernel: str = KERNEL) -> Path:
+    """A package like the one `hht build` stages: <package>/common/jit.py plus a kernel."""
+    root = folder / package
+    (root / "common").mkdir(parents=True)
+    (root / "__init__.py").write_text("")
+    (root / "common" / "__init__.py").write_text("")
+    shutil.copy(Path(jit.__file__), root / "common" / "jit.py")
+    (root / "kernel.py").write_text(kernel)
+    return folder
+
+
+def probe(folder: Path, cache: Path, package: str = "hht_Probe", **environment) -> dict:
+    env = {name: value for name, value in os.environ.items() if name != jit.DISABLE_VARIABLE}
+    env.update({jit.CACHE_VARIABLE: str(cache), **environment})
+    result = subprocess.run([sys.executable, "-c", PROBE.format(package=package),
+                             str(folder)], env=env, capture_output=True, text=True, check=True)
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def test_cache_survives_a_fresh_extraction_and_follows_the_content(tmp_path):
+    cache = tmp_path / "cache"
+    first = probe(lay_out_package(tmp_path / "extract_1"), cache)
+    assert first == {**first, "value": 10.0, "misses": 1, "hits": 0}
+    # the same sources in another folder (fmpy extracts each FMU into a new one): a hit
+    second = probe(lay_out_package(tmp_path / "extract_2"), cache)
+    assert second == {**second, "value": 10.0, "misses": 0, "hits": 1}
+    assert second["cache_path"] == first["cache_path"]
+    assert Path(first["cache_path"]).parent == cache
+    # one byte of the package changed (here a comment): recompiled into a new entry
+    changed = probe(lay_out_package(tmp_path / "extract_3", kernel=KERNEL + "# edited\n"),
+                    cache)
+    assert changed["misses"] == 1 and changed["hits"] == 0
+    assert changed["cache_path"] != first["cache_path"]
+
+
+def test_unwritable_cache_compiles_in_memory(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    for unusable in (blocker / "cache", Path("/proc/hht-cosim-cache")):
+        result = probe(lay_out_package(tmp_path / unusable.name), unusable)
+        assert result["value"] == 10.0 and result["compiled"]
+        assert result["hits"] == 0 and result["cache_path"] is None
+        assert not unusable.exists()
+        shutil.rmtree(tmp_path / unusable.name)
+
+
+def test_no_jit_runs_the_plain_python_kernel(tmp_path):
+    result = probe(lay_out_package(tmp_path / "plain"), tmp_path / "cache", HHT_NO_JIT="1")
+    assert result["value"] == 10.0 and not result["compiled"]
+    assert not (tmp_path / "cache").exists()
+
+
+def test_default_cache_root_follows_xdg(monkeypatch, tmp_path):
+    monkeypatch.delenv(jit.CACHE_VARIABLE, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert jit.cache_root() == tmp_path / "hht-cosim" / "numba"
+    monkeypatch.setenv(jit.CACHE_VARIABLE, str(tmp_path / "elsewhere"))
+    assert jit.cache_root() == tmp_path / "elsewhere"
