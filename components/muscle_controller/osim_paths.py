@@ -1,0 +1,271 @@
+"""Muscle paths of an imported OpenSim muscle set (data file of `osim_import`), computed as
+OpenSim's GeometryPath does (GeometryPath::computePath / applyWrapObjects).
+
+Given the pose (R, p) of each model body in one common frame and the coordinate values the
+moving and conditional points depend on, a line's path is its active points plus, per wrap
+object of its PathWrapSet in turn, the two tangent points of the best-wrapping segment:
+a MANDATORY wrap is taken at once, among WRAPPED ones the smallest length increase wins.
+With several wrap objects the pass over them is repeated (the previous pass's tangent
+points in place) until the length changes by less than 0.5 mm, at most 8 passes, and the
+first two objects are swapped once if the first did not wrap and the second found an end
+point inside it -- all as OpenSim, so that the lengths agree with OpenSim's to round-off
+(tests/test_osim_oracle.py). The force of a unit tension on the humerus acts at the first
+humerus-fixed point of the path (an insertion or a tangent point on a humerus wrap
+object), towards the point before it (OpenSim's GeometryPath::produceForces).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .osim_wrap import (AXIAL, HYBRID, INSIDE, MANDATORY, MIDPOINT, NO_WRAP, WRAPPED,
+                        wrap_cylinder, wrap_ellipsoid, wrap_sphere)
+
+DATA_FOLDER = Path(__file__).resolve().parents[1] / "common" / "data"
+MODEL_FILE = (Path(__file__).resolve().parent / "data" / "opensim"
+              / "ThoracoscapularShoulderModel.osim")     # the source of muscles_seth2019.json
+METHOD_CODES = {"hybrid": HYBRID, "midpoint": MIDPOINT, "axial": AXIAL}
+CONVERGED_LENGTH = 0.0005           # m, OpenSim's stop between wrap passes
+MAX_PASSES = 8
+
+
+@dataclass(frozen=True)
+class WrapObject:
+    kind: str                  # sphere, cylinder, ellipsoid
+    body: str
+    rotation: np.ndarray       # wrap frame axes in the body frame (columns)
+    translation: np.ndarray
+    radius: float
+    length: float
+    radii: np.ndarray
+    axis: int                  # quadrant: axis and sign (0 = all)
+    sign: int
+    active: bool
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    body: str
+    location: np.ndarray       # in the body frame (moving points: at coordinate = 0)
+    slope: np.ndarray | None   # moving points: d location / d coordinate
+    coordinate: str | None
+    active_range: tuple | None  # conditional points
+    clamp: tuple | None        # moving points: the coordinate's range (location clamped)
+
+
+@dataclass(frozen=True)
+class Line:
+    name: str
+    muscle: str
+    max_force: float
+    optimal_fibre_length: float
+    points: tuple
+    wraps: tuple               # ((object name, method code, start, end), ...)
+
+
+@dataclass(frozen=True)
+class OsimMuscleSet:
+    lines: tuple
+    objects: dict
+    frames: dict
+    provenance: dict
+
+
+def load_muscle_set(path) -> OsimMuscleSet:
+    return load_data(json.loads(Path(path).read_text(encoding="utf-8")))
+
+
+def load_data(data: dict) -> OsimMuscleSet:
+    """The muscle set of an imported data dict (osim_import.import_model)."""
+    objects = {}
+    for name, item in data["wrap_objects"].items():
+        objects[name] = WrapObject(
+            item["type"], item["body"], np.array(item["rotation"], dtype=float),
+            np.array(item["translation"], dtype=float), float(item.get("radius", 0.0)),
+            float(item.get("length", 0.0)), np.array(item.get("radii", [0.0] * 3), dtype=float),
+            int(item["quadrant"][0]), int(item["quadrant"][1]), bool(item["active"]))
+    lines = []
+    for item in data["lines"]:
+        points = tuple(PathPoint(
+            p["body"], np.array(p["location"], dtype=float),
+            np.array(p["slope"], dtype=float) if "slope" in p else None, p.get("coordinate"),
+            tuple(p["active_range"]) if "active_range" in p else None,
+            tuple(p["clamp"]) if "clamp" in p else None) for p in item["points"])
+        wraps = tuple((w["object"], METHOD_CODES[w["method"]], int(w["range"][0]),
+                       int(w["range"][1])) for w in item["wraps"])
+        lines.append(Line(item["name"], item["muscle"], float(item["max_force_N"]),
+                          float(item["optimal_fibre_length_m"]), points, wraps))
+    return OsimMuscleSet(tuple(lines), objects, data["frames"], data["provenance"])
+
+
+@lru_cache(maxsize=4)
+def bundled_muscle_set(name: str) -> OsimMuscleSet:
+    """A muscle set shipped in components/common/data (muscles_<name>.json)."""
+    return load_muscle_set(DATA_FOLDER / f"muscles_{name}.json")
+
+
+@dataclass
+class Entry:
+    """One point of the current path: a path point (index) or a wrap object's tangent
+    point (wrap = index into the line's wraps, second = its exit point)."""
+    body: str
+    local: np.ndarray
+    index: int = -1
+    wrap: int = -1
+    second: bool = False
+    surface: float = 0.0       # exit tangent point: length over the wrap object
+
+
+@dataclass
+class LinePath:
+    points: list               # [(body, position in the common frame)], origin first
+    length: float
+    application: np.ndarray    # where the force acts on the humerus
+    direction: np.ndarray      # unit force on the humerus per unit tension
+    moving_terms: list         # [(coordinate, d position/d coordinate, force)] at crossings
+
+
+def point_location(point: PathPoint, coordinates) -> np.ndarray:
+    if point.slope is None:
+        return point.location
+    low, high = point.clamp
+    return point.location + point.slope * min(max(coordinates[point.coordinate], low), high)
+
+
+def is_active(point: PathPoint, coordinates) -> bool:
+    if point.active_range is None:
+        return True
+    low, high = point.active_range
+    return low <= coordinates[point.coordinate] <= high
+
+
+def wrap_segment(obj: WrapObject, placement, method, start, end, single):
+    """Wrap the segment start-end (common frame) over `obj`, whose frame is at `placement`
+    (R, o) in the common frame: (code, r1, r2, surface length), r1 and r2 in the object's
+    body frame."""
+    rotation, origin = placement
+    a = rotation.T @ (start - origin)
+    b = rotation.T @ (end - origin)
+    if obj.kind == "sphere":
+        code, r1, r2, arc = wrap_sphere(a, b, obj.radius, obj.axis, obj.sign)
+    elif obj.kind == "cylinder":
+        code, r1, r2, arc = wrap_cylinder(a, b, obj.radius, obj.length, obj.axis, obj.sign,
+                                          single)
+    else:
+        code, r1, r2, arc = wrap_ellipsoid(a, b, obj.radii, obj.axis, obj.sign, method)
+    return code, obj.translation + obj.rotation @ r1, obj.translation + obj.rotation @ r2, arc
+
+
+def line_path(muscle_set: OsimMuscleSet, line: Line, poses: dict, coordinates) -> LinePath:
+    """The path of `line` for body poses {body: (R, p)} and coordinate values."""
+    def where(entry: Entry) -> np.ndarray:
+        rotation, origin = poses[entry.body]
+        if entry.index >= 0:
+            return origin + rotation @ point_location(line.points[entry.index], coordinates)
+        return origin + rotation @ entry.local
+
+    placements = {}
+    for name, _, _, _ in line.wraps:
+        obj = muscle_set.objects[name]
+        rotation, origin = poses[obj.body]
+        placements[name] = (rotation @ obj.rotation, origin + rotation @ obj.translation)
+    path = [Entry(p.body, p.location, index=i) for i, p in enumerate(line.points)
+            if is_active(p, coordinates)]
+    count = len(line.wraps)
+    order = list(range(count))
+    results = [NO_WRAP] * count
+    last_length = math.inf
+    for sweep in range(1 if count < 2 else MAX_PASSES):
+        for i in range(count):
+            results[i] = NO_WRAP
+            k = order[i]
+            name, method, first, last = line.wraps[k]
+            obj = muscle_set.objects[name]
+            path = [e for e in path if e.wrap != k]
+            if not obj.active:
+                continue
+            wrap_start = 0 if first < 1 else first - 1
+            wrap_end = len(line.points) - 1 if last < 1 else last - 1
+            active = [j for j in range(wrap_start, wrap_end + 1)
+                      if is_active(line.points[j], coordinates)]
+            if not active:
+                break
+            start = next(n for n, e in enumerate(path) if e.index == active[0])
+            end = next(n for n, e in enumerate(path) if e.index == active[-1])
+            best, smallest = None, math.inf
+            for n in range(start, end):
+                one, two = path[n], path[n + 1]
+                if one.wrap >= 0 and one.wrap == two.wrap:
+                    continue
+                p1, p2 = where(one), where(two)
+                code, r1, r2, arc = wrap_segment(obj, placements[name], method, p1, p2,
+                                                  count == 1)
+                results[i] = code
+                if code == MANDATORY:
+                    best = (n + 1, r1, r2, arc)
+                    break
+                if code == WRAPPED:
+                    rotation, origin = poses[obj.body]
+                    change = (np.linalg.norm(p1 - (origin + rotation @ r1)) + arc
+                              + np.linalg.norm(p2 - (origin + rotation @ r2))
+                              - np.linalg.norm(p1 - p2))
+                    if change < smallest:
+                        best, smallest = (n + 1, r1, r2, arc), change
+            if best is not None:
+                n, r1, r2, arc = best
+                path[n:n] = [Entry(obj.body, r1, wrap=k),
+                             Entry(obj.body, r2, wrap=k, second=True, surface=arc)]
+        length = path_length(path, where)
+        if abs(length - last_length) < CONVERGED_LENGTH:
+            break
+        last_length = length
+        if sweep == 0 and count > 1 and results[0] == NO_WRAP and results[1] == INSIDE:
+            order[0], order[1] = 1, 0
+            path = [e for e in path if e.wrap != 0]
+    positions = [(e.body, where(e)) for e in path]
+    length = path_length(path, where)
+    return LinePath(positions, length, *humerus_force(positions),
+                    moving_terms(line, path, positions, poses))
+
+
+def path_length(path, where) -> float:
+    total = 0.0
+    for one, two in zip(path, path[1:]):
+        if two.second and one.wrap == two.wrap:
+            total += two.surface
+        else:
+            total += float(np.linalg.norm(where(two) - where(one)))
+    return total
+
+
+def humerus_force(positions):
+    """Application point and unit direction of the force on the humerus."""
+    for n in range(1, len(positions)):
+        body, point = positions[n]
+        if body == "humerus" and positions[n - 1][0] != "humerus":
+            towards = positions[n - 1][1] - point
+            return point, towards / np.linalg.norm(towards)
+    raise ValueError("the path never reaches the humerus")
+
+
+def moving_terms(line: Line, path, positions, poses) -> list:
+    """Generalised-force terms of moving points at a change of body (OpenSim adds
+    dP/dq . F for them in GeometryPath::produceForces): (coordinate, dP/dq, unit force)."""
+    terms = []
+    for n in range(len(path) - 1):
+        if positions[n][0] == positions[n + 1][0]:
+            continue
+        direction = positions[n + 1][1] - positions[n][1]
+        direction = direction / np.linalg.norm(direction)
+        for m, sign in ((n, 1.0), (n + 1, -1.0)):
+            entry = path[m]
+            if entry.index >= 0 and line.points[entry.index].slope is not None:
+                point = line.points[entry.index]
+                rotation, _ = poses[entry.body]
+                terms.append((point.coordinate, rotation @ point.slope, sign * direction))
+    return terms

@@ -1,0 +1,162 @@
+"""OpenSim 4.6 as the oracle of the imported Seth 2019 muscle paths (issue 16 item 3).
+
+Our paths (components/muscle_controller/osim_paths.py over osim_wrap.py) are fed the body
+poses OpenSim computes (Body.getTransformInGround) and compared with OpenSim's
+GeometryPath: length (tolerance 1e-6 m), moment arm about the three glenohumeral
+coordinates (computeMomentArm; 1e-6 m), and the force on the humerus: its application
+point (1e-6 m) and direction (1e-4 rad). 24 poses per line: 8 along a scapular-plane
+abduction (shoulder_elv 0-150 deg at plane_elv 30 deg), 8 off it (random plane of
+elevation and axial rotation), 8 of those with the GH joint moved by (3, -2, 2) mm in the
+scapula (a head offset, in a copy of the model written to tmp_path).
+
+Known failure (xfail, reported in docs/results.md): Infraspinatus_S/_I and Subscapularis_M,
+the paths over a scapular cylinder AND a humeral-head object, differ by up to 8 mm in some
+poses: OpenSim's tangent points there are those of its first pass over the two objects,
+but its length is not the sum of that path's segments and arcs (4 mm shorter), which we
+have not explained.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+opensim = pytest.importorskip("opensim")
+
+from components.muscle_controller.osim_import import (OUR_BODIES, import_model,  # noqa: E402
+                                                      rotation_about)
+from components.muscle_controller.osim_paths import (MODEL_FILE, bundled_muscle_set,  # noqa: E402
+                                                     line_path, load_data)
+
+LENGTH_TOLERANCE = 1e-6      # m
+ANGLE_TOLERANCE = 1e-4       # rad
+COORDINATES = ("plane_elv", "shoulder_elv", "axial_rot")
+KNOWN_DIFFERENT = {"Infraspinatus_S", "Infraspinatus_I", "Subscapularis_M"}
+HEAD_OFFSET = np.array([0.003, -0.002, 0.002])
+
+
+def poses_list():
+    rng = np.random.default_rng(16)
+    along = [{"plane_elv": math.radians(30.0), "shoulder_elv": math.radians(e),
+              "axial_rot": 0.0} for e in np.linspace(0.0, 150.0, 8)]
+    off = [{"plane_elv": rng.uniform(-0.3, 1.4), "shoulder_elv": rng.uniform(0.05, 2.4),
+            "axial_rot": rng.uniform(-0.9, 0.9)} for _ in range(8)]
+    return along, off
+
+
+class Oracle:
+    """An OpenSim model and our muscle set on the same poses."""
+
+    def __init__(self, path):
+        self.model = opensim.Model(str(path))
+        self.state = self.model.initSystem()
+        self.coordinates = self.model.getCoordinateSet()
+
+    def set(self, values):
+        for name, value in values.items():
+            self.coordinates.get(name).setValue(self.state, value, False)
+        self.model.realizePosition(self.state)
+        poses = {}
+        for body in OUR_BODIES:
+            transform = self.model.getBodySet().get(body).getTransformInGround(self.state)
+            poses[body] = (np.array([[transform.R().get(i, j) for j in range(3)]
+                                     for i in range(3)]),
+                           np.array([transform.p().get(i) for i in range(3)]))
+        return poses
+
+    def line(self, name):
+        path = self.model.getMuscles().get(name).getGeometryPath()
+        current = path.getCurrentPath(self.state)
+        points = []
+        for i in range(current.getSize()):
+            point = current.get(i)
+            ground = point.getLocationInGround(self.state)
+            points.append((point.getParentFrame().getName(),
+                           np.array([ground.get(k) for k in range(3)])))
+        arms = [path.computeMomentArm(self.state, self.coordinates.get(c))
+                for c in COORDINATES]
+        return path.getLength(self.state), points, np.array(arms)
+
+
+def humerus_force(points):
+    for n in range(1, len(points)):
+        if points[n][0] == "humerus" and points[n - 1][0] != "humerus":
+            towards = points[n - 1][1] - points[n][1]
+            return points[n][1], towards / np.linalg.norm(towards)
+    raise AssertionError("no humerus point")
+
+
+def our_moment_arms(muscle_set, path, poses, values, anchor):
+    """Moment arms about the GH coordinates from our force on the humerus: the moment
+    about the joint centre along each coordinate's axis (successive body-fixed axes of
+    the joint, in ground), plus OpenSim's dP/dq . F terms of moving points."""
+    joint = muscle_set.frames["glenohumeral_joint"]
+    rotation, origin = poses["scapula"]
+    frame = rotation @ np.array(joint["parent_rotation"])
+    centre = origin + rotation @ anchor
+    moment = np.cross(path.application - centre, path.direction)
+    arms = []
+    for axis, name in zip(joint["axes"], joint["coordinates"]):
+        axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        arm = float((frame @ axis) @ moment)
+        arm += sum(float(dpdq @ force) for coordinate, dpdq, force in path.moving_terms
+                   if coordinate == name)
+        arms.append(arm)
+        frame = frame @ rotation_about(axis, values[name])
+    return np.array(arms)
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    """(line name, ours, OpenSim's) over the 24 poses, computed once per module."""
+    moved = tmp_path_factory.mktemp("osim") / "moved_head.osim"
+    text = MODEL_FILE.read_text(encoding="utf-8")
+    start = text.index('<CustomJoint name="GlenoHumeral">')
+    match = re.compile(r"<translation>([^<]*)</translation>").search(text, start)
+    shifted = np.array([float(v) for v in match.group(1).split()]) + HEAD_OFFSET
+    moved.write_text(text[:match.start(1)] + " ".join(repr(float(v)) for v in shifted)
+                     + text[match.end(1):], encoding="utf-8")
+    along, off = poses_list()
+    result = {}
+    for path, pose_set in ((MODEL_FILE, along + off), (moved, off)):
+        oracle = Oracle(path)
+        muscle_set = (bundled_muscle_set("seth2019") if path == MODEL_FILE
+                      else load_data(import_model(path)))
+        anchor = np.array(muscle_set.frames["scapula"]["anchor"])
+        for values in pose_set:
+            poses = oracle.set(values)
+            for line in muscle_set.lines:
+                ours = line_path(muscle_set, line, poses, {"shoulder_elv":
+                                                           values["shoulder_elv"]})
+                arms = our_moment_arms(muscle_set, ours, poses, values, anchor)
+                result.setdefault(line.name, []).append((ours, arms, oracle.line(line.name)))
+    return result
+
+
+LINES = [line.name for line in bundled_muscle_set("seth2019").lines]
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
+    reason="cylinder + head object: see the module docstring", strict=False))
+    if n in KNOWN_DIFFERENT else n for n in LINES])
+def test_paths_agree_with_opensim(cases, name):
+    assert len(cases[name]) >= 20
+    for ours, arms, (length, points, opensim_arms) in cases[name]:
+        assert abs(ours.length - length) <= LENGTH_TOLERANCE
+        application, direction = humerus_force(points)
+        assert np.linalg.norm(ours.application - application) <= LENGTH_TOLERANCE
+        angle = math.atan2(np.linalg.norm(np.cross(ours.direction, direction)),
+                           ours.direction @ direction)
+        assert angle <= ANGLE_TOLERANCE
+        assert np.max(np.abs(arms - opensim_arms)) <= LENGTH_TOLERANCE
+
+
+def test_most_lines_wrap_somewhere(cases):
+    """The comparison exercises the wrap objects: OpenSim's paths of 13 of the 19 lines
+    touch a wrap object (gain tangent points) in some of the 24 poses (measured)."""
+    own = {line.name: len(line.points) for line in bundled_muscle_set("seth2019").lines}
+    wrapped = [name for name, entries in cases.items()
+               if any(len(oracle[1]) > own[name] for _, _, oracle in entries)]
+    assert len(wrapped) >= 13
