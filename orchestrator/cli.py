@@ -183,6 +183,21 @@ def command_press(args) -> int:
     return 0
 
 
+def command_import_osim(args) -> int:
+    from components.muscle_controller.osim_import import OsimImportError, write_muscle_file
+    require_file(args.model, "OpenSim model")
+    output = args.output or f"muscles_{Path(args.model).stem}.json"
+    try:
+        data = write_muscle_file(args.model, output)
+    except OsimImportError as error:
+        raise UserError(str(error)) from None
+    muscles = sorted({line["muscle"] for line in data["lines"]})
+    print(f"wrote {output}: {len(data['lines'])} lines in {len(muscles)} muscles "
+          f"({len(data['provenance']['skipped_not_glenohumeral'])} muscles not crossing the "
+          "glenohumeral joint skipped)")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     main = argparse.ArgumentParser(prog="hht", description="hht-cosim: FMI co-simulation of "
                                    "humeral head translations (Sarshari et al. 2017)")
@@ -261,6 +276,13 @@ def parser() -> argparse.ArgumentParser:
     press.add_argument("--max-depth-mm", type=float, default=1.2)
     press.add_argument("--steps", type=int, default=12)
     press.set_defaults(run=command_press)
+
+    osim = commands.add_parser("import-osim", help="write the glenohumeral muscles of an "
+                               "OpenSim model (.osim) as the project's muscle data file")
+    osim.add_argument("model", help="the .osim file")
+    osim.add_argument("-o", "--output", help="muscle data file (default: "
+                      "muscles_<model>.json here)")
+    osim.set_defaults(run=command_import_osim)
     return main
 
 

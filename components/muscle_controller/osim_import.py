@@ -29,6 +29,7 @@ element.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import re
 import xml.etree.ElementTree as ElementTree
@@ -389,3 +390,15 @@ def provenance(model: OsimModel, skipped) -> dict:
             "grouping": "our muscle = sum of its lines; max force = sum of "
                         "max_isometric_force; PCSA = max force / 33 N/cm^2; lines share a "
                         "muscle's force in proportion to their max force"}
+
+
+def write_muscle_file(model_path, output) -> dict:
+    """Import `model_path` and write the muscle data file `output` (JSON, with the model's
+    attribution first); returns the data."""
+    data = import_model(model_path)
+    source = data["provenance"]
+    data = {"attribution": f"Converted by hht import-osim from {source['file']} (model "
+                           f"{source['model']}: {source['credits']}; {source['publications']})."
+                           " Keep the model's licence and notice with this file.", **data}
+    Path(output).write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    return data

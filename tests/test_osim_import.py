@@ -1,0 +1,58 @@
+"""`hht import-osim`: the Seth 2019 model imports into the committed muscle data file, and a
+model with an element the importer does not support fails with one line naming it (exit 2)."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from components.muscle_controller.osim_import import GROUPS, import_model
+from components.muscle_controller.osim_paths import DATA_FOLDER, MODEL_FILE
+from orchestrator.cli import main
+
+MODEL = MODEL_FILE.read_text(encoding="utf-8")
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_import_reproduces_the_committed_file(tmp_path, capsys):
+    output = tmp_path / "muscles.json"
+    code, out, _ = run(capsys, "import-osim", str(MODEL_FILE), "-o", str(output))
+    assert code == 0 and "19 lines in 11 muscles" in out
+    assert json.loads(output.read_text()) == json.loads(
+        (DATA_FOLDER / "muscles_seth2019.json").read_text())
+
+
+def test_grouping_and_forces():
+    data = import_model(MODEL_FILE)
+    groups = {line["muscle"] for line in data["lines"]}
+    assert groups == {muscle for muscle, _ in GROUPS}
+    by_name = {line["name"]: line for line in data["lines"]}
+    assert by_name["DeltoideusScapula_M"]["max_force_N"] == pytest.approx(2597.8)
+    assert by_name["LatissimusDorsi_S"]["points"][2]["coordinate"] == "shoulder_elv"
+    assert [w["object"] for w in by_name["Infraspinatus_I"]["wraps"]] == ["Infra", "hheadInfra"]
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda text: text.replace('<WrapSphere name="hhead">', '<WrapTorus name="hhead">')
+     .replace("</WrapSphere>\n\t\t\t\t\t\t\t<WrapSphere name=\"hheadsupraTminor\">",
+              "</WrapTorus>\n\t\t\t\t\t\t\t<WrapSphere name=\"hheadsupraTminor\">"),
+     "unsupported wrap object <WrapTorus> 'hhead'"),
+    (lambda text: text.replace('<Body name="humerus">', '<Body name="upper_arm">'),
+     "body 'humerus' missing"),
+    (lambda text: text.replace('<Marker name="EpL">', '<Marker name="lateral_epicondyle">'),
+     "marker 'epl' on body 'humerus' missing"),
+])
+def test_unsupported_elements_fail_in_one_line(tmp_path, capsys, edit, message):
+    model = tmp_path / "edited.osim"
+    edited = edit(MODEL)
+    assert edited != MODEL
+    model.write_text(edited, encoding="utf-8")
+    code, _, err = run(capsys, "import-osim", str(model), "-o", str(tmp_path / "out.json"))
+    assert code == 2
+    assert message in err and err.count("\n") == 1
+    assert not (tmp_path / "out.json").exists()
