@@ -113,8 +113,9 @@ def command_paper(args) -> int:
     from .report import write_report
     from .run import run
     results = []
-    for scenario, progress in (("scenarios/abduction_6dof.yaml", True),
-                               ("scenarios/abduction_3dof.yaml", False)):
+    suffix = "" if args.muscles == "epfl_vhp" else f"_{args.muscles}"
+    for scenario, progress in ((f"scenarios/abduction_6dof{suffix}.yaml", True),
+                               (f"scenarios/abduction_3dof{suffix}.yaml", False)):
         result = run(scenario, args.set or (), progress=progress and not args.quiet)
         print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
         if result.summary.status != "finished":
@@ -283,6 +284,9 @@ def parser() -> argparse.ArgumentParser:
     osim.add_argument("-o", "--output", help="muscle data file (default: "
                       "muscles_<model>.json here)")
     osim.set_defaults(run=command_import_osim)
+    commands.choices["paper"].add_argument(
+        "--muscles", choices=("epfl_vhp", "seth2019"), default="epfl_vhp",
+        help="muscle set: scenarios/abduction_{6,3}dof[_seth2019].yaml")
     return main
 
 

@@ -67,6 +67,8 @@ class ShoulderScene:
                                           params.get("humeral_head_radius", 0.030))
         self.interval = int(scenario.logging["scene_interval"] * NS)
         self.next_ns = 0
+        self.muscle_set = (int(scenario.component(controller).parameters.get("muscle_set", 0))
+                           if controller is not None else 0)
 
     @classmethod
     def for_scenario(cls, scenario):
@@ -134,7 +136,8 @@ class ShoulderScene:
     def muscle_lines(self, beta, angles, head):
         """Every muscle line's path (origin, via and tangent points, insertion) in J."""
         geometry = self.geometry
-        muscles = muscle_geometry(geometry, beta, np.asarray(angles), head)
+        muscles = muscle_geometry(geometry, beta, np.asarray(angles), head,
+                                  muscle_set=self.muscle_set)
         to_joint = geometry.joint_axes_in_scapula.T
         origin = geometry.joint_origin_in_scapula
         identity = {"position": vector([0, 0, 0]),

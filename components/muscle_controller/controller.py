@@ -24,7 +24,7 @@ from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equati
                                  generalized_force)
 from ..common.motion import THORAX_SCAPULAR_PLANE, DesiredMotion
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
-from .muscles import MUSCLES, muscle_geometry, muscle_properties
+from .muscles import DEFAULT_SET, MUSCLES, muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
 
 
@@ -43,6 +43,7 @@ class ControllerSettings:
     axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
     elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
     pcsa_scale: tuple = (1.0,) * len(MUSCLES)   # per muscle: PCSA (E of eq. 13) and f_max
+    muscle_set: int = DEFAULT_SET             # muscles.MUSCLE_SETS
 
 
 @dataclass
@@ -60,7 +61,7 @@ class Command:
 class ComputedTorqueController:
     def __init__(self, settings: ControllerSettings):
         self.settings = settings
-        pcsa, max_force, self.share = muscle_properties()
+        pcsa, max_force, self.share = muscle_properties(settings.muscle_set)
         scale = np.asarray(settings.pcsa_scale, dtype=float)        # f_max = sigma PCSA
         self.optimization = StaticOptimization(pcsa * scale, max_force * scale,
                                                settings.min_activation)
@@ -100,7 +101,8 @@ class ComputedTorqueController:
                                     np.asarray(contact_moment, float))
         torque = (mass_matrix @ acceleration + bias - contact)[:3]
 
-        muscles = muscle_geometry(settings.geometry, beta[0], q[:3], q[3:6], self.share)
+        muscles = muscle_geometry(settings.geometry, beta[0], q[:3], q[3:6], self.share,
+                                  settings.muscle_set)
         joint = kinematics.base.joint_orientation
         rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
         moment_map = rotation_map @ muscles.moment_map                    # W_g (3 x 11)

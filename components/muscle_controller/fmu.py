@@ -13,7 +13,7 @@ from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
 from .controller import Command, ComputedTorqueController, ControllerSettings
-from .muscles import MUSCLES
+from .muscles import DEFAULT_SET, MUSCLE_SETS, MUSCLES
 from .static_optimization import STATUS_NAMES
 
 AXES = "xyz"
@@ -60,6 +60,8 @@ VARIABLES = (
         max(ELEVATION_PLANES)),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
+    parameter("muscle_set", DEFAULT_SET, "1", "Muscle paths and forces: " + ", ".join(
+        f"{k} = {v}" for k, v in MUSCLE_SETS.items()), min(MUSCLE_SETS), max(MUSCLE_SETS)),
     *(parameter(f"pcsa_scale_{m}", 1.0, "1", f"Scales the PCSA of {m.replace('_', ' ')} (its "
                 "weight in eq. 13 and its maximal force)", 0.0) for m in MUSCLES),
 )
@@ -83,7 +85,7 @@ class MuscleController(ComponentSlave):
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
             p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
             p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"],
-            tuple(p[name] for name in PCSA_SCALES)))
+            tuple(p[name] for name in PCSA_SCALES), int(p["muscle_set"])))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
         self.time = 0.0

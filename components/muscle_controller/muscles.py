@@ -23,6 +23,10 @@ from ..common.shoulder import (T_FROM_DATA_THORAX, ShoulderGeometry, scapula_rot
 from ..common.vectors import cross
 from .wrapping import Cylinder, wrap_cylinder, wrap_double
 
+DEFAULT_SET, SETH_2019 = 0, 1
+MUSCLE_SETS = {DEFAULT_SET: "EPFL VHP / Garner & Pandy, 15 lines (shoulder_model.yaml)",
+               SETH_2019: "Seth et al. 2019 OpenSim model, 19 lines (muscles_seth2019.json)"}
+IMPORTED = {SETH_2019: "seth2019"}       # imported sets: name of components/common/data/muscles_<name>.json
 MUSCLES = ("deltoid_anterior", "deltoid_middle", "deltoid_posterior", "supraspinatus",
            "infraspinatus", "subscapularis", "teres_minor", "teres_major", "coracobrachialis",
            "pectoralis_major", "latissimus_dorsi")
@@ -62,9 +66,13 @@ def muscle_lines() -> tuple:
     return tuple(lines)
 
 
-def muscle_properties():
+def muscle_properties(muscle_set: int = DEFAULT_SET):
     """Per muscle: PCSA [m^2] and maximal force [N] (sums over its lines), and the
-    (lines x muscles) matrix sharing a muscle's force among its lines by PCSA."""
+    (lines x muscles) matrix sharing a muscle's force among its lines by PCSA (an imported
+    set: `imported_muscles.imported_properties`)."""
+    if muscle_set != DEFAULT_SET:
+        from .imported_muscles import imported_properties
+        return imported_properties(imported_name(muscle_set))
     lines = muscle_lines()
     pcsa = np.array([sum(l.pcsa for l in lines if l.muscle == m) for m in MUSCLES])
     max_force = np.array([sum(l.max_force for l in lines if l.muscle == m) for m in MUSCLES])
@@ -89,6 +97,7 @@ class BodyPoses:
         self.head = (geometry.joint_origin_in_scapula
                      + geometry.joint_axes_in_scapula @ np.asarray(translation, dtype=float))
         thorax_to_s = scapula.T
+        self.thorax_rotation = thorax_to_s          # T axes in S
         self.rotations = {"scapula": np.eye(3), "humerus": self.humerus_rotation,
                           "thorax": thorax_to_s @ T_FROM_DATA_THORAX,
                           "clavicle": thorax_to_s @ clavicle}
@@ -155,8 +164,18 @@ class MuscleGeometry:
     paths: list
 
 
+def imported_name(muscle_set: int) -> str:
+    if muscle_set not in IMPORTED:
+        raise ValueError(f"muscle_set must be one of {sorted(MUSCLE_SETS)}, got {muscle_set}")
+    return IMPORTED[muscle_set]
+
+
 def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, translation,
-                    share=None) -> MuscleGeometry:
+                    share=None, muscle_set: int = DEFAULT_SET) -> MuscleGeometry:
+    if muscle_set != DEFAULT_SET:
+        from .imported_muscles import imported_geometry
+        return imported_geometry(imported_name(muscle_set), geometry, upward_rotation, angles,
+                                 translation, share)
     poses = BodyPoses(geometry, upward_rotation, angles, translation)
     lines = muscle_lines()
     paths = [line_path(line, poses) for line in lines]
@@ -170,7 +189,8 @@ def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, transla
                           directions @ share, moments @ share, paths)
 
 
-def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations):
+def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations,
+                          muscle_set: int = DEFAULT_SET):
     """Moment arm [m] of every muscle about the horizontal normal of the elevation plane
     (`common.motion`) along the desired abduction, at thoracohumeral elevations
     `elevations` [rad]: rows = elevations, columns = MUSCLES (positive = abductor)."""
@@ -180,7 +200,8 @@ def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations):
     for elevation in elevations:
         beta = scapula_rotation(elevation, profile.rhythm)[0]
         angles = motion.angles_at(elevation)
-        muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint)
+        muscles = muscle_geometry(geometry, beta, angles, geometry.seated_head_in_joint,
+                                  muscle_set=muscle_set)
         axis = geometry.scapula_orientation(beta).T @ axis_in_thorax
         rows.append(axis @ (geometry.joint_axes_in_scapula @ muscles.moment_map))
     return np.array(rows)

@@ -1,0 +1,28 @@
+# abduction_3dof.yaml (the paper's 3-DOF comparator) with the Seth et al. 2019 muscle set
+# (controller muscle_set 1, as abduction_6dof_seth2019.yaml).
+name: abduction_3dof_seth2019
+components:
+  - name: controller
+    fmu: MuscleController
+    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
+                 axial_rotation_per_elevation: -0.2, stability_constraint: true,
+                 muscle_set: 1}
+    step_multiple: 5
+  - name: arm
+    fmu: ArmDynamics
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
+                 translations_locked: true, max_substep: 0.005}
+connections:
+  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
+  - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
+  - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
+experiment:
+  stop_time: 7.7
+  algorithm: fixed
+  step: 0.005
+logging:
+  output: logs/abduction_3dof_seth2019.mcap

@@ -1,0 +1,51 @@
+# abduction_6dof.yaml (the paper's run; every value and its reason is documented there) with
+# the muscle geometry and forces of the Seth et al. 2019 OpenSim shoulder model instead of
+# the EPFL VHP set: controller muscle_set 1 (components/common/data/muscles_seth2019.json,
+# imported by `hht import-osim`; docs/results.md, model comparison). Everything else is
+# identical, including the head's initial place (the default set's resting place).
+name: abduction_6dof_seth2019
+components:
+  - name: controller
+    fmu: MuscleController
+    parameters: {gain_lambda: 10.0, final_elevation_deg: 150.0, motion_duration: 7.2,
+                 motion_start_time: 0.5, min_activation: 0.01, rate_filter_time_constant: 0.05,
+                 axial_rotation_per_elevation: -0.2, muscle_set: 1}
+    step_multiple: 2
+  - name: arm
+    fmu: ArmDynamics
+    parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5,
+                 max_substep: 0.0025, contact_point_from_inputs: true,
+                 integrator: 1, relative_tolerance: 3.0e-3, absolute_tolerance: 3.0e-5,
+                 initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
+  - name: contact
+    fmu: CartilageContact
+    parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6}
+connections:
+  - arm.head_position_{x,y,z} -> contact.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> contact.head_velocity_{x,y,z}
+  - arm.humerus_angular_velocity_{x,y,z} -> contact.humerus_angular_velocity_{x,y,z}
+  - contact.contact_force_{x,y,z} -> arm.contact_force_{x,y,z}
+  - contact.contact_moment_{x,y,z} -> arm.contact_moment_{x,y,z}
+  - contact.contact_stiffness_{x,y,z}{x,y,z} -> arm.contact_stiffness_{x,y,z}{x,y,z}
+  - contact.contact_damping_{x,y,z}{x,y,z} -> arm.contact_damping_{x,y,z}{x,y,z}
+  - contact.linearization_head_{position,velocity}_{x,y,z} -> arm.contact_head_{position,velocity}_{x,y,z}
+  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
+  - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
+  - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}
+  - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
+  - contact.contact_force_{x,y,z} -> controller.contact_force_{x,y,z}
+  - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
+experiment:
+  stop_time: 7.7
+  algorithm: variable
+  step: 0.0025
+  max_step: 0.005
+  relative_tolerance: 1.0e-2
+  absolute_tolerance: 1.0e-2
+  watch: [arm.head_position_*, contact.contact_force_*]
+logging:
+  output: logs/abduction_6dof_seth2019.mcap
+  scene: true
+  scene_interval: 0.02
