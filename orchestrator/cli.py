@@ -199,6 +199,17 @@ def command_import_osim(args) -> int:
     return 0
 
 
+def command_compare_muscles(args) -> int:
+    from .figures import plot_hht_compared, plot_moment_arms_compared
+    for path in (args.default_log, args.seth_log):
+        require_file(path, "log")
+    folder = Path(args.output)
+    folder.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {plot_hht_compared([('EPFL VHP set', args.default_log), ('Seth 2019 set', args.seth_log)], folder / 'fig4_hht_muscle_sets.png')}")
+    print(f"wrote {plot_moment_arms_compared(folder / 'moment_arms_muscle_sets.png')}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     main = argparse.ArgumentParser(prog="hht", description="hht-cosim: FMI co-simulation of "
                                    "humeral head translations (Sarshari et al. 2017)")
@@ -287,6 +298,12 @@ def parser() -> argparse.ArgumentParser:
     commands.choices["paper"].add_argument(
         "--muscles", choices=("epfl_vhp", "seth2019"), default="epfl_vhp",
         help="muscle set: scenarios/abduction_{6,3}dof[_seth2019].yaml")
+    compare = commands.add_parser("compare-muscles", help="Fig. 4 and the moment arms of the "
+                                  "default and the Seth 2019 muscle sets side by side")
+    compare.add_argument("default_log")
+    compare.add_argument("seth_log")
+    compare.add_argument("-o", "--output", default="docs/results")
+    compare.set_defaults(run=command_compare_muscles)
     return main
 
 

@@ -25,6 +25,7 @@ import pytest
 
 opensim = pytest.importorskip("opensim")
 
+from components.muscle_controller.imported_muscles import joint_coordinates  # noqa: E402
 from components.muscle_controller.osim_import import (OUR_BODIES, import_model,  # noqa: E402
                                                       rotation_about)
 from components.muscle_controller.osim_paths import (MODEL_FILE, bundled_muscle_set,  # noqa: E402
@@ -160,3 +161,16 @@ def test_most_lines_wrap_somewhere(cases):
     wrapped = [name for name, entries in cases.items()
                if any(len(oracle[1]) > own[name] for _, _, oracle in entries)]
     assert len(wrapped) >= 13
+
+
+def test_elevation_coordinate_from_the_body_poses():
+    """The model's shoulder_elv that our runs derive from the humerus pose relative to the
+    scapula (imported_muscles.joint_coordinates, for the latissimus's moving points)
+    equals OpenSim's coordinate, given OpenSim's body poses."""
+    oracle = Oracle(MODEL_FILE)
+    muscle_set = bundled_muscle_set("seth2019")
+    along, off = poses_list()
+    for values in along + off:
+        poses = oracle.set(values)
+        found = joint_coordinates(muscle_set, poses)["shoulder_elv"]
+        assert found == pytest.approx(values["shoulder_elv"], abs=1e-9)

@@ -1,0 +1,102 @@
+"""The imported Seth 2019 set in our frames (components/muscle_controller/imported_muscles.py)
+and the controller on it (muscle_set = 1)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from components.common.motion import DesiredMotion
+from components.common.rigid_body import ArmInertia
+from components.common.shoulder import DEGREE, AbductionProfile, scapula_rotation, shoulder_geometry
+from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
+from components.muscle_controller.imported_muscles import joint_coordinates, model_body_poses
+from components.muscle_controller.muscles import (MUSCLES, SETH_2019, BodyPoses, muscle_geometry,
+                                                  muscle_properties)
+from components.muscle_controller.osim_paths import bundled_muscle_set
+
+GEOMETRY = shoulder_geometry(0.032, 0.030)
+SET = bundled_muscle_set("seth2019")
+
+
+def test_forces_are_the_models_and_pcsa_follows_them():
+    pcsa, max_force, share = muscle_properties(SETH_2019)
+    np.testing.assert_allclose(share.sum(axis=0), 1.0)
+    assert max_force[MUSCLES.index("deltoid_middle")] == pytest.approx(2597.8)
+    assert max_force[MUSCLES.index("subscapularis")] == pytest.approx(540.4 + 609.0 + 854.0)
+    np.testing.assert_allclose(max_force / pcsa, 33.0e4)
+
+
+def test_model_frames_land_on_ours():
+    """The model's markers, placed by the frame mapping, span our frames: the scapula's
+    TS -> AA along X_S, the humerus's epicondyle midpoint -> GH along Z_H, the thorax's
+    IJ at T's origin; the model's GH centre at our seated head centre."""
+    poses = BodyPoses(GEOMETRY, 0.2, [0.3, 0.1, -0.2], GEOMETRY.seated_head_in_joint)
+    placed = model_body_poses(SET, poses)
+    markers = {"scapula": {"aa": [-0.0448068836244, 0.00346983559164, 0.01724282181],
+                           "ts": [-0.092186032542, -0.00248403755982, -0.105886839143]},
+               "humerus": {"epl": [0.00134695935292, -0.285625357266, 0.022248897937],
+                           "epm": [0.00148415928701, -0.282015238996, -0.044651095861]}}
+    rotation, origin = placed["scapula"]
+    along = rotation @ (np.array(markers["scapula"]["aa"]) - markers["scapula"]["ts"])
+    np.testing.assert_allclose(along / np.linalg.norm(along), [1.0, 0.0, 0.0], atol=1e-12)
+    gh = origin + rotation @ np.array(SET.frames["scapula"]["anchor"])
+    seated = GEOMETRY.joint_origin_in_scapula + GEOMETRY.joint_axes_in_scapula @ (
+        GEOMETRY.seated_head_in_joint)
+    np.testing.assert_allclose(gh, seated, atol=1e-15)
+    rotation, origin = placed["humerus"]
+    middle = origin + rotation @ (0.5 * (np.array(markers["humerus"]["epl"])
+                                         + markers["humerus"]["epm"]))
+    shaft = poses.head - middle
+    np.testing.assert_allclose(shaft / np.linalg.norm(shaft), poses.humerus_rotation[:, 2],
+                               atol=1e-12)
+    rotation, origin = placed["thorax"]
+    np.testing.assert_allclose(origin, poses.origins["thorax"], atol=1e-15)
+
+
+def test_elevation_coordinate_of_the_model_joint():
+    """shoulder_elv recovered from a humerus placed by the model's own GH rotations
+    (rotation1 about y, rotation2 about -x, rotation3 about the third axis)."""
+    from components.muscle_controller.osim_import import rotation_about
+    joint = SET.frames["glenohumeral_joint"]
+    axes = [np.asarray(a) / np.linalg.norm(a) for a in joint["axes"]]
+    scapula = np.eye(3)
+    for plane, elevation, axial in ((0.5, 1.2, 0.3), (-0.2, 0.1, -0.7), (1.0, 2.4, 0.9)):
+        humerus = (rotation_about(axes[0], plane) @ rotation_about(axes[1], elevation)
+                   @ rotation_about(axes[2], axial))
+        found = joint_coordinates(SET, {"scapula": (scapula, None), "humerus": (humerus, None)})
+        assert found["shoulder_elv"] == pytest.approx(elevation, abs=1e-12)
+
+
+def test_controller_tracks_with_the_imported_set():
+    """Eq. 13 on the imported set: W_g f = tau to round-off, no fallback, at rest and at 60
+    and 120 deg of the desired abduction (the arm on the desired state)."""
+    profile = AbductionProfile(start_time=0.5)
+    settings = ControllerSettings(GEOMETRY, ArmInertia(), profile, min_activation=0.01,
+                                  axial_rotation_per_elevation=-0.2, muscle_set=SETH_2019)
+    controller = ComputedTorqueController(settings)
+    for time in (0.2, 2.75, 4.7):
+        angles, rates, _ = controller.desired(time)
+        q = np.concatenate([angles, GEOMETRY.seated_head_in_joint])
+        command = controller.command(time, q, np.concatenate([rates, np.zeros(3)]),
+                                     np.zeros(3), np.zeros(3))
+        assert command.status == 0 and command.torque_residual < 1e-8
+        assert np.all(command.forces >= 0.01 * controller.optimization.max_force * (1 - 1e-9))
+
+
+def test_imported_moments_are_about_the_head_centre():
+    """Eq. 7: moment map = (application - HH) x direction, per line, in J; the lines of
+    action keep unit length."""
+    beta = scapula_rotation(60 * DEGREE, 0)[0]
+    angles = DesiredMotion(GEOMETRY, AbductionProfile(), -0.2).angles_at(60 * DEGREE)
+    head = GEOMETRY.seated_head_in_joint + np.array([0.001, -0.0005, 0.0])
+    muscles = muscle_geometry(GEOMETRY, beta, angles, head, muscle_set=SETH_2019)
+    np.testing.assert_allclose(np.linalg.norm(muscles.directions, axis=0), 1.0, atol=1e-12)
+    to_joint = GEOMETRY.joint_axes_in_scapula.T
+    hh = GEOMETRY.joint_origin_in_scapula + GEOMETRY.joint_axes_in_scapula @ head
+    for k, path in enumerate(muscles.paths):
+        arm = to_joint @ (path.application - hh)
+        np.testing.assert_allclose(np.cross(arm, muscles.directions[:, k]),
+                                   muscles.moments[:, k], atol=1e-15)
+    assert math.isfinite(muscles.lengths.sum())
