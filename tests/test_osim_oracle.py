@@ -9,11 +9,15 @@ abduction (shoulder_elv 0-150 deg at plane_elv 30 deg), 8 off it (random plane o
 elevation and axial rotation), 8 of those with the GH joint moved by (3, -2, 2) mm in the
 scapula (a head offset, in a copy of the model written to tmp_path).
 
-Known failure (xfail, reported in docs/results.md): Infraspinatus_S/_I and Subscapularis_M,
-the paths over a scapular cylinder AND a humeral-head object, differ by up to 8 mm in some
-poses: OpenSim's tangent points there are those of its first pass over the two objects,
-but its length is not the sum of that path's segments and arcs (4 mm shorter), which we
-have not explained.
+OpenSim caches a tangent point's position in ground the first time it is asked for and
+does not renew it when a later pass over two wrap objects moves the point (see
+osim_paths.line_path); the comparison runs our paths with that artefact reproduced
+(`opensim_cache=True`). Our runs use the self-consistent paths, which differ from
+OpenSim's only for Infraspinatus_S/_I and Subscapularis_M (a scapular cylinder and a
+humeral-head object), by up to 8 mm (last test). For these three lines OpenSim's
+computeMomentArm is not compared: it recomputes the path in its own copy of the state,
+whose cached tangent points are neither the first pass's nor the converged ones (ours
+differ from it by 1e-5 to 4e-3 m either way); their lengths and humerus forces are.
 """
 from __future__ import annotations
 
@@ -129,29 +133,30 @@ def cases(tmp_path_factory):
         for values in pose_set:
             poses = oracle.set(values)
             for line in muscle_set.lines:
-                ours = line_path(muscle_set, line, poses, {"shoulder_elv":
-                                                           values["shoulder_elv"]})
+                coordinates = {"shoulder_elv": values["shoulder_elv"]}
+                ours = line_path(muscle_set, line, poses, coordinates, opensim_cache=True)
+                consistent = line_path(muscle_set, line, poses, coordinates)
                 arms = our_moment_arms(muscle_set, ours, poses, values, anchor)
-                result.setdefault(line.name, []).append((ours, arms, oracle.line(line.name)))
+                result.setdefault(line.name, []).append(
+                    (ours, arms, oracle.line(line.name), consistent))
     return result
 
 
 LINES = [line.name for line in bundled_muscle_set("seth2019").lines]
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(
-    reason="cylinder + head object: see the module docstring", strict=False))
-    if n in KNOWN_DIFFERENT else n for n in LINES])
+@pytest.mark.parametrize("name", LINES)
 def test_paths_agree_with_opensim(cases, name):
     assert len(cases[name]) >= 20
-    for ours, arms, (length, points, opensim_arms) in cases[name]:
+    for ours, arms, (length, points, opensim_arms), _ in cases[name]:
         assert abs(ours.length - length) <= LENGTH_TOLERANCE
         application, direction = humerus_force(points)
         assert np.linalg.norm(ours.application - application) <= LENGTH_TOLERANCE
         angle = math.atan2(np.linalg.norm(np.cross(ours.direction, direction)),
                            ours.direction @ direction)
         assert angle <= ANGLE_TOLERANCE
-        assert np.max(np.abs(arms - opensim_arms)) <= LENGTH_TOLERANCE
+        if name not in KNOWN_DIFFERENT:      # see the module docstring
+            assert np.max(np.abs(arms - opensim_arms)) <= LENGTH_TOLERANCE
 
 
 def test_most_lines_wrap_somewhere(cases):
@@ -159,7 +164,7 @@ def test_most_lines_wrap_somewhere(cases):
     touch a wrap object (gain tangent points) in some of the 24 poses (measured)."""
     own = {line.name: len(line.points) for line in bundled_muscle_set("seth2019").lines}
     wrapped = [name for name, entries in cases.items()
-               if any(len(oracle[1]) > own[name] for _, _, oracle in entries)]
+               if any(len(oracle[1]) > own[name] for _, _, oracle, _ in entries)]
     assert len(wrapped) >= 13
 
 
@@ -174,3 +179,15 @@ def test_elevation_coordinate_from_the_body_poses():
         poses = oracle.set(values)
         found = joint_coordinates(muscle_set, poses)["shoulder_elv"]
         assert found == pytest.approx(values["shoulder_elv"], abs=1e-9)
+
+
+def test_the_cache_artefact_matters_only_where_tangent_points_move_between_passes(cases):
+    """Our runs' self-consistent paths equal OpenSim's (with its cache artefact) for every
+    line but the three whose tangent points move between the passes over two wrap objects;
+    for those the artefact is up to 8 mm of length (measured: see docs/results.md)."""
+    for name, entries in cases.items():
+        worst = max(abs(ours.length - consistent.length) for ours, _, _, consistent in entries)
+        if name in KNOWN_DIFFERENT:
+            assert 1e-3 < worst < 0.01
+        else:
+            assert worst <= LENGTH_TOLERANCE

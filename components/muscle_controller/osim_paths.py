@@ -161,13 +161,33 @@ def wrap_segment(obj: WrapObject, placement, method, start, end, single):
     return code, obj.translation + obj.rotation @ r1, obj.translation + obj.rotation @ r2, arc
 
 
-def line_path(muscle_set: OsimMuscleSet, line: Line, poses: dict, coordinates) -> LinePath:
-    """The path of `line` for body poses {body: (R, p)} and coordinate values."""
+def line_path(muscle_set: OsimMuscleSet, line: Line, poses: dict, coordinates,
+              opensim_cache: bool = False) -> LinePath:
+    """The path of `line` for body poses {body: (R, p)} and coordinate values.
+
+    `opensim_cache`: reproduce an artefact of OpenSim 4.6 (the oracle tests use it): a
+    tangent point's position in ground is cached the first time it is asked for
+    (Point::getLocationInGround) and not renewed when a later pass over the wrap objects
+    moves the point (PathWrapPoint::setLocation), so the path's straight segments, the
+    length-change test and the force directions use the first pass's tangent points while
+    the arcs and the wrapping itself use the new ones. Our runs leave it off: the path is
+    then the converged, self-consistent one (it differs only for lines whose tangent points
+    move between passes: Infraspinatus_S/_I, Subscapularis_M, by up to 8 mm)."""
     def where(entry: Entry) -> np.ndarray:
         rotation, origin = poses[entry.body]
         if entry.index >= 0:
             return origin + rotation @ point_location(line.points[entry.index], coordinates)
         return origin + rotation @ entry.local
+
+    cached = {}
+
+    def ground(entry: Entry) -> np.ndarray:
+        if not (opensim_cache and entry.wrap >= 0):
+            return where(entry)
+        key = (entry.wrap, entry.second)
+        if key not in cached:
+            cached[key] = where(entry)
+        return cached[key]
 
     placements = {}
     for name, _, _, _ in line.wraps:
@@ -211,24 +231,25 @@ def line_path(muscle_set: OsimMuscleSet, line: Line, poses: dict, coordinates) -
                     break
                 if code == WRAPPED:
                     rotation, origin = poses[obj.body]
-                    change = (np.linalg.norm(p1 - (origin + rotation @ r1)) + arc
-                              + np.linalg.norm(p2 - (origin + rotation @ r2))
-                              - np.linalg.norm(p1 - p2))
+                    g1, g2 = ground(one), ground(two)
+                    change = (np.linalg.norm(g1 - (origin + rotation @ r1)) + arc
+                              + np.linalg.norm(g2 - (origin + rotation @ r2))
+                              - np.linalg.norm(g1 - g2))
                     if change < smallest:
                         best, smallest = (n + 1, r1, r2, arc), change
             if best is not None:
                 n, r1, r2, arc = best
                 path[n:n] = [Entry(obj.body, r1, wrap=k),
                              Entry(obj.body, r2, wrap=k, second=True, surface=arc)]
-        length = path_length(path, where)
+        length = path_length(path, ground)
         if abs(length - last_length) < CONVERGED_LENGTH:
             break
         last_length = length
         if sweep == 0 and count > 1 and results[0] == NO_WRAP and results[1] == INSIDE:
             order[0], order[1] = 1, 0
             path = [e for e in path if e.wrap != 0]
-    positions = [(e.body, where(e)) for e in path]
-    length = path_length(path, where)
+    positions = [(e.body, ground(e)) for e in path]
+    length = path_length(path, ground)
     return LinePath(positions, length, *humerus_force(positions),
                     moving_terms(line, path, positions, poses))
 
