@@ -6,8 +6,10 @@ import json
 
 import pytest
 
+from tests.osim_model import MODEL_FILE
+
 from components.muscle_controller.osim_import import GROUPS, import_model
-from components.muscle_controller.osim_paths import DATA_FOLDER, MODEL_FILE
+from components.muscle_controller.osim_paths import DATA_FOLDER
 from orchestrator.cli import main
 
 MODEL = MODEL_FILE.read_text(encoding="utf-8")

@@ -27,13 +27,16 @@ import re
 import numpy as np
 import pytest
 
+from tests.osim_model import MODEL_FILE
+
 opensim = pytest.importorskip("opensim")
+opensim.Logger.removeFileSink()     # else loading a model writes opensim.log beside it
 
 from components.muscle_controller.imported_muscles import joint_coordinates  # noqa: E402
 from components.muscle_controller.osim_import import (OUR_BODIES, import_model,  # noqa: E402
                                                       rotation_about)
-from components.muscle_controller.osim_paths import (MODEL_FILE, bundled_muscle_set,  # noqa: E402
-                                                     line_path, load_data)
+from components.muscle_controller.osim_paths import (bundled_muscle_set, line_path,  # noqa: E402
+                                                     load_data)
 
 LENGTH_TOLERANCE = 1e-6      # m
 ANGLE_TOLERANCE = 1e-4       # rad

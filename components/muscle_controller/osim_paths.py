@@ -27,8 +27,6 @@ from .osim_wrap import (AXIAL, HYBRID, INSIDE, MANDATORY, MIDPOINT, NO_WRAP, WRA
                         wrap_cylinder, wrap_ellipsoid, wrap_sphere)
 
 DATA_FOLDER = Path(__file__).resolve().parents[1] / "common" / "data"
-MODEL_FILE = (Path(__file__).resolve().parent / "data" / "opensim"
-              / "ThoracoscapularShoulderModel.osim")     # the source of muscles_seth2019.json
 METHOD_CODES = {"hybrid": HYBRID, "midpoint": MIDPOINT, "axial": AXIAL}
 CONVERGED_LENGTH = 0.0005           # m, OpenSim's stop between wrap passes
 MAX_PASSES = 8
