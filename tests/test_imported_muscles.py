@@ -100,3 +100,23 @@ def test_imported_moments_are_about_the_head_centre():
         np.testing.assert_allclose(np.cross(arm, muscles.directions[:, k]),
                                    muscles.moments[:, k], atol=1e-15)
     assert math.isfinite(muscles.lengths.sum())
+
+
+def test_the_seth2019_scenario_runs_through_the_fmus(tmp_path, built_fmus):
+    """scenarios/abduction_6dof_seth2019.yaml over 0.3 s of its rest: the FMU takes
+    muscle_set = 1 (the anterior deltoid's tone is 1 % of the model's 707.7 N, the default
+    set's 1 % of its own) and every sample's static optimisation is solved (status 0, no
+    fallback)."""
+    from orchestrator.mcap_log import read_log
+    from orchestrator.run import run
+    short = ["experiment.stop_time=0.3"]
+    logs = {}
+    for name in ("abduction_6dof", "abduction_6dof_seth2019"):
+        result = run(f"scenarios/{name}.yaml", short, tmp_path / f"{name}.mcap")
+        assert result.summary.status == "finished"
+        logs[name] = read_log(result.log_path).series("/controller/outputs")[1]
+    seth = logs["abduction_6dof_seth2019"]
+    assert max(seth["qp_status"]) == 0 and max(seth["fallback_count"]) == 0
+    assert min(seth["force_deltoid_anterior"]) >= 0.01 * 707.7 * (1 - 1e-9)
+    assert abs(seth["force_deltoid_anterior"][-1]
+               - logs["abduction_6dof"]["force_deltoid_anterior"][-1]) > 1.0
