@@ -41,21 +41,14 @@ def model_body_poses(muscle_set: OsimMuscleSet, poses: BodyPoses) -> dict:
     geometry = poses.geometry
     seated = geometry.joint_origin_in_scapula + (geometry.joint_axes_in_scapula
                                                  @ geometry.seated_head_in_joint)
+    bases = {"scapula": (np.eye(3), seated),
+             "humerus": (poses.humerus_rotation, poses.head),
+             "thorax": (poses.thorax_rotation, poses.origins["thorax"])}
     placed = {}
-    for body, ours in (("scapula", ("scapula", seated)), ("humerus", ("humerus", None)),
-                       ("thorax", ("thorax", None))):
+    for body, (base_rotation, base_origin) in bases.items():
         mapping = frames[body]
-        rotation = np.array(mapping["rotation"])
-        anchor = np.array(mapping["anchor"])
-        if body == "scapula":
-            base_rotation, base_origin = np.eye(3), seated
-        elif body == "humerus":
-            base_rotation, base_origin = poses.humerus_rotation, poses.head
-        else:     # T in S: the data-thorax rotation of BodyPoses times data -> T
-            base_rotation = poses.thorax_rotation
-            base_origin = poses.origins["thorax"]
-        full = base_rotation @ rotation
-        placed[body] = (full, base_origin - full @ anchor)
+        full = base_rotation @ np.array(mapping["rotation"])
+        placed[body] = (full, base_origin - full @ np.array(mapping["anchor"]))
     clavicle = frames["clavicle"]
     thorax_rotation, thorax_origin = placed["thorax"]
     placed["clavicle"] = (thorax_rotation @ np.array(clavicle["in_thorax_rotation"]),

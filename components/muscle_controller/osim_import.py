@@ -138,10 +138,6 @@ class OsimModel:
             if name not in self.bodies:
                 raise OsimImportError(f"{self.path}: body '{name}' missing (the importer "
                                       f"maps bodies named {', '.join(OUR_BODIES)})")
-        self.frames = {}       # offset frames: name -> (body, R, p)
-        for frame in self.model.iter("PhysicalOffsetFrame"):
-            parent = frame.findtext("socket_parent", "").split("/")[-1]
-            self.frames[frame.get("name") + "@" + parent] = frame
         self.markers = {}
         for marker in self.model.iter("Marker"):
             body = marker.findtext("socket_parent_frame", "").split("/")[-1]
