@@ -30,8 +30,9 @@ def test_forces_are_the_models_and_pcsa_follows_them():
 
 def test_model_frames_land_on_ours():
     """The model's markers, placed by the frame mapping, span our frames: the scapula's
-    TS -> AA along X_S, the humerus's epicondyle midpoint -> GH along Z_H, the thorax's
-    IJ at T's origin; the model's GH centre at our seated head centre."""
+    TS -> AA along X_S, the humerus's epicondyle midpoint -> GH along Z_H; the model's GH
+    centre at our seated head centre; the model's thorax turns relative to the scapula by
+    our rhythm's upward rotation (0.2 rad here) about our upward axis."""
     poses = BodyPoses(GEOMETRY, 0.2, [0.3, 0.1, -0.2], GEOMETRY.seated_head_in_joint)
     placed = model_body_poses(SET, poses)
     markers = {"scapula": {"aa": [-0.0448068836244, 0.00346983559164, 0.01724282181],
@@ -51,8 +52,13 @@ def test_model_frames_land_on_ours():
     shaft = poses.head - middle
     np.testing.assert_allclose(shaft / np.linalg.norm(shaft), poses.humerus_rotation[:, 2],
                                atol=1e-12)
-    rotation, origin = placed["thorax"]
-    np.testing.assert_allclose(origin, poses.origins["thorax"], atol=1e-15)
+    rest = model_body_poses(SET, BodyPoses(GEOMETRY, 0.0, [0.3, 0.1, -0.2],
+                                           GEOMETRY.seated_head_in_joint))
+    turn = placed["thorax"][0] @ rest["thorax"][0].T          # in S
+    angle = math.acos((np.trace(turn) - 1.0) / 2.0)
+    axis = np.array([turn[2, 1] - turn[1, 2], turn[0, 2] - turn[2, 0], turn[1, 0] - turn[0, 1]])
+    assert angle == pytest.approx(0.2, abs=1e-12)
+    np.testing.assert_allclose(axis / np.linalg.norm(axis), [0.0, 1.0, 0.0], atol=1e-12)
 
 
 def test_elevation_coordinate_of_the_model_joint():

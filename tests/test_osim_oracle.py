@@ -194,3 +194,26 @@ def test_the_cache_artefact_matters_only_where_tangent_points_move_between_passe
             assert 1e-3 < worst < 0.01
         else:
             assert worst <= LENGTH_TOLERANCE
+
+
+def test_at_rest_the_thorax_sits_on_the_scapula_as_in_the_model():
+    """Our placement at rest (hanging arm, no upward rotation) puts the model's thorax and
+    clavicle on its scapula exactly as OpenSim's default pose does (the scapulothoracic
+    and sternoclavicular joints at their default coordinates, read from the XML)."""
+    from components.common.motion import HANGING_GH_ANGLES
+    from components.common.shoulder import shoulder_geometry
+    from components.muscle_controller.imported_muscles import model_body_poses
+    from components.muscle_controller.muscles import BodyPoses
+    oracle = Oracle(MODEL_FILE)
+    defaults = {c: oracle.coordinates.get(c).getDefaultValue() for c in COORDINATES}
+    opensim_poses = oracle.set(defaults)
+    geometry = shoulder_geometry(0.032, 0.030)
+    ours = model_body_poses(bundled_muscle_set("seth2019"), BodyPoses(
+        geometry, 0.0, HANGING_GH_ANGLES, geometry.seated_head_in_joint))
+    for body in ("thorax", "clavicle"):
+        relative = []
+        for poses in (opensim_poses, ours):
+            (r_s, p_s), (r_b, p_b) = poses["scapula"], poses[body]
+            relative.append((r_s.T @ r_b, r_s.T @ (p_b - p_s)))
+        np.testing.assert_allclose(relative[0][0], relative[1][0], atol=1e-12)
+        np.testing.assert_allclose(relative[0][1], relative[1][1], atol=1e-12)

@@ -4,8 +4,9 @@ eq. 7 as `muscles.muscle_geometry` gives them for the default set.
 
 The model's body frames are placed by the import's frame mapping: its scapula on S with the
 model's glenohumeral centre at our seated head centre, its humerus on H (so at the head
-centre HH, wherever the head has translated), its thorax on T (through our rhythm: T moves
-relative to S as our scapula rotates) and its clavicle on its thorax. The coordinate the
+centre HH, wherever the head has translated), its thorax on its scapula as in the model at
+rest and from there moved relative to S as our T moves (our rhythm), its clavicle on its
+thorax. The coordinate the
 latissimus points move with (the model's shoulder_elv) is computed from the humerus pose
 relative to the scapula through the model's glenohumeral joint.
 """
@@ -35,6 +36,12 @@ def imported_properties(name: str):
     return max_force / SPECIFIC_TENSION, max_force, share
 
 
+def rest_thorax_in_scapula(geometry):
+    """Our T in S at rest (no upward rotation): (axes, origin)."""
+    rotation = geometry.scapula_orientation(0.0).T
+    return rotation, -rotation @ geometry.scapula_point_in_thorax(np.zeros(3), 0.0)
+
+
 def model_body_poses(muscle_set: OsimMuscleSet, poses: BodyPoses) -> dict:
     """{model body: (R, p)} in S, x_S = R x_body + p."""
     frames = muscle_set.frames
@@ -42,13 +49,21 @@ def model_body_poses(muscle_set: OsimMuscleSet, poses: BodyPoses) -> dict:
     seated = geometry.joint_origin_in_scapula + (geometry.joint_axes_in_scapula
                                                  @ geometry.seated_head_in_joint)
     bases = {"scapula": (np.eye(3), seated),
-             "humerus": (poses.humerus_rotation, poses.head),
-             "thorax": (poses.thorax_rotation, poses.origins["thorax"])}
+             "humerus": (poses.humerus_rotation, poses.head)}
     placed = {}
     for body, (base_rotation, base_origin) in bases.items():
         mapping = frames[body]
         full = base_rotation @ np.array(mapping["rotation"])
         placed[body] = (full, base_origin - full @ np.array(mapping["anchor"]))
+    # the thorax: on the scapula as in the model at rest, then moved as our T moves in S
+    scapula_rotation, scapula_origin = placed["scapula"]
+    thorax = frames["thorax"]
+    rest_rotation = scapula_rotation @ np.array(thorax["in_scapula_rotation"])
+    rest_origin = scapula_origin + scapula_rotation @ np.array(thorax["in_scapula_origin"])
+    rest = rest_thorax_in_scapula(geometry)
+    motion = poses.thorax_rotation @ rest[0].T
+    placed["thorax"] = (motion @ rest_rotation,
+                        poses.origins["thorax"] + motion @ (rest_origin - rest[1]))
     clavicle = frames["clavicle"]
     thorax_rotation, thorax_origin = placed["thorax"]
     placed["clavicle"] = (thorax_rotation @ np.array(clavicle["in_thorax_rotation"]),

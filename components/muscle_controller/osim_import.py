@@ -14,11 +14,13 @@ records how each body frame maps to ours (module `osim_paths` applies it):
   centre (the GH joint's frame on the scapula) is put at our seated head centre;
 * humerus -> H: Z = unit(GH - HU), HU the midpoint of the epicondyle markers (EpL, EpM),
   Y = unit((GH - EL) x (EL - EM)), X = Y x Z, origin the joint centre (our HH);
-* thorax -> T (ISB): from the markers ij, c7, t8, px as our data set builds its thorax
-  frame, origin IJ; the clavicle is placed on the thorax by the model's sternoclavicular
-  joint at its default coordinates and then moves with the thorax. Thorax and clavicle
-  points thus reach the scapula through OUR rhythm (the model's scapulothoracic joint is
-  not used), as the default muscle set's do.
+* thorax: at our rest pose (hanging arm, scapula not rotated) the model's thorax sits on its
+  scapula as the model's scapulothoracic joint puts it at its default coordinates; as our
+  scapula rotates upward, the thorax moves relative to S as our thorax T does (our rhythm).
+  The clavicle is placed on the thorax by the model's sternoclavicular joint at its default
+  coordinates and moves with the thorax (as the default set's clavicle does). Thorax and
+  clavicle points thus keep the model's geometry relative to the scapula at rest and reach
+  the scapula through OUR rhythm.
 
 The lines are grouped into our 11 muscles by name (GROUPS); a muscle's maximal force is the
 sum of its lines' max_isometric_force (the model's values), its PCSA that force over the
@@ -52,8 +54,7 @@ GROUPS = (                      # (our muscle, pattern on the OpenSim muscle nam
     ("pectoralis_major", r"^Pec.*Maj|^PECM"),
     ("latissimus_dorsi", r"^Lat.*Dors|^LAT"),
 )
-MARKERS = {"thorax": ("ij", "c7", "t8", "px"), "scapula": ("aa", "ts", "ai"),
-           "humerus": ("epl", "epm")}
+MARKERS = {"scapula": ("aa", "ts", "ai"), "humerus": ("epl", "epm")}
 WRAP_TYPES = ("WrapSphere", "WrapCylinder", "WrapEllipsoid")
 POINT_TYPES = ("PathPoint", "MovingPathPoint", "ConditionalPathPoint")
 METHODS = ("hybrid", "midpoint", "axial")
@@ -198,15 +199,36 @@ def custom_joint_default(joint, where) -> tuple:
     return rotation, translation
 
 
-def thorax_frame(model: OsimModel) -> tuple:
-    """(R, origin): the model's thorax axes in our T, and IJ in the model's thorax."""
-    ij, c7, t8, px = (model.marker("thorax", m) for m in MARKERS["thorax"])
-    lower = 0.5 * (t8 + px)
-    superior = unit(0.5 * (c7 + ij) - lower)
-    lateral = unit(np.cross(c7 - ij, lower - ij))
-    anterior = np.cross(superior, lateral)
-    axes = np.array([anterior, superior, lateral])     # rows: T axes in the model's thorax
-    return axes, ij
+def scapulothoracic_default(joint, parent, child, where) -> tuple:
+    """Pose (R, p) of the scapula frame in the thorax frame at the joint's default
+    coordinates, for OpenSim's ScapulothoracicJoint (an ellipsoid mobilizer, then the winging
+    pin, then the scapula's joint frame; ScapulothoracicJoint::extendAddToSystem and
+    Simbody's Ellipsoid mobilizer: body-fixed X-Y-Z rotation, the origin at
+    (a n_x, b n_y, c n_z) for its z axis n) or a CustomJoint."""
+    r_parent, p_parent = parent
+    r_child, p_child = child
+    if joint.tag == "CustomJoint":
+        r_joint, p_joint = custom_joint_default(joint, where)
+    elif joint.tag == "ScapulothoracicJoint":
+        q = [float(c.findtext("default_value", "0")) for c in joint.iter("Coordinate")]
+        radii = numbers(joint.findtext("thoracic_ellipsoid_radii_x_y_z"), 3, where)
+        semi = np.array([radii[1], radii[0], radii[2]])       # swizzled as OpenSim does
+        origin = numbers(joint.findtext("scapula_winging_axis_origin", "0 0"), 2, where)
+        direction = float(joint.findtext("scapula_winging_axis_direction", "0"))
+        quarter = rotation_body_xyz([0.0, 0.0, math.pi / 2])
+        r_parent = r_parent @ quarter          # the joint frame turned by pi/2 about z
+        r_mobilizer = rotation_body_xyz(q[:3])
+        p_mobilizer = semi * r_mobilizer[:, 2]
+        axis = np.array([-math.sin(direction), math.cos(direction), 0.0])
+        r_pin = rotation_about(axis, q[3])
+        p_pin = np.array([origin[0], origin[1], 0.0])
+        r_joint = r_mobilizer @ quarter.T @ r_pin
+        p_joint = p_mobilizer + r_mobilizer @ quarter.T @ (p_pin - r_pin @ p_pin)
+    else:
+        raise OsimImportError(f"{where}: joint <{joint.tag}> is not supported (only "
+                              "ScapulothoracicJoint or CustomJoint)")
+    rotation = r_parent @ r_joint @ r_child.T
+    return rotation, p_parent + r_parent @ p_joint - rotation @ p_child
 
 
 def scapula_axes(model: OsimModel) -> np.ndarray:
@@ -347,7 +369,9 @@ def frame_mapping(model: OsimModel) -> dict:
         "scapula", "humerus")
     scapula = scapula_axes(model)
     humerus = humerus_axes(model, gh_in_humerus)
-    thorax, ij = thorax_frame(model)
+    st_joint, st_parent, st_child = model.joint("thorax", "scapula")
+    r_scapula_in_thorax, p_scapula_in_thorax = scapulothoracic_default(
+        st_joint, st_parent, st_child, f"joint '{st_joint.get('name')}'")
     sc_joint, (r_thorax_sc, p_thorax_sc), (r_clavicle_sc, p_clavicle_sc) = model.joint(
         "thorax", "clavicle")
     r_joint, p_joint = custom_joint_default(sc_joint, f"joint '{sc_joint.get('name')}'")
@@ -362,8 +386,12 @@ def frame_mapping(model: OsimModel) -> dict:
                     "note": "p_S = seated HH + rotation (p - anchor)"},
         "humerus": {"ours": "humerus", "rotation": humerus.tolist(),
                     "anchor": gh_in_humerus.tolist(), "note": "p_H = rotation (p - anchor)"},
-        "thorax": {"ours": "thorax", "rotation": thorax.tolist(), "anchor": ij.tolist(),
-                   "note": "p_T = rotation (p - anchor)"},
+        "thorax": {"ours": "thorax",
+                   "in_scapula_rotation": r_scapula_in_thorax.T.tolist(),
+                   "in_scapula_origin": (-r_scapula_in_thorax.T @ p_scapula_in_thorax).tolist(),
+                   "note": "at our rest: p_scapula = in_scapula_rotation p + in_scapula_origin "
+                           "(the scapulothoracic joint at its default coordinates); then the "
+                           "thorax moves relative to S by our rhythm"},
         "clavicle": {"ours": "thorax", "in_thorax_rotation": r_clavicle.tolist(),
                      "in_thorax_origin": p_clavicle.tolist(),
                      "note": "p_thorax = in_thorax_rotation p + in_thorax_origin "
