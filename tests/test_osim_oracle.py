@@ -217,3 +217,49 @@ def test_at_rest_the_thorax_sits_on_the_scapula_as_in_the_model():
             relative.append((r_s.T @ r_b, r_s.T @ (p_b - p_s)))
         np.testing.assert_allclose(relative[0][0], relative[1][0], atol=1e-12)
         np.testing.assert_allclose(relative[0][1], relative[1][1], atol=1e-12)
+
+
+def variant_model(text):
+    """The model with what its muscles do not use: quadrants on its spheres and ellipsoids
+    (each its constrained branch of OpenSim's wrapping) and a conditional via point."""
+    for name, quadrant in (("hhead", "+x"), ("hheadsupraTminor", "-z"), ("deltsca", "-x"),
+                           ("Thorax", "+x"), ("hheadInfra", "-x")):
+        start = text.index(f'name="{name}">')
+        at = text.index("<quadrant>all</quadrant>", start)
+        text = text[:at] + f"<quadrant>{quadrant}</quadrant>" + text[at + 24:]
+    start = text.index('<PathPoint name="DeltoideusScapulaLat10-P2">')
+    end = text.index("</PathPoint>", start) + len("</PathPoint>")
+    point = text[start:end].replace("<PathPoint", "<ConditionalPathPoint").replace(
+        "</PathPoint>", "<socket_coordinate>/jointset/GlenoHumeral/shoulder_elv"
+        "</socket_coordinate><range>0 1.2</range></ConditionalPathPoint>")
+    return text[:start] + point + text[end:]
+
+
+def test_quadrants_and_conditional_points_agree_with_opensim(tmp_path):
+    """A copy of the model with quadrant-constrained spheres and ellipsoids and a
+    conditional via point (active for shoulder_elv <= 1.2 rad): lengths and humerus forces
+    agree with OpenSim's over the 16 abduction and off-abduction poses (same tolerances).
+    Where OpenSim's ellipsoid gives no path (NaN; with deltsca's quadrant +x or -y
+    DeltoideusScapula_P does in every pose), ours must fail alike; with -x none does."""
+    model = tmp_path / "variant.osim"
+    model.write_text(variant_model(MODEL_FILE.read_text(encoding="utf-8")), encoding="utf-8")
+    muscle_set = load_data(import_model(model))
+    oracle = Oracle(model)
+    along, off = poses_list()
+    wrapped_constrained, failed = 0, []
+    for values in along + off:
+        poses = oracle.set(values)
+        for line in muscle_set.lines:
+            ours = line_path(muscle_set, line, poses, {"shoulder_elv": values["shoulder_elv"]},
+                             opensim_cache=True)
+            length, points, _ = oracle.line(line.name)
+            if math.isnan(length):       # OpenSim's ellipsoid fails there: so does ours
+                assert math.isnan(ours.length), line.name
+                failed.append(line.name)
+                continue
+            assert abs(ours.length - length) <= LENGTH_TOLERANCE, line.name
+            application, direction = humerus_force(points)
+            assert np.linalg.norm(ours.application - application) <= LENGTH_TOLERANCE
+            assert np.linalg.norm(np.cross(ours.direction, direction)) <= ANGLE_TOLERANCE
+            wrapped_constrained += len(points) > len(line.points)
+    assert wrapped_constrained > 50 and not failed

@@ -138,8 +138,8 @@ def point_location(point: PathPoint, coordinates) -> np.ndarray:
 def is_active(point: PathPoint, coordinates) -> bool:
     if point.active_range is None:
         return True
-    low, high = point.active_range
-    return low <= coordinates[point.coordinate] <= high
+    low, high = point.active_range            # OpenSim's tolerance of 1e-5
+    return low - 1e-5 <= coordinates[point.coordinate] <= high + 1e-5
 
 
 def wrap_segment(obj: WrapObject, placement, method, start, end, single):
