@@ -100,3 +100,37 @@ def test_default_cache_root_follows_xdg(monkeypatch, tmp_path):
     assert jit.cache_root() == tmp_path / "hht-cosim" / "numba"
     monkeypatch.setenv(jit.CACHE_VARIABLE, str(tmp_path / "elsewhere"))
     assert jit.cache_root() == tmp_path / "elsewhere"
+
+
+FMU_PROBE = textwrap.dedent('''
+    import json, sys, time
+    start = time.perf_counter()
+    sys.path.insert(0, sys.argv[1] + "/resources")
+    from hht_CartilageContact.cartilage_contact import kernels
+    from hht_CartilageContact.cartilage_contact.contact import ContactParameters
+    contact = kernels.CompiledContact(ContactParameters(), 0.004, 9)
+    force = contact((0.0, 0.0, -0.0025), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)).force
+    contact.grid((0.0, 0.0, -0.0025), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    stats = [kernels.evaluate.stats, kernels.pressure_grid.stats]
+    print(json.dumps({"force": force.tolist(), "seconds": time.perf_counter() - start,
+                      "hits": sum(sum(s.cache_hits.values()) for s in stats),
+                      "misses": sum(sum(s.cache_misses.values()) for s in stats)}))
+''')
+
+
+def test_fmu_extracted_twice_compiles_once(built_fmus, tmp_path):
+    """fmpy extracts the FMU into two new folders; the second process loads every kernel."""
+    from fmpy import extract
+    fmu = built_fmus / "CartilageContact.fmu"
+    env = {**os.environ, jit.CACHE_VARIABLE: str(tmp_path / "cache")}
+    env.pop(jit.DISABLE_VARIABLE, None)
+    runs = []
+    for _ in range(2):
+        folder = extract(str(fmu), unzipdir=str(tmp_path / f"extract_{len(runs)}"))
+        output = subprocess.run([sys.executable, "-c", FMU_PROBE, folder], env=env,
+                                capture_output=True, text=True, check=True).stdout
+        runs.append(json.loads(output.strip().splitlines()[-1]))
+    assert runs[0]["misses"] == 2 and runs[0]["hits"] == 0
+    assert runs[1]["misses"] == 0 and runs[1]["hits"] == 2
+    assert runs[1]["force"] == runs[0]["force"] and runs[0]["force"][2] > 0.0
+    print(f"contact kernels: cold {runs[0]['seconds']:.1f} s, warm {runs[1]['seconds']:.1f} s")

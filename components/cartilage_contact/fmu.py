@@ -1,7 +1,9 @@
 """CartilageContact FMU: a thin pythonfmu slave over `contact.evaluate_contact` (eq. 5).
 
 Ports, units and names follow DESIGN §3. Every output is a direct function of the inputs
-(no internal state), so the outputs are recomputed whenever an input changes.
+(no internal state), so the outputs are recomputed whenever an input changes. They come
+from the compiled kernels of `kernels.py` (equal to the numpy reference to rounding); the
+pressure grid only when one of its outputs is read.
 """
 from __future__ import annotations
 
@@ -10,7 +12,8 @@ from dataclasses import fields
 from pythonfmu.enums import Fmi2Status
 
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from .contact import ContactParameterError, ContactParameters, PressureGrid, evaluate_contact
+from .contact import ContactParameterError, ContactParameters
+from .kernels import CompiledContact
 
 AXES = "xyz"
 GRID_SIZE = 9
@@ -26,6 +29,8 @@ def grid_name(row: int, column: int) -> str:
 
 
 GRID_NAMES = tuple(grid_name(i, j) for i in range(GRID_SIZE) for j in range(GRID_SIZE))
+GRID_SET = frozenset(GRID_NAMES)
+GRID_INPUTS = POSITION + VELOCITY + ANGULAR_VELOCITY
 STIFFNESS = tuple(f"contact_stiffness_{a}{b}" for a in AXES for b in AXES)
 DAMPING = tuple(f"contact_damping_{a}{b}" for a in AXES for b in AXES)
 
@@ -108,15 +113,18 @@ class CartilageContact(ComponentSlave):
             raise ComponentError(error.parameter, str(error).split(": ", 1)[1]) from None
         if not parameters["pressure_grid_spacing"] > 0.0:
             raise ComponentError("pressure_grid_spacing", "must be > 0")
-        self.pressure_grid = PressureGrid(self.contact, parameters["pressure_grid_spacing"],
-                                          GRID_SIZE)
+        self.compiled = CompiledContact(self.contact, parameters["pressure_grid_spacing"],
+                                        GRID_SIZE)
+        self.grid_references = frozenset(vr for vr, name in self.real_names.items()
+                                         if name in GRID_SET)
+        self.grid_inputs = None                  # the inputs the grid values are for
         self.warned_overcompressed = False
 
     def compute_outputs(self, inputs):
         position = [inputs[n] for n in POSITION]
         velocity = [inputs[n] for n in VELOCITY]
         omega = [inputs[n] for n in ANGULAR_VELOCITY]
-        state = evaluate_contact(self.contact, position, velocity, omega)
+        state = self.compiled(position, velocity, omega)
         outputs = {
             "contact_area": state.contact_area, "peak_pressure": state.peak_pressure,
             "peak_strain": state.peak_strain, "contact_point_count": state.contact_point_count,
@@ -130,9 +138,31 @@ class CartilageContact(ComponentSlave):
             outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
         outputs.update(zip(STIFFNESS, state.stiffness.ravel().tolist()))
         outputs.update(zip(DAMPING, state.damping.ravel().tolist()))
-        outputs.update(zip(GRID_NAMES, self.pressure_grid(position, velocity, omega).ravel()
-                           .tolist()))
         return outputs
+
+    def _update_grid(self):
+        """The pressure grid outputs for the current inputs, if not computed for them yet."""
+        inputs = tuple(self.values[name] for name in GRID_INPUTS)
+        if inputs != self.grid_inputs:
+            grid = self.compiled.grid(inputs[0:3], inputs[3:6], inputs[6:9])
+            self.values.update(zip(GRID_NAMES, grid.ravel().tolist()))
+            self.grid_inputs = inputs
+
+    def _read_grid(self):
+        self._refresh_if_stale()
+        if self.configured and self.failure is None:
+            self._guarded("pressure grid", self._update_grid)
+
+    def get_real(self, vrs):
+        self._refresh_if_stale()
+        if self.configured and not self.grid_references.isdisjoint(vrs):
+            self._read_grid()
+        return super().get_real(vrs)
+
+    def _read(self, name):
+        if name in GRID_SET:
+            self._read_grid()
+        return super()._read(name)
 
     def advance(self, time, step):
         overcompressed = self.values["overcompressed"]
@@ -147,3 +177,4 @@ class CartilageContact(ComponentSlave):
 
     def restore_internal_state(self, state):
         self.warned_overcompressed = state["warned_overcompressed"]
+        self.grid_inputs = None                  # the restored grid values may be stale
