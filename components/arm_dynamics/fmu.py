@@ -1,6 +1,8 @@
 """ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
 
-Inputs: the muscle wrench (held over a step) and the contact wrench with its Jacobians
+The sub-steps run through the compiled kernels (`kernels.py`; the numpy `plant` and
+`integrator` are their reference). Inputs: the muscle wrench (held over a step) and the
+contact wrench with its Jacobians
 (DESIGN §3; left unconnected the Jacobians read 0 and the wrench is held). Outputs depend on
 the state only, except the 3-DOF joint reaction, which depends on the muscle force.
 """
@@ -97,7 +99,7 @@ class ArmDynamics(ComponentSlave):
         self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
                                       bool(p["translations_locked"]), p["relative_tolerance"],
                                       p["absolute_tolerance"], p["max_substep"],
-                                      INTEGRATORS[p["integrator"]])
+                                      INTEGRATORS[p["integrator"]], compiled=True)
         self.seated = geometry.seated_head_in_joint
         state = np.zeros(12)
         state[:3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]

@@ -83,6 +83,7 @@ class PlantSettings:
     absolute_tolerance: float = 1e-10
     max_substep: float = 1e-3
     integrator: str = "rkf45"          # or "rosenbrock23"
+    compiled: bool = False             # advance through kernels.py (same arithmetic)
 
 
 class ArmPlant:
@@ -94,6 +95,9 @@ class ArmPlant:
         self.time = 0.0
         self.substep = settings.max_substep
         self.stats = IntegrationStats()
+        if settings.compiled:
+            from . import kernels          # numba only where the compiled path is asked for
+            self.kernels, self.model = kernels, kernels.pack(settings)
 
     def base(self, time):
         settings = self.settings
@@ -164,10 +168,17 @@ class ArmPlant:
     def advance(self, step: float, loads: StepLoads):
         """Integrate over [time, time + step] with adaptive sub-steps."""
         settings = self.settings
-        self.state, self.substep = integrate(
-            self.method(loads), self.time, self.state, self.time + step, self.substep,
-            settings.relative_tolerance, settings.absolute_tolerance, settings.max_substep,
-            self.stats)
+        if settings.compiled:
+            self.state, self.substep = self.kernels.advance(
+                self.model, self.kernels.pack_loads(loads),
+                settings.integrator == "rosenbrock23", self.time, self.state,
+                self.time + step, self.substep, settings.relative_tolerance,
+                settings.absolute_tolerance, settings.max_substep, self.stats)
+        else:
+            self.state, self.substep = integrate(
+                self.method(loads), self.time, self.state, self.time + step, self.substep,
+                settings.relative_tolerance, settings.absolute_tolerance,
+                settings.max_substep, self.stats)
         self.time += step
 
     def reaction(self, loads: StepLoads):
