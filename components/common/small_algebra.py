@@ -1,10 +1,8 @@
 """Dense algebra on small matrices (3 x 3 to 12 x 12) for the compiled kernels.
 
-Plain loops instead of numpy's `@`, `solve` and `inv` inside numba: each numpy call
-compiles a BLAS/LAPACK wrapper per shape and layout (the arm's kernels took 25 s to
-compile with them, and calling BLAS for a 3 x 3 product costs more than the product).
-The LU factorisation is Doolittle's with partial pivoting, as LAPACK's getrf; results
-agree with numpy's to rounding.
+Plain loops instead of numpy's `@` inside numba (a BLAS call costs more than a 3 x 3
+product); results agree with numpy's to rounding. Linear solves stay numpy's
+(`np.linalg.solve`, LAPACK's gesv, as the numpy reference).
 """
 from __future__ import annotations
 
@@ -73,52 +71,6 @@ def mtv(a, x):
         for i in range(a.shape[1]):
             out[i] += a[p, i] * x[p]
     return out
-
-
-@njit
-def lu_factor(a):
-    """(LU, pivots) of square `a` (a copy), row pivoting; LU[k, k] == 0 when singular."""
-    lu = a.copy()
-    n = lu.shape[0]
-    pivots = np.arange(n)
-    for k in range(n):
-        best = k
-        for i in range(k + 1, n):
-            if abs(lu[i, k]) > abs(lu[best, k]):
-                best = i
-        if best != k:
-            for j in range(n):
-                lu[k, j], lu[best, j] = lu[best, j], lu[k, j]
-            pivots[k], pivots[best] = pivots[best], pivots[k]
-        if lu[k, k] != 0.0:
-            for i in range(k + 1, n):
-                lu[i, k] /= lu[k, k]
-                factor = lu[i, k]
-                for j in range(k + 1, n):
-                    lu[i, j] -= factor * lu[k, j]
-    return lu, pivots
-
-
-@njit
-def lu_solve(lu, pivots, b):
-    """x of a x = b (b of shape (n,) or (n, m)) from `lu_factor(a)`."""
-    n = lu.shape[0]
-    x = b[pivots].copy()
-    for i in range(n):
-        for p in range(i):
-            x[i] -= lu[i, p] * x[p]
-    for i in range(n - 1, -1, -1):
-        for p in range(i + 1, n):
-            x[i] -= lu[i, p] * x[p]
-        x[i] /= lu[i, i]
-    return x
-
-
-@njit
-def solve(a, b):
-    """x of a x = b."""
-    lu, pivots = lu_factor(a)
-    return lu_solve(lu, pivots, b)
 
 
 # 3-vectors as tuples (no allocation) and element-wise combinations of arrays as loops
