@@ -4,15 +4,17 @@ Each FMU bundles its component package and the shared `common` package under a
 project-unique top-level package `hht_<ModelIdentifier>` (two pythonfmu FMUs in one host
 share one interpreter, so two FMUs with the same module name would silently share it).
 A component is rebuilt only when the hash of its sources (and of pythonfmu's version)
-differs from the one recorded inside the existing FMU. The result is checked with fmpy's
-validation; a failure names the component and the cause.
+differs from the one recorded inside the existing FMU. The Python files are shipped with
+their bytecode (`add_bytecode`). The result is checked with fmpy's validation; a failure
+names the component and the cause.
 """
 from __future__ import annotations
 
+import ast
 import hashlib
-import importlib
-import inspect
+import importlib.util
 import json
+import py_compile
 import shutil
 import sys
 import tempfile
@@ -66,19 +68,25 @@ class Component:
         return self.fmu_directory / f"{self.model_identifier}.fmu"
 
 
+def slave_classes(script: Path) -> list[str]:
+    """Names of the classes `script` defines with ComponentSlave as a direct base, read from
+    its syntax tree (nothing is imported: the host does not load the components' physics,
+    numba or cvxpy just to find them)."""
+    tree = ast.parse(script.read_text(encoding="utf-8"), filename=str(script))
+    return [node.name for node in tree.body if isinstance(node, ast.ClassDef)
+            and any((base.id if isinstance(base, ast.Name) else getattr(base, "attr", None))
+                    == "ComponentSlave" for base in node.bases)]
+
+
 def discover() -> list[Component]:
     """Every components/<folder>/fmu.py defining one ComponentSlave subclass."""
-    from components.common.fmi_adapter import ComponentSlave
     found = []
     for script in sorted(COMPONENTS.glob("*/fmu.py")):
-        module = importlib.import_module(f"components.{script.parent.name}.fmu")
-        slaves = [obj for _, obj in inspect.getmembers(module, inspect.isclass)
-                  if issubclass(obj, ComponentSlave) and obj is not ComponentSlave
-                  and obj.__module__ == module.__name__]
+        slaves = slave_classes(script)
         if len(slaves) != 1:
             raise BuildError(f"{script.parent.name}: fmu.py must define exactly one "
                              f"ComponentSlave subclass, found {len(slaves)}")
-        found.append(Component(script.parent.name, slaves[0].__name__))
+        found.append(Component(script.parent.name, slaves[0]))
     return found
 
 
@@ -119,6 +127,24 @@ def stage(component: Component, staging: Path) -> Path:
     return script
 
 
+def add_bytecode(fmu: Path) -> None:
+    """Compile the FMU's Python files into __pycache__ beside them, inside the archive
+    (pythonfmu leaves __pycache__ out). Hash-checked .pyc files: valid in whatever folder
+    fmpy extracts the FMU to, where timestamps would not match; ignored by another
+    Python version."""
+    with tempfile.TemporaryDirectory(prefix="hht_bytecode_") as temporary, \
+            zipfile.ZipFile(fmu, "a") as archive:
+        for name in archive.namelist():
+            if name.startswith("resources/") and name.endswith(".py"):
+                source = Path(temporary) / name
+                source.parent.mkdir(parents=True, exist_ok=True)
+                source.write_bytes(archive.read(name))
+                compiled = py_compile.compile(
+                    str(source), dfile=name, doraise=True,
+                    invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH)
+                archive.write(compiled, importlib.util.cache_from_source(name))
+
+
 def build_component(component: Component, force: bool = False) -> bool:
     """Build one FMU if its sources changed; return True when it was (re)built."""
     digest = source_hash(component)
@@ -139,6 +165,8 @@ def build_component(component: Component, force: bool = False) -> bool:
         except Exception as error:  # noqa: BLE001 - reported with the component's name
             raise BuildError(f"{component.model_identifier}: pythonfmu build failed: "
                              f"{error}") from error
+        else:
+            add_bytecode(output)
         finally:
             for name in list(sys.modules):
                 if name == script.stem or name.startswith(f"hht_{component.model_identifier}"):

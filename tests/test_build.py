@@ -27,3 +27,21 @@ def test_a_failing_build_names_the_component(tmp_path, monkeypatch):
     with pytest.raises(BuildError, match="NoSuchSlave: pythonfmu build failed"):
         build_component(broken, force=True)
     assert not list(tmp_path.iterdir())
+
+
+def test_fmu_ships_bytecode_valid_after_extraction(built_fmus, tmp_path):
+    """The sources load from the FMU's hash-checked .pyc files in a fresh extraction folder
+    (python -v names where each code object came from); nothing is compiled or written."""
+    import subprocess
+    import sys
+    from fmpy import extract
+    folder = extract(str(built_fmus / "CartilageContact.fmu"), unzipdir=str(tmp_path / "x"))
+    result = subprocess.run(
+        [sys.executable, "-v", "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
+         "import hht_CartilageContact.cartilage_contact.fmu", f"{folder}/resources"],
+        capture_output=True, text=True, check=True, env={"HHT_NO_JIT": "1", "PATH": ""})
+    ours = [line for line in result.stderr.splitlines()
+            if "code object from" in line and "hht_CartilageContact" in line]
+    assert len(ours) >= 8
+    assert all("__pycache__" in line and line.endswith(".pyc'") for line in ours), ours
+    assert "# wrote" not in result.stderr
