@@ -43,6 +43,7 @@ class ControllerSettings:
     axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
     elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
     pcsa_scale: tuple = (1.0,) * len(MUSCLES)   # per muscle: PCSA (E of eq. 13) and f_max
+    compiled: bool = False                    # muscle paths through kernels.py (same maps)
 
 
 @dataclass
@@ -69,6 +70,11 @@ class ComputedTorqueController:
                                      settings.elevation_plane)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
+        if settings.compiled:
+            from .kernels import CompiledMuscles      # numba only where it is asked for
+            self.muscles = CompiledMuscles(settings.geometry, self.share)
+        else:
+            self.muscles = lambda *pose: muscle_geometry(settings.geometry, *pose, self.share)
 
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
@@ -100,7 +106,7 @@ class ComputedTorqueController:
                                     np.asarray(contact_moment, float))
         torque = (mass_matrix @ acceleration + bias - contact)[:3]
 
-        muscles = muscle_geometry(settings.geometry, beta[0], q[:3], q[3:6], self.share)
+        muscles = self.muscles(beta[0], q[:3], q[3:6])
         joint = kinematics.base.joint_orientation
         rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
         moment_map = rotation_map @ muscles.moment_map                    # W_g (3 x 11)

@@ -83,7 +83,7 @@ class MuscleController(ComponentSlave):
             bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
             p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
             p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"],
-            tuple(p[name] for name in PCSA_SCALES)))
+            tuple(p[name] for name in PCSA_SCALES), compiled=True))
         self.controller.optimization.max_force *= p["max_force_scale"]
         self.command = None
         self.time = 0.0

@@ -1,0 +1,64 @@
+"""Compiled muscle paths (components/muscle_controller/kernels.py) against the numpy
+reference (`muscles.muscle_geometry`, `wrapping`; paper eq. 7) over the poses of the paper
+run (0-150 deg: single wraps on and off, the latissimus double wrap), and off it.
+
+Tolerance: 1e-12 of each quantity's largest magnitude (seen: ~7e-16).
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from components.common.rigid_body import ArmInertia
+from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
+from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
+from components.muscle_controller.kernels import CompiledMuscles
+from components.muscle_controller.muscles import muscle_geometry, muscle_properties
+
+STATES = np.load(Path(__file__).parent / "data" / "paper_run_states.npz")
+GEOMETRY = shoulder_geometry(0.032, 0.030)
+PROFILE = AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5)
+SHARE = muscle_properties()[2]
+MAPS = ("lengths", "directions", "moments", "force_map", "moment_map")
+
+
+def assert_same(reference, compiled):
+    for name in MAPS:
+        expected, actual = getattr(reference, name), getattr(compiled, name)
+        assert np.max(np.abs(actual - expected)) <= 1e-12 * np.max(np.abs(expected)), name
+
+
+def test_compiled_paths_equal_the_reference_over_the_paper_run():
+    compiled = CompiledMuscles(GEOMETRY, SHARE)
+    for time, row in zip(STATES["time"], STATES["controller_inputs"]):
+        pose = (PROFILE.scapula(time)[0], row[0:3], row[6:9])
+        assert_same(muscle_geometry(GEOMETRY, *pose, SHARE), compiled(*pose))
+
+
+@pytest.mark.parametrize("angles", [(0.3, 0.4, 1.2), (2.2, -0.3, -0.9), (1.0, 0.1, 2.5),
+                                    (0.0, 0.0, 0.0)])
+def test_compiled_paths_off_the_run(angles):
+    """Axial rotations far beyond the run's (wraps lifting off and wrapping further) and a
+    head 2 mm off its seat."""
+    compiled = CompiledMuscles(GEOMETRY, SHARE)
+    translation = GEOMETRY.seated_head_in_joint + np.array([1e-3, -2e-3, 0.5e-3])
+    pose = (0.2, np.array(angles), translation)
+    assert_same(muscle_geometry(GEOMETRY, *pose, SHARE), compiled(*pose))
+
+
+def test_compiled_controller_commands_equal_the_reference():
+    """Whole samples (feedforward, paths, DAQP) from the run's inputs: the same QP status,
+    muscle forces to 1e-12 of the largest (seen: 1.2e-15)."""
+    settings = ControllerSettings(GEOMETRY, ArmInertia(), PROFILE, min_activation=0.01,
+                                  rate_filter_time_constant=0.05,
+                                  axial_rotation_per_elevation=-0.2)
+    reference = ComputedTorqueController(settings)
+    compiled = ComputedTorqueController(ControllerSettings(**{**settings.__dict__,
+                                                              "compiled": True}))
+    for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::10]:
+        q, rates = np.r_[row[0:3], row[6:9]], np.r_[row[3:6], row[9:12]]
+        expected, actual = (controller.command(time, q, rates, row[12:15], row[15:18])
+                            for controller in (reference, compiled))
+        assert actual.status == expected.status
+        assert np.max(np.abs(actual.forces - expected.forces)) <= \
+            1e-12 * np.max(np.abs(expected.forces))
