@@ -62,3 +62,26 @@ def test_compiled_controller_commands_equal_the_reference():
         assert actual.status == expected.status
         assert np.max(np.abs(actual.forces - expected.forces)) <= \
             1e-12 * np.max(np.abs(expected.forces))
+
+
+@pytest.mark.parametrize("plane", [0, 1, 2])
+def test_compiled_desired_motion_and_feedforward_equal_the_reference(plane):
+    """q_rd, q'_rd, q''_rd (eq. 12) for each elevation plane over the run's times, and the
+    feedforward torque of eqs. 9-10 from the run's inputs, to 1e-12 of their scale."""
+    settings = ControllerSettings(GEOMETRY, ArmInertia(), PROFILE, elevation_plane=plane,
+                                  axial_rotation_per_elevation=-0.2)
+    reference = ComputedTorqueController(settings)
+    compiled = ComputedTorqueController(ControllerSettings(**{**settings.__dict__,
+                                                              "compiled": True}))
+    command = np.array([0.3, -0.1, 0.2])
+    for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::3]:
+        for expected, actual in zip(reference.desired(time), compiled.desired(time)):
+            assert np.max(np.abs(actual - expected)) <= 1e-12 * max(np.max(np.abs(expected)),
+                                                                    1e-300)
+        q, rates = np.r_[row[0:3], row[6:9]], np.r_[row[3:6], row[9:12]]
+        expected_torque, expected_map, _, _ = reference.reference_feedforward(
+            time, q, rates, row[12:15], row[15:18], command)
+        torque, rotation_map, _ = compiled.feedforward.torque(time, q, rates, row[12:15],
+                                                              row[15:18], command)
+        assert np.max(np.abs(torque - expected_torque)) <= 1e-12 * np.max(np.abs(row[12:15]))
+        assert np.max(np.abs(rotation_map - expected_map)) <= 1e-15

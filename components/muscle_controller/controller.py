@@ -70,9 +70,12 @@ class ComputedTorqueController:
                                      settings.elevation_plane)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
+        self.feedforward = None
         if settings.compiled:
-            from .kernels import CompiledMuscles      # numba only where it is asked for
+            from .kernels import CompiledFeedforward, CompiledMuscles   # numba only if asked
             self.muscles = CompiledMuscles(settings.geometry, self.share)
+            self.feedforward = CompiledFeedforward(settings)
+            self.desired = self.feedforward.desired
         else:
             self.muscles = lambda *pose: muscle_geometry(settings.geometry, *pose, self.share)
 
@@ -97,6 +100,24 @@ class ComputedTorqueController:
         measured = self.feedback_rates(time, q_rate[:3])
         v = accelerations - 2.0 * gain * (measured - rates) - gain ** 2 * (q[:3] - angles)
 
+        if self.feedforward is not None and not settings.stability_constraint:
+            torque, rotation_map, upward_rotation = self.feedforward.torque(
+                time, q, q_rate, contact_force, contact_moment, v)
+            muscles, cone = self.muscles(upward_rotation, q[:3], q[3:6]), None
+        else:
+            torque, rotation_map, muscles, cone = self.reference_feedforward(
+                time, q, q_rate, contact_force, contact_moment, v)
+        moment_map = rotation_map @ muscles.moment_map                        # W_g (3 x 11)
+        solution = self.optimization.solve(moment_map, torque, cone)
+        return Command(solution.forces, muscles.force_map @ solution.forces,
+                       muscles.moment_map @ solution.forces, angles,
+                       float(np.linalg.norm(q[:3] - angles)), solution.status,
+                       solution.torque_residual, solution.solve_time)
+
+    def reference_feedforward(self, time, q, q_rate, contact_force, contact_moment, v):
+        """Eqs. 9-10 and 7 in numpy: (rotation torque, E_T^T R_TJ, muscle geometry, the
+        stability cone of the 3-DOF comparator or None)."""
+        settings = self.settings
         beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
         kinematics = arm_kinematics(settings.geometry, settings.inertia,
                                     base_motion(settings.geometry, *beta), q, q_rate)
@@ -109,7 +130,6 @@ class ComputedTorqueController:
         muscles = self.muscles(beta[0], q[:3], q[3:6])
         joint = kinematics.base.joint_orientation
         rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
-        moment_map = rotation_map @ muscles.moment_map                    # W_g (3 x 11)
         cone = None
         if settings.stability_constraint:
             com_acceleration = kinematics.com_jacobian @ acceleration + kinematics.com_bias
@@ -117,8 +137,4 @@ class ComputedTorqueController:
             offset = -joint.T @ (settings.inertia.mass * (com_acceleration - gravity))
             cone = stability_cone(offset, muscles.force_map, settings.cone_tangent_anterior,
                                   settings.cone_tangent_superior)
-        solution = self.optimization.solve(moment_map, torque, cone)
-        return Command(solution.forces, muscles.force_map @ solution.forces,
-                       muscles.moment_map @ solution.forces, angles,
-                       float(np.linalg.norm(q[:3] - angles)), solution.status,
-                       solution.torque_residual, solution.solve_time)
+        return torque, rotation_map, muscles, cone

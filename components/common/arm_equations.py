@@ -1,0 +1,232 @@
+"""The arm's equations of motion compiled (paper eqs. 1-4, 6): M, Q - h and the maps of
+the contact wrench at (t, q, q'), shared by the arm's sub-steps and the controller's
+feedforward (numba kernels).
+
+The same arithmetic as the numpy reference (`rigid_body`, `shoulder`, `arm_dynamics.plant`),
+which stays the readable definition and the tests' oracle: results agree to rounding. The
+model is packed once into one float array (`pack`), a step's loads into another
+(`pack_loads`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import njit
+from .shoulder import DE_GROOT_BRAND_SLOPE, INMAN, INMAN_REST, INMAN_ROUNDING, INMAN_START
+
+# packed model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (S), AC (T), upward axis (T),
+# inertia, profile, flags
+SCAPULA_REST, HUMERUS_REST, JOINT_AXES, LEVER, PIVOT, UPWARD = 0, 9, 18, 27, 30, 33
+MASS, COM_DISTANCE, INERTIA, GRAVITY = 36, 37, 38, 41
+FINAL_ELEVATION, DURATION, RHYTHM, START_TIME, SCAPULA_MOVES, LOCKED = 42, 43, 44, 45, 46, 47
+MODEL_SIZE = 48
+# packed loads: muscle F, M, contact F, M, K, D (row-major), r0, v0, coupled
+(MUSCLE_FORCE, MUSCLE_MOMENT, CONTACT_FORCE, CONTACT_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
+ COUPLED, LOADS_SIZE) = 0, 3, 6, 9, 12, 21, 30, 33, 36, 37
+
+
+def pack(geometry, inertia, profile, scapula_moves: bool = True,
+         translations_locked: bool = False) -> np.ndarray:
+    """The arm model (`shoulder.ShoulderGeometry`, `rigid_body.ArmInertia`,
+    `shoulder.AbductionProfile`) as the kernels' model array."""
+    model = np.zeros(MODEL_SIZE)
+    model[SCAPULA_REST:SCAPULA_REST + 9] = geometry.scapula_rest_in_thorax.ravel()
+    model[HUMERUS_REST:HUMERUS_REST + 9] = geometry.humerus_rest_in_scapula.ravel()
+    model[JOINT_AXES:JOINT_AXES + 9] = geometry.joint_axes_in_scapula.ravel()
+    model[LEVER:LEVER + 3] = geometry.joint_origin_from_pivot
+    model[PIVOT:PIVOT + 3] = geometry.pivot_in_thorax
+    model[UPWARD:UPWARD + 3] = geometry.upward_axis_in_thorax
+    model[MASS], model[COM_DISTANCE] = inertia.mass, inertia.center_of_mass_distance
+    model[INERTIA:INERTIA + 3], model[GRAVITY] = inertia.inertia, inertia.gravity
+    model[FINAL_ELEVATION], model[DURATION] = profile.final_elevation, profile.duration
+    model[RHYTHM], model[START_TIME] = profile.rhythm, profile.start_time
+    model[SCAPULA_MOVES] = float(scapula_moves)
+    model[LOCKED] = float(translations_locked)
+    return model
+
+
+def pack_loads(loads) -> np.ndarray:
+    """`arm_dynamics.plant.StepLoads` as the kernels' loads array."""
+    packed = np.empty(LOADS_SIZE)
+    for start, value in ((MUSCLE_FORCE, loads.muscle_force), (MUSCLE_MOMENT, loads.muscle_moment),
+                         (CONTACT_FORCE, loads.contact_force),
+                         (CONTACT_MOMENT, loads.contact_moment),
+                         (STIFFNESS, np.ravel(loads.contact_stiffness)),
+                         (DAMPING, np.ravel(loads.contact_damping)),
+                         (POINT, loads.head_position), (RATE, loads.head_velocity)):
+        packed[start:start + len(value)] = value
+    packed[COUPLED] = float(loads.coupled)
+    return packed
+
+
+@njit(inline="always")
+def vector3(values, start):
+    return np.array([values[start], values[start + 1], values[start + 2]])
+
+
+@njit(inline="always")
+def cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+@njit
+def matrix3(values, start):
+    """The row-major 3 x 3 matrix at values[start:start + 9]."""
+    matrix = np.empty((3, 3))
+    for k in range(9):
+        matrix[k // 3, k % 3] = values[start + k]
+    return matrix
+
+
+@njit
+def skew(a):
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+
+
+@njit
+def rotation_x(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+@njit
+def rotation_y(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@njit
+def rotation_z(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@njit
+def softplus(x):
+    return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
+
+
+@njit
+def elevation(model, time):
+    """`AbductionProfile.elevation`: HT(t), HT', HT''."""
+    duration = model[DURATION]
+    tau = min(max((time - model[START_TIME]) / duration, 0.0), 1.0)
+    shape = math.pow(tau, 3.0) * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+    rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / duration
+    curvature = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / duration ** 2
+    final = model[FINAL_ELEVATION]
+    return final * shape, final * rate, final * curvature
+
+
+@njit
+def scapula_rotation(model, elevation):
+    """`shoulder.scapula_rotation`: beta(HT) and its first two derivatives."""
+    if model[RHYTHM] == INMAN:
+        x = (elevation - INMAN_START) / INMAN_ROUNDING
+        sigmoid = 1.0 / (1.0 + math.exp(-x)) if x > -700.0 else 0.0
+        return (INMAN_ROUNDING * (softplus(x) - INMAN_REST) / 3.0, sigmoid / 3.0,
+                sigmoid * (1.0 - sigmoid) / (3.0 * INMAN_ROUNDING))
+    return DE_GROOT_BRAND_SLOPE * elevation, DE_GROOT_BRAND_SLOPE, 0.0
+
+
+@njit
+def scapula_motion(model, time):
+    """`AbductionProfile.scapula`: beta(t), beta', beta'' (0 when the scapula is fixed)."""
+    if model[SCAPULA_MOVES] == 0.0:
+        return 0.0, 0.0, 0.0
+    ht, rate, curvature = elevation(model, time)
+    beta, slope, bend = scapula_rotation(model, ht)
+    return beta, slope * rate, bend * rate ** 2 + slope * curvature
+
+
+@njit
+def dynamics(model, loads, time, state):
+    """M, Q (of the muscle and contact wrench of `loads`), h, the contact force, J_p, J_w
+    and R_TJ at (t, y) (`rigid_body.arm_kinematics`, `equations_of_motion`,
+    `generalized_force`), written as the reference is: its products go through BLAS, so do
+    these (a last-bit difference in q'' grows along a closed-loop run)."""
+    beta, beta_rate, beta_acceleration = scapula_motion(model, time)
+    # base motion (rigid_body.base_motion)
+    scapula = matrix3(model, SCAPULA_REST) @ rotation_y(-beta)
+    lever = scapula @ vector3(model, LEVER)
+    origin_acceleration_axis = vector3(model, UPWARD)
+    omega_base = beta_rate * origin_acceleration_axis
+    omega_base_dot = beta_acceleration * origin_acceleration_axis
+    origin_velocity = cross(omega_base, lever)
+    joint = scapula @ matrix3(model, JOINT_AXES)
+    origin_acceleration = cross(omega_base_dot, lever) + cross(omega_base, origin_velocity)
+    # humerus orientation (rigid_body.humerus_orientation)
+    first = rotation_y(-state[0])
+    second = first @ rotation_x(state[1])
+    orientation_s = second @ matrix3(model, HUMERUS_REST) @ rotation_z(state[2])
+    u1 = np.array([0.0, -1.0, 0.0])
+    u2 = first @ np.array([1.0, 0.0, 0.0])
+    u3 = orientation_s[:, 2]
+    # kinematics (rigid_body.arm_kinematics)
+    columns = np.empty((3, 3))
+    columns[0], columns[1], columns[2] = u1, u2, u3
+    e_matrix = scapula @ columns.T
+    r0, r1, r2 = state[6], state[7], state[8]
+    relative_omega = scapula @ (r0 * u1 + r1 * u2 + r2 * u3)
+    omega = omega_base + relative_omega
+    relative_bias_s = r1 * cross(r0 * u1, u2) + r2 * cross(r0 * u1 + r1 * u2, u3)
+    angular_bias = (omega_base_dot + cross(omega_base, relative_omega)
+                    + scapula @ relative_bias_s)
+    position, velocity = vector3(state, 3), vector3(state, 9)
+    head_offset = joint @ position
+    head_rate = joint @ velocity
+    head_bias = (origin_acceleration + cross(omega_base_dot, head_offset)
+                 + cross(omega_base, cross(omega_base, head_offset))
+                 + 2.0 * cross(omega_base, head_rate))
+    humerus = scapula @ orientation_s
+    com_offset = humerus @ np.array([0.0, 0.0, -model[COM_DISTANCE]])
+    com_bias = head_bias + cross(angular_bias, com_offset) + cross(omega, cross(omega,
+                                                                                com_offset))
+    rotation_jacobian = np.zeros((3, 6))
+    rotation_jacobian[:, :3] = e_matrix
+    head_jacobian = np.zeros((3, 6))
+    head_jacobian[:, 3:] = joint
+    com_jacobian = head_jacobian - skew(com_offset) @ rotation_jacobian
+    # equations of motion (rigid_body.equations_of_motion)
+    body_inertia = (humerus * vector3(model, INERTIA)) @ humerus.T
+    mass = model[MASS]
+    com_jacobian_t, rotation_jacobian_t = com_jacobian.T, rotation_jacobian.T
+    mass_matrix = mass * (com_jacobian_t @ com_jacobian) + \
+        rotation_jacobian_t @ body_inertia @ rotation_jacobian
+    gravity = np.array([0.0, -model[GRAVITY], 0.0])
+    bias = (mass * (com_jacobian_t @ (com_bias - gravity))
+            + rotation_jacobian_t @ (body_inertia @ angular_bias
+                                     + cross(omega, body_inertia @ omega)))
+    # loads (plant.StepLoads.contact, generalized_force)
+    force = vector3(loads, MUSCLE_FORCE)
+    moment = vector3(loads, MUSCLE_MOMENT)
+    contact_force = np.zeros(3)
+    if model[LOCKED] == 0.0:
+        held_force = vector3(loads, CONTACT_FORCE)
+        contact_moment = vector3(loads, CONTACT_MOMENT)
+        contact_force = held_force
+        if loads[COUPLED] != 0.0:
+            point = vector3(loads, POINT)
+            contact_force = (held_force + matrix3(loads, STIFFNESS) @ (position - point)
+                             + matrix3(loads, DAMPING) @ (velocity - vector3(loads, RATE)))
+            contact_moment = (contact_moment + cross(point, held_force)
+                              - cross(position, contact_force))
+        force = force + contact_force
+        moment = moment + contact_moment
+    generalized = (head_jacobian.T @ (joint @ force)
+                   + rotation_jacobian_t @ (joint @ moment))
+    return (mass_matrix, generalized, bias, contact_force, head_jacobian, rotation_jacobian,
+            joint)
+
+
+@njit
+def equations(model, loads, time, state):
+    """`ArmPlant.equations` and what the linearization needs: (M, Q - h, contact force,
+    J_p, J_w, R_TJ)."""
+    mass_matrix, generalized, bias, contact_force, head_jacobian, rotation_jacobian, joint = \
+        dynamics(model, loads, time, state)
+    return (mass_matrix, generalized - bias, contact_force, head_jacobian, rotation_jacobian,
+            joint)
