@@ -48,6 +48,13 @@ def test_grouping_and_forces():
      "body 'humerus' missing"),
     (lambda text: text.replace('<Marker name="EpL">', '<Marker name="lateral_epicondyle">'),
      "marker 'epl' on body 'humerus' missing"),
+    (lambda text: text.replace('<OpenSimDocument Version="40000">',
+                               '<OpenSimDocument Version="30000">'),
+     "OpenSimDocument Version 30000 is not supported"),
+    (lambda text: text.replace('<ScapulothoracicJoint name="scapulothoracic">',
+                               '<EllipsoidJoint name="scapulothoracic">').replace(
+        '</ScapulothoracicJoint>', '</EllipsoidJoint>'),
+     "joint <EllipsoidJoint> is not supported"),
 ])
 def test_unsupported_elements_fail_in_one_line(tmp_path, capsys, edit, message):
     model = tmp_path / "edited.osim"

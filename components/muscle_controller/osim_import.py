@@ -134,6 +134,11 @@ class OsimModel:
         self.model = root.find("Model")
         if self.model is None:
             raise OsimImportError(f"{self.path}: no <Model> element")
+        version = root.get("Version", "0")
+        if not version.isdigit() or int(version) < 40000:
+            raise OsimImportError(f"{self.path}: OpenSimDocument Version {version} is not "
+                                  "supported (OpenSim 4 models only: open and save it in "
+                                  "OpenSim 4 to convert it)")
         self.bodies = {b.get("name"): b for b in self.model.iter("Body")}
         for name in OUR_BODIES:
             if name not in self.bodies:
@@ -319,13 +324,16 @@ def group_of(name) -> str:
 def import_model(path) -> dict:
     """The muscle data (JSON-ready dict) of the model's glenohumeral muscles."""
     model = OsimModel(path)
-    lines, skipped, wraps = [], [], {}
+    lines, skipped, not_muscles, wraps = [], [], [], {}
     force_set = model.model.find("ForceSet/objects")
     for force in (force_set if force_set is not None else []):
         geometry = force.find("GeometryPath")
         if geometry is None:
             continue
         name, where = force.get("name"), f"muscle '{force.get('name')}'"
+        if force.find("max_isometric_force") is None:     # a path spring, a ligament ...
+            not_muscles.append(f"{force.tag} {name}")
+            continue
         points = list(geometry.find("PathPointSet/objects"))
         bodies = [body_of(p) for p in points]
         if not (bodies and bodies[-1] == "humerus" and bodies[0] != "humerus"
@@ -347,8 +355,6 @@ def import_model(path) -> dict:
             start, end = (int(v) for v in numbers(wrap.findtext("range", "-1 -1"), 2, where))
             line_wraps.append({"object": object_name, "method": method, "range": [start, end]})
         max_force = force.findtext("max_isometric_force")
-        if max_force is None:
-            raise OsimImportError(f"{where}: no max_isometric_force")
         lines.append({"name": name, "muscle": group_of(name), "model_type": force.tag,
                       "max_force_N": float(max_force),
                       "optimal_fibre_length_m": float(force.findtext("optimal_fiber_length",
@@ -360,7 +366,7 @@ def import_model(path) -> dict:
         raise OsimImportError(f"{model.path}: no muscle runs from the thorax, clavicle or "
                               "scapula to the humerus")
     return {"lines": lines, "wrap_objects": wraps, "frames": frame_mapping(model),
-            "provenance": provenance(model, skipped)}
+            "provenance": provenance(model, skipped, not_muscles)}
 
 
 def frame_mapping(model: OsimModel) -> dict:
@@ -404,13 +410,14 @@ def frame_mapping(model: OsimModel) -> dict:
     }
 
 
-def provenance(model: OsimModel, skipped) -> dict:
+def provenance(model: OsimModel, skipped, not_muscles) -> dict:
     digest = hashlib.sha256(model.path.read_bytes()).hexdigest()
     return {"file": model.path.name, "sha256": digest, "model": model.model.get("name"),
             "credits": (model.model.findtext("credits") or "").strip(),
             "publications": (model.model.findtext("publications") or "").strip(),
             "importer": "components/muscle_controller/osim_import.py (hht import-osim)",
             "skipped_not_glenohumeral": skipped,
+            "skipped_not_muscles": not_muscles,
             "grouping": "our muscle = sum of its lines; max force = sum of "
                         "max_isometric_force; PCSA = max force / 33 N/cm^2; lines share a "
                         "muscle's force in proportion to their max force"}
