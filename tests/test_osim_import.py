@@ -39,6 +39,14 @@ def test_grouping_and_forces():
     assert [w["object"] for w in by_name["Infraspinatus_I"]["wraps"]] == ["Infra", "hheadInfra"]
 
 
+def moved_by(text, coordinate):
+    """The first MovingPathPoint made to move with another coordinate."""
+    for axis in "xyz":
+        text = text.replace(f"<socket_{axis}_coordinate>/jointset/GlenoHumeral/shoulder_elv",
+                            f"<socket_{axis}_coordinate>/jointset/GlenoHumeral/{coordinate}", 1)
+    return text
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda text: text.replace('<WrapSphere name="hhead">', '<WrapTorus name="hhead">')
      .replace("</WrapSphere>\n\t\t\t\t\t\t\t<WrapSphere name=\"hheadsupraTminor\">",
@@ -48,6 +56,8 @@ def test_grouping_and_forces():
      "body 'humerus' missing"),
     (lambda text: text.replace('<Marker name="EpL">', '<Marker name="lateral_epicondyle">'),
      "marker 'epl' on body 'humerus' missing"),
+    (lambda text: moved_by(text, "plane_elv"),
+     "depends on coordinate 'plane_elv'"),
     (lambda text: text.replace('<OpenSimDocument Version="40000">',
                                '<OpenSimDocument Version="30000">'),
      "OpenSimDocument Version 30000 is not supported"),

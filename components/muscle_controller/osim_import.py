@@ -365,8 +365,29 @@ def import_model(path) -> dict:
     if not lines:
         raise OsimImportError(f"{model.path}: no muscle runs from the thorax, clavicle or "
                               "scapula to the humerus")
-    return {"lines": lines, "wrap_objects": wraps, "frames": frame_mapping(model),
+    frames = frame_mapping(model)
+    check_coordinates(lines, frames["glenohumeral_joint"])
+    return {"lines": lines, "wrap_objects": wraps, "frames": frames,
             "provenance": provenance(model, skipped, not_muscles)}
+
+
+def check_coordinates(lines, joint):
+    """Moving and conditional points may only depend on the glenohumeral elevation, the
+    coordinate our runs compute from the humerus pose (imported_muscles.joint_coordinates:
+    rotation2 of a CustomJoint rotating about y, then -x, then any axis)."""
+    axes = [np.asarray(a, dtype=float) / np.linalg.norm(a) for a in joint["axes"]]
+    supported = (len(axes) == 3 and np.allclose(axes[0], [0, 1, 0])
+                 and np.allclose(axes[1], [-1, 0, 0]))
+    for line in lines:
+        for point in line["points"]:
+            coordinate = point.get("coordinate")
+            if coordinate is None:
+                continue
+            if not supported or coordinate != joint["coordinates"][1]:
+                raise OsimImportError(
+                    f"muscle '{line['name']}' point '{point['name']}': depends on coordinate "
+                    f"'{coordinate}'; only the glenohumeral elevation (rotation2 of a y, -x, "
+                    "... CustomJoint) is supported")
 
 
 def frame_mapping(model: OsimModel) -> dict:
