@@ -215,7 +215,9 @@ def command_paper(args) -> int:
     from .report import write_report
     from .run import run
     results = []
-    for scenario in ("scenarios/abduction_6dof.yaml", "scenarios/abduction_3dof.yaml"):
+    suffix = "" if args.muscles == "epfl_vhp" else f"_{args.muscles}"
+    for scenario in (f"scenarios/abduction_6dof{suffix}.yaml",
+                     f"scenarios/abduction_3dof{suffix}.yaml"):
         result = run(scenario, args.set or (), progress=not args.quiet)
         print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
         if result.summary.status != "finished":
@@ -288,6 +290,32 @@ def command_moment_arms(args) -> int:
 def command_press(args) -> int:
     from .press import press_table
     press_table(args.max_depth_mm, args.steps, sys.stdout)
+    return 0
+
+
+def command_import_osim(args) -> int:
+    from components.muscle_controller.osim_import import OsimImportError, write_muscle_file
+    require_file(args.model, "OpenSim model")
+    output = args.output or f"muscles_{Path(args.model).stem}.json"
+    try:
+        data = write_muscle_file(args.model, output)
+    except OsimImportError as error:
+        raise UserError(str(error)) from None
+    muscles = sorted({line["muscle"] for line in data["lines"]})
+    print(f"wrote {output}: {len(data['lines'])} lines in {len(muscles)} muscles "
+          f"({len(data['provenance']['skipped_not_glenohumeral'])} muscles not crossing the "
+          "glenohumeral joint skipped)")
+    return 0
+
+
+def command_compare_muscles(args) -> int:
+    from .figures import plot_hht_compared, plot_moment_arms_compared
+    for path in (args.default_log, args.seth_log):
+        require_file(path, "log")
+    folder = Path(args.output)
+    folder.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {plot_hht_compared([('EPFL VHP set', args.default_log), ('Seth 2019 set', args.seth_log)], folder / 'fig4_hht_muscle_sets.png')}")
+    print(f"wrote {plot_moment_arms_compared(folder / 'moment_arms_muscle_sets.png')}")
     return 0
 
 
@@ -400,6 +428,22 @@ def parser() -> argparse.ArgumentParser:
     press.add_argument("--max-depth-mm", type=float, default=1.2)
     press.add_argument("--steps", type=int, default=12)
     press.set_defaults(run=command_press)
+
+    osim = commands.add_parser("import-osim", help="write the glenohumeral muscles of an "
+                               "OpenSim model (.osim) as the project's muscle data file")
+    osim.add_argument("model", help="the .osim file")
+    osim.add_argument("-o", "--output", help="muscle data file (default: "
+                      "muscles_<model>.json here)")
+    osim.set_defaults(run=command_import_osim)
+    commands.choices["paper"].add_argument(
+        "--muscles", choices=("epfl_vhp", "seth2019"), default="epfl_vhp",
+        help="muscle set: scenarios/abduction_{6,3}dof[_seth2019].yaml")
+    compare = commands.add_parser("compare-muscles", help="Fig. 4 and the moment arms of the "
+                                  "default and the Seth 2019 muscle sets side by side")
+    compare.add_argument("default_log")
+    compare.add_argument("seth_log")
+    compare.add_argument("-o", "--output", default="docs/results")
+    compare.set_defaults(run=command_compare_muscles)
     return main
 
 

@@ -1,7 +1,9 @@
 """CartilageContact FMU: a thin pythonfmu slave over `contact.evaluate_contact` (eq. 5).
 
 Ports, units and names follow DESIGN §3. Every output is a direct function of the inputs
-(no internal state), so the outputs are recomputed whenever an input changes.
+(no internal state), so the outputs are recomputed whenever an input changes. They come
+from the compiled kernels of `kernels.py` (equal to the numpy reference to rounding); the
+pressure grid only when one of its outputs is read.
 
 Physics faults stop the run (fmi2Error naming the cause, the value and the time, then
 fmi2Discard): the head leaving the fossa (`outside_fossa`) and the cartilage crushed past
@@ -16,7 +18,8 @@ from dataclasses import fields
 from pythonfmu.enums import Fmi2Status
 
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from .contact import ContactParameterError, ContactParameters, PressureGrid, evaluate_contact
+from .contact import ContactParameterError, ContactParameters
+from .kernels import CompiledContact
 
 AXES = "xyz"
 GRID_SIZE = 9
@@ -32,6 +35,8 @@ def grid_name(row: int, column: int) -> str:
 
 
 GRID_NAMES = tuple(grid_name(i, j) for i in range(GRID_SIZE) for j in range(GRID_SIZE))
+GRID_SET = frozenset(GRID_NAMES)
+GRID_INPUTS = POSITION + VELOCITY + ANGULAR_VELOCITY
 STIFFNESS = tuple(f"contact_stiffness_{a}{b}" for a in AXES for b in AXES)
 DAMPING = tuple(f"contact_damping_{a}{b}" for a in AXES for b in AXES)
 
@@ -123,20 +128,23 @@ class CartilageContact(ComponentSlave):
             raise ComponentError(error.parameter, str(error).split(": ", 1)[1]) from None
         if not parameters["pressure_grid_spacing"] > 0.0:
             raise ComponentError("pressure_grid_spacing", "must be > 0")
-        self.pressure_grid = PressureGrid(self.contact, parameters["pressure_grid_spacing"],
-                                          GRID_SIZE)
         if not parameters["max_strain"] > 0.0:
             raise ComponentError("max_strain", f"must be > 0, got {parameters['max_strain']}")
         self.max_strain = parameters["max_strain"]
         self.fault_on_overcompression = bool(parameters["fault_on_overcompression"])
         self.fault_on_leaving_fossa = bool(parameters["fault_on_leaving_fossa"])
+        self.compiled = CompiledContact(self.contact, parameters["pressure_grid_spacing"],
+                                        GRID_SIZE)
+        self.grid_references = frozenset(vr for vr, name in self.real_names.items()
+                                         if name in GRID_SET)
+        self.grid_inputs = None                  # the inputs the grid values are for
         self.warned_overcompressed = False
 
     def compute_outputs(self, inputs):
         position = [inputs[n] for n in POSITION]
         velocity = [inputs[n] for n in VELOCITY]
         omega = [inputs[n] for n in ANGULAR_VELOCITY]
-        state = evaluate_contact(self.contact, position, velocity, omega)
+        state = self.compiled(position, velocity, omega)
         outputs = {
             "contact_area": state.contact_area, "peak_pressure": state.peak_pressure,
             "peak_strain": state.peak_strain, "contact_point_count": state.contact_point_count,
@@ -150,8 +158,6 @@ class CartilageContact(ComponentSlave):
             outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
         outputs.update(zip(STIFFNESS, state.stiffness.ravel().tolist()))
         outputs.update(zip(DAMPING, state.damping.ravel().tolist()))
-        outputs.update(zip(GRID_NAMES, self.pressure_grid(position, velocity, omega).ravel()
-                           .tolist()))
         return outputs
 
     def check_faults(self, time):
@@ -178,6 +184,30 @@ class CartilageContact(ComponentSlave):
             f"{self.max_strain:g}, contact force {force:.4g} N; raise max_strain or set "
             "fault_on_overcompression = false to run on anyway")
 
+    def _update_grid(self):
+        """The pressure grid outputs for the current inputs, if not computed for them yet."""
+        inputs = tuple(self.values[name] for name in GRID_INPUTS)
+        if inputs != self.grid_inputs:
+            grid = self.compiled.grid(inputs[0:3], inputs[3:6], inputs[6:9])
+            self.values.update(zip(GRID_NAMES, grid.ravel().tolist()))
+            self.grid_inputs = inputs
+
+    def _read_grid(self):
+        self._refresh_if_stale()
+        if self.configured and self.failure is None:
+            self._guarded("pressure grid", self._update_grid)
+
+    def get_real(self, vrs):
+        self._refresh_if_stale()
+        if self.configured and not self.grid_references.isdisjoint(vrs):
+            self._read_grid()
+        return super().get_real(vrs)
+
+    def _read(self, name):
+        if name in GRID_SET:
+            self._read_grid()
+        return super()._read(name)
+
     def advance(self, time, step):
         self.check_faults(time + step)
         overcompressed = self.values["overcompressed"]
@@ -192,3 +222,4 @@ class CartilageContact(ComponentSlave):
 
     def restore_internal_state(self, state):
         self.warned_overcompressed = state["warned_overcompressed"]
+        self.grid_inputs = None                  # the restored grid values may be stale

@@ -52,12 +52,12 @@ UPWARD_AXIS_S = np.array([0.0, -1.0, 0.0])        # upward rotation, about -Y_S
 @lru_cache(maxsize=1)
 def shoulder_data() -> dict:
     """The project's copy of the shoulder model data set (SI units): the JSON copy an FMU
-    carries, else the YAML source."""
+    carries, else the YAML source (libyaml's loader when PyYAML has it)."""
     if BUILT_DATA_FILE.exists():
         return json.loads(BUILT_DATA_FILE.read_text(encoding="utf-8"))
     import yaml
     with open(DATA_FILE, encoding="utf-8") as stream:
-        return yaml.safe_load(stream)
+        return yaml.load(stream, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
 def rotation_x(angle):

@@ -24,7 +24,7 @@ from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equati
                                  generalized_force)
 from ..common.motion import THORAX_SCAPULAR_PLANE, DesiredMotion
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
-from .muscles import MUSCLES, muscle_geometry, muscle_properties
+from .muscles import DEFAULT_SET, MUSCLES, muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
 
 
@@ -43,6 +43,8 @@ class ControllerSettings:
     axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
     elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
     pcsa_scale: tuple = (1.0,) * len(MUSCLES)   # per muscle: PCSA (E of eq. 13) and f_max
+    compiled: bool = False                    # muscle paths through kernels.py (same maps)
+    muscle_set: int = DEFAULT_SET             # muscles.MUSCLE_SETS
 
 
 @dataclass
@@ -60,7 +62,7 @@ class Command:
 class ComputedTorqueController:
     def __init__(self, settings: ControllerSettings):
         self.settings = settings
-        pcsa, max_force, self.share = muscle_properties()
+        pcsa, max_force, self.share = muscle_properties(settings.muscle_set)
         scale = np.asarray(settings.pcsa_scale, dtype=float)        # f_max = sigma PCSA
         self.optimization = StaticOptimization(pcsa * scale, max_force * scale,
                                                settings.min_activation)
@@ -69,6 +71,16 @@ class ComputedTorqueController:
                                      settings.elevation_plane)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
+        self.feedforward = None
+        # an imported muscle set's paths are compiled kernels of their own (osim_wrap.py)
+        self.muscles = lambda *pose: muscle_geometry(settings.geometry, *pose, self.share,
+                                                     settings.muscle_set)
+        if settings.compiled:
+            from .kernels import CompiledFeedforward, CompiledMuscles   # numba only if asked
+            if settings.muscle_set == DEFAULT_SET:
+                self.muscles = CompiledMuscles(settings.geometry, self.share)
+            self.feedforward = CompiledFeedforward(settings)
+            self.desired = self.feedforward.desired
 
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
@@ -91,6 +103,24 @@ class ComputedTorqueController:
         measured = self.feedback_rates(time, q_rate[:3])
         v = accelerations - 2.0 * gain * (measured - rates) - gain ** 2 * (q[:3] - angles)
 
+        if self.feedforward is not None and not settings.stability_constraint:
+            torque, rotation_map, upward_rotation = self.feedforward.torque(
+                time, q, q_rate, contact_force, contact_moment, v)
+            muscles, cone = self.muscles(upward_rotation, q[:3], q[3:6]), None
+        else:
+            torque, rotation_map, muscles, cone = self.reference_feedforward(
+                time, q, q_rate, contact_force, contact_moment, v)
+        moment_map = rotation_map @ muscles.moment_map                        # W_g (3 x 11)
+        solution = self.optimization.solve(moment_map, torque, cone)
+        return Command(solution.forces, muscles.force_map @ solution.forces,
+                       muscles.moment_map @ solution.forces, angles,
+                       float(np.linalg.norm(q[:3] - angles)), solution.status,
+                       solution.torque_residual, solution.solve_time)
+
+    def reference_feedforward(self, time, q, q_rate, contact_force, contact_moment, v):
+        """Eqs. 9-10 and 7 in numpy: (rotation torque, E_T^T R_TJ, muscle geometry, the
+        stability cone of the 3-DOF comparator or None)."""
+        settings = self.settings
         beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
         kinematics = arm_kinematics(settings.geometry, settings.inertia,
                                     base_motion(settings.geometry, *beta), q, q_rate)
@@ -100,10 +130,9 @@ class ComputedTorqueController:
                                     np.asarray(contact_moment, float))
         torque = (mass_matrix @ acceleration + bias - contact)[:3]
 
-        muscles = muscle_geometry(settings.geometry, beta[0], q[:3], q[3:6], self.share)
+        muscles = self.muscles(beta[0], q[:3], q[3:6])
         joint = kinematics.base.joint_orientation
         rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
-        moment_map = rotation_map @ muscles.moment_map                    # W_g (3 x 11)
         cone = None
         if settings.stability_constraint:
             com_acceleration = kinematics.com_jacobian @ acceleration + kinematics.com_bias
@@ -111,8 +140,4 @@ class ComputedTorqueController:
             offset = -joint.T @ (settings.inertia.mass * (com_acceleration - gravity))
             cone = stability_cone(offset, muscles.force_map, settings.cone_tangent_anterior,
                                   settings.cone_tangent_superior)
-        solution = self.optimization.solve(moment_map, torque, cone)
-        return Command(solution.forces, muscles.force_map @ solution.forces,
-                       muscles.moment_map @ solution.forces, angles,
-                       float(np.linalg.norm(q[:3] - angles)), solution.status,
-                       solution.torque_residual, solution.solve_time)
+        return torque, rotation_map, muscles, cone

@@ -1,0 +1,265 @@
+"""OpenSim 4.6 as the oracle of the imported Seth 2019 muscle paths (issue 16 item 3).
+
+Our paths (components/muscle_controller/osim_paths.py over osim_wrap.py) are fed the body
+poses OpenSim computes (Body.getTransformInGround) and compared with OpenSim's
+GeometryPath: length (tolerance 1e-6 m), moment arm about the three glenohumeral
+coordinates (computeMomentArm; 1e-6 m), and the force on the humerus: its application
+point (1e-6 m) and direction (1e-4 rad). 24 poses per line: 8 along a scapular-plane
+abduction (shoulder_elv 0-150 deg at plane_elv 30 deg), 8 off it (random plane of
+elevation and axial rotation), 8 of those with the GH joint moved by (3, -2, 2) mm in the
+scapula (a head offset, in a copy of the model written to tmp_path).
+
+OpenSim caches a tangent point's position in ground the first time it is asked for and
+does not renew it when a later pass over two wrap objects moves the point (see
+osim_paths.line_path); the comparison runs our paths with that artefact reproduced
+(`opensim_cache=True`). Our runs use the self-consistent paths, which differ from
+OpenSim's only for Infraspinatus_S/_I and Subscapularis_M (a scapular cylinder and a
+humeral-head object), by up to 8 mm (last test). For these three lines OpenSim's
+computeMomentArm is not compared: it recomputes the path in its own copy of the state,
+whose cached tangent points are neither the first pass's nor the converged ones (ours
+differ from it by 1e-5 to 4e-3 m either way); their lengths and humerus forces are.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from tests.osim_model import MODEL_FILE
+
+opensim = pytest.importorskip("opensim")
+opensim.Logger.removeFileSink()     # else loading a model writes opensim.log beside it
+
+from components.muscle_controller.imported_muscles import joint_coordinates  # noqa: E402
+from components.muscle_controller.osim_import import (OUR_BODIES, import_model,  # noqa: E402
+                                                      rotation_about)
+from components.muscle_controller.osim_paths import (bundled_muscle_set, line_path,  # noqa: E402
+                                                     load_data)
+
+LENGTH_TOLERANCE = 1e-6      # m
+ANGLE_TOLERANCE = 1e-4       # rad
+COORDINATES = ("plane_elv", "shoulder_elv", "axial_rot")
+KNOWN_DIFFERENT = {"Infraspinatus_S", "Infraspinatus_I", "Subscapularis_M"}
+HEAD_OFFSET = np.array([0.003, -0.002, 0.002])
+
+
+def poses_list():
+    rng = np.random.default_rng(16)
+    along = [{"plane_elv": math.radians(30.0), "shoulder_elv": math.radians(e),
+              "axial_rot": 0.0} for e in np.linspace(0.0, 150.0, 8)]
+    off = [{"plane_elv": rng.uniform(-0.3, 1.4), "shoulder_elv": rng.uniform(0.05, 2.4),
+            "axial_rot": rng.uniform(-0.9, 0.9)} for _ in range(8)]
+    return along, off
+
+
+class Oracle:
+    """An OpenSim model and our muscle set on the same poses."""
+
+    def __init__(self, path):
+        self.model = opensim.Model(str(path))
+        self.state = self.model.initSystem()
+        self.coordinates = self.model.getCoordinateSet()
+
+    def set(self, values):
+        for name, value in values.items():
+            self.coordinates.get(name).setValue(self.state, value, False)
+        self.model.realizePosition(self.state)
+        poses = {}
+        for body in OUR_BODIES:
+            transform = self.model.getBodySet().get(body).getTransformInGround(self.state)
+            poses[body] = (np.array([[transform.R().get(i, j) for j in range(3)]
+                                     for i in range(3)]),
+                           np.array([transform.p().get(i) for i in range(3)]))
+        return poses
+
+    def line(self, name):
+        path = self.model.getMuscles().get(name).getGeometryPath()
+        current = path.getCurrentPath(self.state)
+        points = []
+        for i in range(current.getSize()):
+            point = current.get(i)
+            ground = point.getLocationInGround(self.state)
+            points.append((point.getParentFrame().getName(),
+                           np.array([ground.get(k) for k in range(3)])))
+        arms = [path.computeMomentArm(self.state, self.coordinates.get(c))
+                for c in COORDINATES]
+        return path.getLength(self.state), points, np.array(arms)
+
+
+def humerus_force(points):
+    for n in range(1, len(points)):
+        if points[n][0] == "humerus" and points[n - 1][0] != "humerus":
+            towards = points[n - 1][1] - points[n][1]
+            return points[n][1], towards / np.linalg.norm(towards)
+    raise AssertionError("no humerus point")
+
+
+def our_moment_arms(muscle_set, path, poses, values, anchor):
+    """Moment arms about the GH coordinates from our force on the humerus: the moment
+    about the joint centre along each coordinate's axis (successive body-fixed axes of
+    the joint, in ground), plus OpenSim's dP/dq . F terms of moving points."""
+    joint = muscle_set.frames["glenohumeral_joint"]
+    rotation, origin = poses["scapula"]
+    frame = rotation @ np.array(joint["parent_rotation"])
+    centre = origin + rotation @ anchor
+    moment = np.cross(path.application - centre, path.direction)
+    arms = []
+    for axis, name in zip(joint["axes"], joint["coordinates"]):
+        axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+        arm = float((frame @ axis) @ moment)
+        arm += sum(float(dpdq @ force) for coordinate, dpdq, force in path.moving_terms
+                   if coordinate == name)
+        arms.append(arm)
+        frame = frame @ rotation_about(axis, values[name])
+    return np.array(arms)
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    """(line name, ours, OpenSim's) over the 24 poses, computed once per module."""
+    moved = tmp_path_factory.mktemp("osim") / "moved_head.osim"
+    text = MODEL_FILE.read_text(encoding="utf-8")
+    start = text.index('<CustomJoint name="GlenoHumeral">')
+    match = re.compile(r"<translation>([^<]*)</translation>").search(text, start)
+    shifted = np.array([float(v) for v in match.group(1).split()]) + HEAD_OFFSET
+    moved.write_text(text[:match.start(1)] + " ".join(repr(float(v)) for v in shifted)
+                     + text[match.end(1):], encoding="utf-8")
+    along, off = poses_list()
+    result = {}
+    for path, pose_set in ((MODEL_FILE, along + off), (moved, off)):
+        oracle = Oracle(path)
+        muscle_set = (bundled_muscle_set("seth2019") if path == MODEL_FILE
+                      else load_data(import_model(path)))
+        anchor = np.array(muscle_set.frames["scapula"]["anchor"])
+        for values in pose_set:
+            poses = oracle.set(values)
+            for line in muscle_set.lines:
+                coordinates = {"shoulder_elv": values["shoulder_elv"]}
+                ours = line_path(muscle_set, line, poses, coordinates, opensim_cache=True)
+                consistent = line_path(muscle_set, line, poses, coordinates)
+                arms = our_moment_arms(muscle_set, ours, poses, values, anchor)
+                result.setdefault(line.name, []).append(
+                    (ours, arms, oracle.line(line.name), consistent))
+    return result
+
+
+LINES = [line.name for line in bundled_muscle_set("seth2019").lines]
+
+
+@pytest.mark.parametrize("name", LINES)
+def test_paths_agree_with_opensim(cases, name):
+    assert len(cases[name]) >= 20
+    for ours, arms, (length, points, opensim_arms), _ in cases[name]:
+        assert abs(ours.length - length) <= LENGTH_TOLERANCE
+        application, direction = humerus_force(points)
+        assert np.linalg.norm(ours.application - application) <= LENGTH_TOLERANCE
+        angle = math.atan2(np.linalg.norm(np.cross(ours.direction, direction)),
+                           ours.direction @ direction)
+        assert angle <= ANGLE_TOLERANCE
+        if name not in KNOWN_DIFFERENT:      # see the module docstring
+            assert np.max(np.abs(arms - opensim_arms)) <= LENGTH_TOLERANCE
+
+
+def test_most_lines_wrap_somewhere(cases):
+    """The comparison exercises the wrap objects: OpenSim's paths of 13 of the 19 lines
+    touch a wrap object (gain tangent points) in some of the 24 poses (measured)."""
+    own = {line.name: len(line.points) for line in bundled_muscle_set("seth2019").lines}
+    wrapped = [name for name, entries in cases.items()
+               if any(len(oracle[1]) > own[name] for _, _, oracle, _ in entries)]
+    assert len(wrapped) >= 13
+
+
+def test_elevation_coordinate_from_the_body_poses():
+    """The model's shoulder_elv that our runs derive from the humerus pose relative to the
+    scapula (imported_muscles.joint_coordinates, for the latissimus's moving points)
+    equals OpenSim's coordinate, given OpenSim's body poses."""
+    oracle = Oracle(MODEL_FILE)
+    muscle_set = bundled_muscle_set("seth2019")
+    along, off = poses_list()
+    for values in along + off:
+        poses = oracle.set(values)
+        found = joint_coordinates(muscle_set, poses)["shoulder_elv"]
+        assert found == pytest.approx(values["shoulder_elv"], abs=1e-9)
+
+
+def test_the_cache_artefact_matters_only_where_tangent_points_move_between_passes(cases):
+    """Our runs' self-consistent paths equal OpenSim's (with its cache artefact) for every
+    line but the three whose tangent points move between the passes over two wrap objects;
+    for those the artefact is up to 8 mm of length (measured: see docs/results.md)."""
+    for name, entries in cases.items():
+        worst = max(abs(ours.length - consistent.length) for ours, _, _, consistent in entries)
+        if name in KNOWN_DIFFERENT:
+            assert 1e-3 < worst < 0.01
+        else:
+            assert worst <= LENGTH_TOLERANCE
+
+
+def test_at_rest_the_thorax_sits_on_the_scapula_as_in_the_model():
+    """Our placement at rest (hanging arm, no upward rotation) puts the model's thorax and
+    clavicle on its scapula exactly as OpenSim's default pose does (the scapulothoracic
+    and sternoclavicular joints at their default coordinates, read from the XML)."""
+    from components.common.motion import HANGING_GH_ANGLES
+    from components.common.shoulder import shoulder_geometry
+    from components.muscle_controller.imported_muscles import model_body_poses
+    from components.muscle_controller.muscles import BodyPoses
+    oracle = Oracle(MODEL_FILE)
+    defaults = {c: oracle.coordinates.get(c).getDefaultValue() for c in COORDINATES}
+    opensim_poses = oracle.set(defaults)
+    geometry = shoulder_geometry(0.032, 0.030)
+    ours = model_body_poses(bundled_muscle_set("seth2019"), BodyPoses(
+        geometry, 0.0, HANGING_GH_ANGLES, geometry.seated_head_in_joint))
+    for body in ("thorax", "clavicle"):
+        relative = []
+        for poses in (opensim_poses, ours):
+            (r_s, p_s), (r_b, p_b) = poses["scapula"], poses[body]
+            relative.append((r_s.T @ r_b, r_s.T @ (p_b - p_s)))
+        np.testing.assert_allclose(relative[0][0], relative[1][0], atol=1e-12)
+        np.testing.assert_allclose(relative[0][1], relative[1][1], atol=1e-12)
+
+
+def variant_model(text):
+    """The model with what its muscles do not use: quadrants on its spheres and ellipsoids
+    (each its constrained branch of OpenSim's wrapping) and a conditional via point."""
+    for name, quadrant in (("hhead", "+x"), ("hheadsupraTminor", "-z"), ("deltsca", "-x"),
+                           ("Thorax", "+x"), ("hheadInfra", "-x")):
+        start = text.index(f'name="{name}">')
+        at = text.index("<quadrant>all</quadrant>", start)
+        text = text[:at] + f"<quadrant>{quadrant}</quadrant>" + text[at + 24:]
+    start = text.index('<PathPoint name="DeltoideusScapulaLat10-P2">')
+    end = text.index("</PathPoint>", start) + len("</PathPoint>")
+    point = text[start:end].replace("<PathPoint", "<ConditionalPathPoint").replace(
+        "</PathPoint>", "<socket_coordinate>/jointset/GlenoHumeral/shoulder_elv"
+        "</socket_coordinate><range>0 1.2</range></ConditionalPathPoint>")
+    return text[:start] + point + text[end:]
+
+
+def test_quadrants_and_conditional_points_agree_with_opensim(tmp_path):
+    """A copy of the model with quadrant-constrained spheres and ellipsoids and a
+    conditional via point (active for shoulder_elv <= 1.2 rad): lengths and humerus forces
+    agree with OpenSim's over the 16 abduction and off-abduction poses (same tolerances).
+    Where OpenSim's ellipsoid gives no path (NaN; with deltsca's quadrant +x or -y
+    DeltoideusScapula_P does in every pose), ours must fail alike; with -x none does."""
+    model = tmp_path / "variant.osim"
+    model.write_text(variant_model(MODEL_FILE.read_text(encoding="utf-8")), encoding="utf-8")
+    muscle_set = load_data(import_model(model))
+    oracle = Oracle(model)
+    along, off = poses_list()
+    wrapped_constrained, failed = 0, []
+    for values in along + off:
+        poses = oracle.set(values)
+        for line in muscle_set.lines:
+            ours = line_path(muscle_set, line, poses, {"shoulder_elv": values["shoulder_elv"]},
+                             opensim_cache=True)
+            length, points, _ = oracle.line(line.name)
+            if math.isnan(length):       # OpenSim's ellipsoid fails there: so does ours
+                assert math.isnan(ours.length), line.name
+                failed.append(line.name)
+                continue
+            assert abs(ours.length - length) <= LENGTH_TOLERANCE, line.name
+            application, direction = humerus_force(points)
+            assert np.linalg.norm(ours.application - application) <= LENGTH_TOLERANCE
+            assert np.linalg.norm(np.cross(ours.direction, direction)) <= ANGLE_TOLERANCE
+            wrapped_constrained += len(points) > len(line.points)
+    assert wrapped_constrained > 50 and not failed
