@@ -96,7 +96,8 @@ def test_below_the_limits_a_step_is_accepted(contact):
     assert step(instance) and instance.errors() == []
     state = evaluate_contact(ContactParameters(), [0.0, 0.0, -(SEAT + 0.95 * 0.00355)],
                              [0.0] * 3, [0.0] * 3)
-    assert instance.get("contact_force_z") == state.force[2]
+    # the FMU evaluates compiled kernels; the numpy reference agrees to rounding
+    assert instance.get("contact_force_z") == pytest.approx(state.force[2], rel=1e-12)
 
 
 def test_bad_max_strain_is_refused(contact):
