@@ -1,6 +1,7 @@
 """3D scene of a shoulder run for Foxglove: /tf (foxglove.FrameTransform) and /scene
 (foxglove.SceneUpdate): glenoid and humeral head spheres, the contact force arrow, and the
-muscle lines (recomputed from the arm's pose when the scenario has a MuscleController). Written every `scene_interval` of simulated
+muscle lines (recomputed from the arm's pose when the scenario has a MuscleController, by
+the controller's compiled kernels). Written every `scene_interval` of simulated
 time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
 """
 from __future__ import annotations
@@ -12,7 +13,6 @@ import numpy as np
 
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
-from components.muscle_controller.muscles import muscle_geometry
 
 from .master import NS
 
@@ -67,6 +67,7 @@ class ShoulderScene:
                                           params.get("humeral_head_radius", 0.030))
         self.interval = int(scenario.logging["scene_interval"] * NS)
         self.next_ns = 0
+        self.muscles = None           # compiled muscle paths, built on the first frame
 
     @classmethod
     def for_scenario(cls, scenario):
@@ -134,13 +135,17 @@ class ShoulderScene:
     def muscle_lines(self, beta, angles, head):
         """Every muscle line's path (origin, via and tangent points, insertion) in J."""
         geometry = self.geometry
-        muscles = muscle_geometry(geometry, beta, np.asarray(angles), head)
+        if self.muscles is None:    # the controller FMU has loaded numba in this process
+            from components.muscle_controller.kernels import CompiledMuscles
+            from components.muscle_controller.muscles import muscle_properties
+            self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
         to_joint = geometry.joint_axes_in_scapula.T
         origin = geometry.joint_origin_in_scapula
         identity = {"position": vector([0, 0, 0]),
                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}
         return [{"type": 0, "pose": identity, "thickness": 0.002, "scale_invariant": False,
-                 "points": [vector(to_joint @ (point - origin)) for _, point in path.points],
+                 "points": [vector(point) for point in (path - origin) @ to_joint.T],
                  "color": {"r": 0.8, "g": 0.2, "b": 0.2, "a": 0.8}, "colors": [],
-                 "indices": []} for path in muscles.paths]
+                 "indices": []}
+                for path in self.muscles.path_points(beta, np.asarray(angles), head)]
 

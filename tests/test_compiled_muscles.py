@@ -85,3 +85,16 @@ def test_compiled_desired_motion_and_feedforward_equal_the_reference(plane):
                                                               row[15:18], command)
         assert np.max(np.abs(torque - expected_torque)) <= 1e-12 * np.max(np.abs(row[12:15]))
         assert np.max(np.abs(rotation_map - expected_map)) <= 1e-15
+
+
+def test_compiled_path_points_equal_the_reference():
+    """The points the scene draws (origin, via and tangent points, insertion)."""
+    compiled = CompiledMuscles(GEOMETRY, SHARE)
+    for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::20]:
+        pose = (PROFILE.scapula(time)[0], row[0:3], row[6:9])
+        expected = [np.array([point for _, point in path.points])
+                    for path in muscle_geometry(GEOMETRY, *pose, SHARE).paths]
+        actual = compiled.path_points(*pose)
+        assert [len(points) for points in actual] == [len(points) for points in expected]
+        for points, reference in zip(actual, expected):
+            assert np.max(np.abs(points - reference)) <= 1e-12 * np.max(np.abs(reference))

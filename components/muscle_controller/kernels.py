@@ -150,12 +150,13 @@ def wrap_double(start, end, centre_1, frame_1, radius_1, centre_2, frame_2, radi
 @njit
 def line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
                   obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
-                  applications, directions):
-    """`muscles.line_path` of every line: lengths, force application points and unit
-    directions (towards the origin) in S, into the output arrays."""
-    path = np.empty((point_count.max() + 4, 3))
+                  applications, directions, paths, path_sizes):
+    """`muscles.line_path` of every line: lengths, force application points, unit
+    directions (towards the origin) and the paths' points (origin first), in S, into the
+    output arrays."""
     bodies = np.empty(point_count.max() + 4, dtype=np.int64)
     for line in range(point_count.size):
+        path = paths[line]
         count = point_count[line]
         crossing = 0
         for i in range(count):
@@ -216,6 +217,7 @@ def line_geometry(rotations, origins, point_body, point_local, point_count, obst
             path[size, 0], path[size, 1], path[size, 2] = point
             bodies[size] = body
             size += 1
+        path_sizes[line] = size
         first = 0
         while bodies[first] != HUMERUS:
             first += 1
@@ -257,6 +259,8 @@ class CompiledMuscles:
         self.clavicle = T_FROM_DATA_THORAX @ np.array(frames["rest_pose_R_thorax_from_clavicle"])
         self.lengths = np.zeros(count)
         self.applications, self.directions = np.zeros((count, 3)), np.zeros((count, 3))
+        self.paths = np.zeros((count, most_points + 4, 3))
+        self.path_sizes = np.zeros(count, dtype=np.int64)
 
     def poses(self, upward_rotation, angles, translation):
         """(rotations, origins, head) of `muscles.BodyPoses`, bodies in BODIES order."""
@@ -272,12 +276,23 @@ class CompiledMuscles:
                             thorax_to_s @ (self.sternoclavicular - origin)])
         return rotations, origins, head
 
-    def __call__(self, upward_rotation, angles, translation) -> MuscleGeometry:
+    def evaluate(self, upward_rotation, angles, translation):
+        """Run `line_geometry` for a pose; the head centre in S."""
         rotations, origins, head = self.poses(upward_rotation, angles, translation)
         line_geometry(rotations, origins, self.point_body, self.point_local, self.point_count,
                       self.obstacle_count, self.obstacle_body, self.obstacle_centre,
                       self.obstacle_frame, self.obstacle_radius, self.lengths,
-                      self.applications, self.directions)
+                      self.applications, self.directions, self.paths, self.path_sizes)
+        return head
+
+    def path_points(self, upward_rotation, angles, translation) -> list:
+        """Every line's path (origin, via and tangent points, insertion) in S, as
+        `muscles.LinePath.points` without the bodies."""
+        self.evaluate(upward_rotation, angles, translation)
+        return [self.paths[line, :size].copy() for line, size in enumerate(self.path_sizes)]
+
+    def __call__(self, upward_rotation, angles, translation) -> MuscleGeometry:
+        head = self.evaluate(upward_rotation, angles, translation)
         to_joint = self.geometry.joint_axes_in_scapula.T
         directions = to_joint @ self.directions.T
         moments = to_joint @ np.cross(self.applications - head, self.directions).T
