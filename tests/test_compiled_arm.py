@@ -80,3 +80,15 @@ def test_whole_step_equals_the_reference(integrator, coupled):
         assert compiled.substep == pytest.approx(reference.substep, rel=1e-9)
         assert np.max(np.abs(compiled.state - reference.state)) <= \
             1e-12 * np.max(np.abs(reference.state))
+
+
+def test_reported_kinematics_and_energies_equal_the_reference():
+    """omega_rel in J, R_TH and the energies the FMU reports, from the run's states."""
+    for time, state, _ in run_samples():
+        plants = [ArmPlant(replace(PAPER, compiled=compiled), state)
+                  for compiled in (False, True)]
+        for plant in plants:
+            plant.time = time
+        for expected, actual in zip(*(plant.observables() for plant in plants)):
+            expected, actual = np.asarray(expected), np.asarray(actual)
+            assert np.max(np.abs(actual - expected)) <= 1e-12 * np.max(np.abs(expected))

@@ -13,7 +13,6 @@ import numpy as np
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from ..common.motion import HANGING_GH_ANGLES, shaft_elevation
-from ..common.rigid_body import mechanical_energy
 from .integrator import IntegrationError
 from .plant import ArmPlant, PlantSettings, StepLoads
 
@@ -135,15 +134,14 @@ class ArmDynamics(ComponentSlave):
     def compute_outputs(self, inputs):
         plant = self.plant
         state = plant.state
-        kinematics = plant.kinematics(plant.time, state)
-        kinetic, potential = mechanical_energy(self.settings.inertia, kinematics)
+        relative_omega, humerus, kinetic, potential = plant.observables()
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
                     else np.zeros(3))
         offset = state[3:6] - self.seated
         outputs = {
             "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
             "hht_lateral": float(offset[2]),
-            "thoracohumeral_elevation": shaft_elevation(kinematics.humerus_orientation),
+            "thoracohumeral_elevation": shaft_elevation(humerus),
             "scapula_upward_rotation": plant.scapula_rotation(), "kinetic_energy": float(kinetic),
             "potential_energy": float(potential),
             "integrator_substeps": int(plant.stats.accepted),
@@ -154,8 +152,7 @@ class ArmDynamics(ComponentSlave):
             axis = AXES[k]
             outputs[f"head_position_{axis}"] = float(state[3 + k])
             outputs[f"head_velocity_{axis}"] = float(state[9 + k])
-            outputs[f"humerus_angular_velocity_{axis}"] = float(
-                kinematics.relative_angular_velocity_in_joint[k])
+            outputs[f"humerus_angular_velocity_{axis}"] = float(relative_omega[k])
             outputs[f"joint_reaction_force_{axis}"] = float(reaction[k])
         return outputs
 

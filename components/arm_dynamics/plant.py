@@ -190,6 +190,14 @@ class ArmPlant:
     def energy(self):
         return mechanical_energy(self.settings.inertia, self.kinematics(self.time, self.state))
 
+    def observables(self):
+        """(omega_rel in J, R_TH, kinetic, potential energy) of the current state."""
+        if self.settings.compiled:
+            return self.kernels.arm_equations.outputs(self.model, self.time, self.state)
+        kinematics = self.kinematics(self.time, self.state)
+        return (kinematics.relative_angular_velocity_in_joint, kinematics.humerus_orientation,
+                *mechanical_energy(self.settings.inertia, kinematics))
+
     def scapula_rotation(self) -> float:
         settings = self.settings
         return settings.profile.scapula(self.time)[0] if settings.scapula_moves else 0.0

@@ -143,28 +143,36 @@ def scapula_motion(model, time):
 
 
 @njit
-def dynamics(model, loads, time, state):
-    """M, Q (of the muscle and contact wrench of `loads`), h, the contact force, J_p, J_w
-    and R_TJ at (t, y) (`rigid_body.arm_kinematics`, `equations_of_motion`,
-    `generalized_force`), written as the reference is: its products go through BLAS, so do
-    these (a last-bit difference in q'' grows along a closed-loop run)."""
+def base_and_humerus(model, time, state):
+    """The scapula's pose and motion and the humerus orientation in S
+    (`rigid_body.base_motion`, `humerus_orientation`): R_TS, R_TJ, Omega, Omega', the lever
+    o_J - AC, o_J', o_J'', u1, u2, u3 and R_SH."""
     beta, beta_rate, beta_acceleration = scapula_motion(model, time)
-    # base motion (rigid_body.base_motion)
     scapula = matrix3(model, SCAPULA_REST) @ rotation_y(-beta)
     lever = scapula @ vector3(model, LEVER)
-    origin_acceleration_axis = vector3(model, UPWARD)
-    omega_base = beta_rate * origin_acceleration_axis
-    omega_base_dot = beta_acceleration * origin_acceleration_axis
+    axis = vector3(model, UPWARD)
+    omega_base, omega_base_dot = beta_rate * axis, beta_acceleration * axis
     origin_velocity = cross(omega_base, lever)
     joint = scapula @ matrix3(model, JOINT_AXES)
     origin_acceleration = cross(omega_base_dot, lever) + cross(omega_base, origin_velocity)
-    # humerus orientation (rigid_body.humerus_orientation)
     first = rotation_y(-state[0])
     second = first @ rotation_x(state[1])
     orientation_s = second @ matrix3(model, HUMERUS_REST) @ rotation_z(state[2])
     u1 = np.array([0.0, -1.0, 0.0])
     u2 = first @ np.array([1.0, 0.0, 0.0])
     u3 = orientation_s[:, 2]
+    return (scapula, joint, omega_base, omega_base_dot, lever, origin_velocity,
+            origin_acceleration, u1, u2, u3, orientation_s)
+
+
+@njit
+def dynamics(model, loads, time, state):
+    """M, Q (of the muscle and contact wrench of `loads`), h, the contact force, J_p, J_w
+    and R_TJ at (t, y) (`rigid_body.arm_kinematics`, `equations_of_motion`,
+    `generalized_force`), written as the reference is: its products go through BLAS, so do
+    these (a last-bit difference in q'' grows along a closed-loop run)."""
+    (scapula, joint, omega_base, omega_base_dot, _, _, origin_acceleration, u1, u2, u3,
+     orientation_s) = base_and_humerus(model, time, state)
     # kinematics (rigid_body.arm_kinematics)
     columns = np.empty((3, 3))
     columns[0], columns[1], columns[2] = u1, u2, u3
@@ -230,3 +238,26 @@ def equations(model, loads, time, state):
         dynamics(model, loads, time, state)
     return (mass_matrix, generalized - bias, contact_force, head_jacobian, rotation_jacobian,
             joint)
+
+
+@njit
+def outputs(model, time, state):
+    """What the arm reports of a state (`rigid_body.arm_kinematics`, `mechanical_energy`):
+    omega_rel in J, R_TH, kinetic and potential energy."""
+    (scapula, joint, omega_base, _, lever, origin_velocity, _, u1, u2, u3,
+     orientation_s) = base_and_humerus(model, time, state)
+    r0, r1, r2 = state[6], state[7], state[8]
+    relative_omega = scapula @ (r0 * u1 + r1 * u2 + r2 * u3)
+    omega = omega_base + relative_omega
+    head_offset = joint @ vector3(state, 3)
+    head_rate = joint @ vector3(state, 9)
+    head_position = (vector3(model, PIVOT) + lever) + head_offset
+    head_velocity = (origin_velocity + cross(omega_base, head_offset)) + head_rate
+    humerus = scapula @ orientation_s
+    com_offset = humerus @ np.array([0.0, 0.0, -model[COM_DISTANCE]])
+    com_velocity = head_velocity + cross(omega, com_offset)
+    body_inertia = (humerus * vector3(model, INERTIA)) @ humerus.T
+    mass = model[MASS]
+    kinetic = 0.5 * (mass * com_velocity @ com_velocity + omega @ body_inertia @ omega)
+    com = head_position + com_offset
+    return joint.T @ relative_omega, humerus, kinetic, mass * model[GRAVITY] * com[1]
