@@ -77,7 +77,9 @@ def test_libcosim_runs_the_cartilage_contact_fmu(built_fmus):
     force = observer.last_real_values(contact, [refs[f"contact_force_{a}"] for a in "xyz"])
     expected = evaluate_contact(ContactParameters(), [0.3e-3, 0.0, -0.0029],
                                 [0.0, 0.0, -1e-3], [0.0, 0.0, 0.0]).force
-    np.testing.assert_allclose(force, expected, rtol=1e-12)
+    # the FMU's compiled kernel sums in another order: F_y (0 by symmetry) is rounding noise
+    np.testing.assert_allclose(force, expected, rtol=1e-12,
+                               atol=1e-12 * np.linalg.norm(expected))
 
 
 def test_exported_ssp_loads_in_libcosim_and_reproduces_our_run(tmp_path, fmus):
