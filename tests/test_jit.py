@@ -134,3 +134,15 @@ def test_fmu_extracted_twice_compiles_once(built_fmus, tmp_path):
     assert runs[1]["misses"] == 0 and runs[1]["hits"] == 2
     assert runs[1]["force"] == runs[0]["force"] and runs[0]["force"][2] > 0.0
     print(f"contact kernels: cold {runs[0]['seconds']:.1f} s, warm {runs[1]['seconds']:.1f} s")
+
+
+def test_only_the_most_recent_folders_of_a_package_are_kept(tmp_path):
+    cache = tmp_path / "cache"
+    for age, name in enumerate(("hht_Probe-old0", "hht_Probe-old1", "hht_Probe-old2",
+                                "hht_Probe-old3", "other-keep")):
+        (cache / name).mkdir(parents=True)
+        os.utime(cache / name, (1e9 - age, 1e9 - age))
+    probe(lay_out_package(tmp_path / "extract"), cache)
+    kept = sorted(path.name for path in cache.iterdir())
+    assert len([name for name in kept if name.startswith("hht_Probe-")]) == jit.KEPT
+    assert "hht_Probe-old3" not in kept and "other-keep" in kept

@@ -10,8 +10,9 @@ it every run would recompile (~20 s). Here the cache is keyed by content instead
   the kernels it calls from other modules, so a change anywhere in the package invalidates
   the package's entries, never leaving a stale callee compiled in;
 * the cache lives in `$HHT_NUMBA_CACHE_DIR`, else `$XDG_CACHE_HOME/hht-cosim/numba`, else
-  `~/.cache/hht-cosim/numba`; entries of outdated sources are left there (a few MB) and can
-  be removed with the folder at any time;
+  `~/.cache/hht-cosim/numba`, one folder per package and content (2-7 MB); of each
+  package's folders the KEPT most recently used stay, older ones are removed when a new one
+  is made (the folder can also be removed at any time);
 * when that folder cannot be created or written, the kernels are compiled in memory
   (`cache=False`): every process then pays the compilation, but runs.
 
@@ -26,6 +27,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -33,6 +35,7 @@ from pathlib import Path
 DISABLE_VARIABLE = "HHT_NO_JIT"
 CACHE_VARIABLE = "HHT_NUMBA_CACHE_DIR"
 MARK = "_hht_content_cache"           # set on the functions this module's locator serves
+KEPT = 8                              # cache folders kept per package (checkouts share it)
 
 
 def jit_disabled() -> bool:
@@ -79,6 +82,20 @@ def package_digest(root: Path) -> str:
 
 
 @functools.lru_cache(maxsize=None)
+def use_folder(folder: Path) -> None:
+    """Mark `folder` (a package's entries) as used now and remove all but the KEPT most
+    recently used folders of the same package (once per process)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    os.utime(folder)
+    package = folder.name.rsplit("-", 1)[0]
+    siblings = sorted((path for path in folder.parent.glob(f"{package}-*")
+                       if path.is_dir() and path.name.rsplit("-", 1)[0] == package),
+                      key=lambda path: path.stat().st_mtime, reverse=True)
+    for old in siblings[KEPT:]:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+@functools.lru_cache(maxsize=None)
 def _content_locator_class():
     """numba cache locator keyed by `package_digest` (registered first, serves marked
     functions only)."""
@@ -107,6 +124,7 @@ def _content_locator_class():
             locator = cls(py_func, py_file)
             try:
                 locator.ensure_cache_path()
+                use_folder(Path(locator.get_cache_path()))
             except OSError:
                 return None
             return locator
