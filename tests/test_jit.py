@@ -138,11 +138,12 @@ def test_fmu_extracted_twice_compiles_once(built_fmus, tmp_path):
 
 def test_only_the_most_recent_folders_of_a_package_are_kept(tmp_path):
     cache = tmp_path / "cache"
-    for age, name in enumerate(("hht_Probe-old0", "hht_Probe-old1", "hht_Probe-old2",
-                                "hht_Probe-old3", "other-keep")):
+    names = [f"hht_Probe-old{age}" for age in range(jit.KEPT)] + ["other-keep"]
+    for age, name in enumerate(names):                    # old0 newest, other-keep oldest
         (cache / name).mkdir(parents=True)
         os.utime(cache / name, (1e9 - age, 1e9 - age))
-    probe(lay_out_package(tmp_path / "extract"), cache)
+    probe(lay_out_package(tmp_path / "extract"), cache)   # makes the newest folder
     kept = sorted(path.name for path in cache.iterdir())
     assert len([name for name in kept if name.startswith("hht_Probe-")]) == jit.KEPT
-    assert "hht_Probe-old3" not in kept and "other-keep" in kept
+    assert f"hht_Probe-old{jit.KEPT - 1}" not in kept and "hht_Probe-old0" in kept
+    assert "other-keep" in kept
