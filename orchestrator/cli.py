@@ -481,6 +481,9 @@ def console_main():
         sys.stderr.flush()
     except BrokenPipeError:
         pass
+    instance = sys.modules.get("orchestrator.instance")
+    if instance is not None:             # os._exit runs no atexit handler
+        instance.remove_extractions()
     os._exit(code)
 
 

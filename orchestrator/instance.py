@@ -8,13 +8,22 @@ CS FMU, not only ours.
 Log messages: fmpy's logger proxy (which formats the variadic message) keeps one
 process-wide Python logger, so every instance hands the same function to its FMU, and
 each message is routed by the fmi2ComponentEnvironment the instance gave its FMU.
+
+Extraction: each FMU file is extracted once per process into a temporary folder that
+every instance of it shares, removed when the process ends (`remove_extractions`, run at
+exit, by multiprocessing workers and by `hht` itself). An FMU's folder must outlive its
+instances: pythonfmu FMUs import their Python packages into the host's interpreter once,
+and a later instance imports further modules from the same folder.
 """
 from __future__ import annotations
 
+import atexit
 import itertools
+import os
 import shutil
 import tempfile
 import weakref
+from multiprocessing import util as multiprocessing_util
 from ctypes import POINTER, byref, c_int, c_size_t, c_void_p
 
 from fmpy import calloc, extract, free, read_model_description
@@ -40,6 +49,35 @@ SIGNATURES = {
 
 _environments = itertools.count(1)
 _routes: "weakref.WeakValueDictionary[int, FmuInstance]" = weakref.WeakValueDictionary()
+
+
+_extractions: dict[tuple, str] = {}      # (path, size, mtime) -> its extraction folder
+
+
+def extraction_folder(path: str) -> str:
+    """The folder this process extracted the FMU at `path` to (extracting it first)."""
+    status = os.stat(path)
+    key = (os.path.abspath(path), status.st_size, status.st_mtime_ns)
+    folder = _extractions.get(key)
+    if folder is None or not os.path.isdir(folder):
+        folder = tempfile.mkdtemp(prefix="hht_fmu_")
+        try:
+            extract(path, unzipdir=folder)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        _extractions[key] = folder
+    return folder
+
+
+def remove_extractions():
+    """Remove every extraction folder of this process (at its end)."""
+    while _extractions:
+        shutil.rmtree(_extractions.popitem()[1], ignore_errors=True)
+
+
+atexit.register(remove_extractions)
+multiprocessing_util.Finalize(None, remove_extractions, exitpriority=10)
 
 
 @fmi2CallbackLoggerTYPE
@@ -68,20 +106,16 @@ class FmuInstance:
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         self._callbacks.componentEnvironment = self.environment
         addLoggerProxy(byref(self._callbacks))
-        # our own extraction folder, removed on close (fmpy's extract() leaves its own)
-        self.owned_directory = None if unzip_directory else tempfile.mkdtemp(prefix="hht_fmu_")
+        self._c = {}
         try:
             self.fmu = FMU2Slave(guid=self.description.guid,
-                                 unzipDirectory=unzip_directory or extract(
-                                     self.path, unzipdir=self.owned_directory),
+                                 unzipDirectory=unzip_directory or extraction_folder(self.path),
                                  modelIdentifier=self.description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
             self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         except Exception as error:
-            self.remove_directory()
             raise RuntimeError(f"{instance_name}: could not instantiate {self.path}: "
                                + ("; ".join(self.errors()) or str(error))) from None
-        self._c = {}
 
     @property
     def can_get_and_set_state(self) -> bool:
@@ -238,7 +272,7 @@ class FmuInstance:
 
     def close(self, terminate=True):
         """fmi2Terminate (unless the FMU failed: FMI 2.0 allows only fmi2FreeInstance after
-        an error), fmi2FreeInstance, and the extraction folder removed; idempotent."""
+        an error), then fmi2FreeInstance; idempotent."""
         if self.closed:
             return
         self.closed = True
@@ -246,12 +280,4 @@ class FmuInstance:
             if terminate:
                 self.fmu.terminate()
         finally:
-            try:
-                self.fmu.freeInstance()
-            finally:
-                self.remove_directory()
-
-    def remove_directory(self):
-        if self.owned_directory:
-            shutil.rmtree(self.owned_directory, ignore_errors=True)
-            self.owned_directory = None
+            self.fmu.freeInstance()

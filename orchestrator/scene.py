@@ -1,6 +1,7 @@
 """3D scene of a shoulder run for Foxglove: /tf (foxglove.FrameTransform) and /scene
 (foxglove.SceneUpdate): glenoid and humeral head spheres, the contact force arrow, and the
-muscle lines (recomputed from the arm's pose when the scenario has a MuscleController). Written every `scene_interval` of simulated
+muscle lines (recomputed from the arm's pose when the scenario has a MuscleController, by
+the controller's compiled kernels). Written every `scene_interval` of simulated
 time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
 
 The messages are built and encoded (protobuf) by the foxglove-sdk's own classes and are
@@ -17,7 +18,6 @@ from foxglove import messages as fox
 
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
-from components.muscle_controller.muscles import muscle_geometry
 
 from .master import NS
 
@@ -91,6 +91,7 @@ class ShoulderScene:
         self.next_ns = 0
         self.muscle_set = (int(scenario.component(controller).parameters.get("muscle_set", 0))
                            if controller is not None else 0)
+        self.muscles = None           # compiled muscle paths, built on the first frame
 
     @classmethod
     def for_scenario(cls, scenario):
@@ -153,15 +154,22 @@ class ShoulderScene:
     def muscle_lines(self, beta, angles, head):
         """Every muscle line's path (origin, via and tangent points, insertion) in J."""
         geometry = self.geometry
-        muscles = muscle_geometry(geometry, beta, np.asarray(angles), head,
-                                  muscle_set=self.muscle_set)
+        if self.muscle_set == 0:      # the default set's compiled paths
+            if self.muscles is None:  # the controller FMU has loaded numba in this process
+                from components.muscle_controller.kernels import CompiledMuscles
+                from components.muscle_controller.muscles import muscle_properties
+                self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
+            paths = self.muscles.path_points(beta, np.asarray(angles), head)
+        else:
+            paths = [[p for _, p in path.points] for path in muscle_geometry(
+                geometry, beta, np.asarray(angles), head, muscle_set=self.muscle_set).paths]
         to_joint = geometry.joint_axes_in_scapula.T
         origin = geometry.joint_origin_in_scapula
         return [fox.LinePrimitive(
             type=fox.LinePrimitiveLineType.LineStrip, pose=pose([0, 0, 0]), thickness=0.002,
             scale_invariant=False, color=color(0.8, 0.2, 0.2, 0.8),
-            points=[point(to_joint @ (p - origin)) for _, p in path.points])
-            for path in muscles.paths]
+            points=[point(to_joint @ (np.asarray(p) - origin)) for p in path])
+            for path in paths]
 
 
 LAYOUT_PATH = "docs/foxglove_layout.json"
