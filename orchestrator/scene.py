@@ -160,7 +160,8 @@ class ShoulderScene:
                 from components.muscle_controller.muscles import muscle_properties
                 self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
             paths = self.muscles.path_points(beta, np.asarray(angles), head)
-        else:
+        else:                         # an imported set (numpy paths)
+            from components.muscle_controller.muscles import muscle_geometry
             paths = [[p for _, p in path.points] for path in muscle_geometry(
                 geometry, beta, np.asarray(angles), head, muscle_set=self.muscle_set).paths]
         to_joint = geometry.joint_axes_in_scapula.T

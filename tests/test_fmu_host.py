@@ -9,7 +9,11 @@ import pytest
 
 from orchestrator.instance import FmuInstance
 
-SIMULATE = "from fmpy import simulate_fmu; simulate_fmu({fmu!r}, stop_time=0.02)"
+# os._exit after a finished simulation: the interpreter's teardown after pythonfmu FMUs
+# aborts now and then ("corrupted double-linked list", pythonfmu issue #228; `hht` exits
+# the same way, orchestrator/cli.py console_main), which is not what these tests are about.
+SIMULATE = ("import os, sys; from fmpy import simulate_fmu; "
+            "simulate_fmu({fmu!r}, stop_time=0.02); sys.stdout.flush(); os._exit(0)")
 
 
 def host_without(module, tmp_path):
