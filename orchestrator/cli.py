@@ -253,9 +253,9 @@ def command_replay(args) -> int:
         raise UserError(f"--tolerance: a relative difference >= 0, got {args.tolerance}")
     differences, times, pairs, state = replay(args.log, args.component, args.fmu, args.set or ())
     print(f"{args.log}: {state}")
-    print(f"{'output':34s} {'max |diff|':>12s} {'max rel':>10s}")
+    print(f"{'output':34s} {'unit':7s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
-        print(f"{item.name:34s} {item.max_abs:12.4g} {item.max_rel:10.3g}")
+        print(f"{item.name:34s} {item.unit:7s} {item.max_abs:12.4g} {item.max_rel:10.3g}")
     figure = Path(args.log).with_name(f"{Path(args.log).stem}_replay_{args.component}.png")
     plot(times, pairs, differences, figure)
     identical = sum(1 for d in differences if d.max_abs == 0.0)

@@ -24,6 +24,7 @@ import numpy as np
 from .instance import FmuInstance
 from .errors import UserError
 from .mcap_log import LogError, read_log
+from .units import display
 from .scenario import number_problem, parameter_value_problem, parse_override
 from .yaml_input import cut, shorten
 
@@ -35,8 +36,9 @@ class ReplayError(UserError):
 @dataclass
 class ChannelDifference:
     name: str
-    max_abs: float
+    max_abs: float        # in the output's SI unit
     max_rel: float        # max |difference| / max |recorded| over the channel
+    unit: str = "1"
 
 
 def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.ndarray, dict,
@@ -118,7 +120,8 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
             scale = float(np.abs(recorded).max())
         differences.append(ChannelDifference(name, float(difference.max()),
                                              float(difference.max()) / scale if scale else
-                                             float(difference.max())))
+                                             float(difference.max()),
+                                             getattr(variables[name], "unit", None) or "1"))
         pairs[name] = (recorded, replayed[:, j])
     return differences, np.array(times), pairs, contents.state()
 
@@ -159,9 +162,13 @@ def plot(times, pairs, differences, path):
                                 squeeze=False)
     for axis, item in zip(axes[:, 0], worst):
         recorded, replayed = pairs[item.name]
-        axis.plot(times, recorded, label="recorded")
-        axis.plot(times, replayed, "--", label="replayed")
-        axis.set_ylabel(item.name, fontsize=7)
+        if recorded.dtype == object:            # a String output: mismatches, not drawn
+            axis.set_ylabel(item.name, fontsize=7)
+            continue
+        factor, unit = display(item.unit)       # mm, deg, MPa at the edge
+        axis.plot(times, recorded * factor, label="recorded")
+        axis.plot(times, replayed.astype(float) * factor, "--", label="replayed")
+        axis.set_ylabel(f"{item.name}\n[{unit}]", fontsize=7)
         axis.legend(fontsize=7)
     axes[-1, 0].set_xlabel("time [s]")
     figure.tight_layout()

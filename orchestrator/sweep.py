@@ -18,6 +18,7 @@ import json
 import math
 import multiprocessing
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -29,6 +30,7 @@ import numpy as np
 
 from . import yaml_input
 from .progress import PointsProgress
+from .units import display, suffixed
 from .scenario import ScenarioError, load_scenario
 
 @dataclass
@@ -109,10 +111,16 @@ def point_hash(sweep: Sweep, point: dict) -> str:
 
 
 def channel_metric(log, spec) -> tuple[str, float]:
+    """(column name, value) of a `{channel, stat}` metric, in the channel's display unit
+    (mm, deg, MPa, ...: units.py), which ends the column's name (`hht_superior_at_90_mm`)."""
     instance, variable = spec["channel"].split(".", 1)
     stat = spec.get("stat", "max")
     times, series = log.series(f"/{instance}/outputs")
-    values = np.array(series[variable])
+    channel = next(c for c in log.channels.values() if c.topic == f"/{instance}/outputs")
+    units = dict(zip(json.loads(channel.metadata["variables"]),
+                     json.loads(channel.metadata.get("units", "null")) or []))
+    factor, _ = display(units.get(variable))
+    values = np.array(series[variable], dtype=float) * factor
     if stat == "at_time":
         value = float(np.interp(spec["time"], times, values))
     elif stat == "at_angle":         # at a thoracohumeral elevation of the arm [deg]
@@ -125,7 +133,7 @@ def channel_metric(log, spec) -> tuple[str, float]:
     else:
         value = float({"min": values.min, "max": values.max, "mean": values.mean,
                        "final": lambda: values[-1]}[stat]())
-    return spec.get("name", f"{spec['channel']}:{stat}"), value
+    return suffixed(spec.get("name", f"{spec['channel']}:{stat}"), units.get(variable)), value
 
 
 def run_point(task) -> dict:
@@ -155,8 +163,7 @@ def run_point(task) -> dict:
     except Exception as problem:  # noqa: BLE001 - a failed point is a row, not the end
         row["status"], row["error"] = "failed", f"{type(problem).__name__}: {problem}"
     finally:
-        if not sweep.keep_logs and log_path.exists():
-            log_path.unlink()
+        shutil.rmtree(folder, ignore_errors=True)
     row["wall_time"] = time.perf_counter() - start
     return row
 

@@ -20,5 +20,5 @@ def labelled(name: str, unit: str | None) -> str:
 
 def suffixed(name: str, unit: str | None) -> str:
     """'hht_superior_at_90_mm': a metric name carrying its display unit."""
-    shown = display(unit)[1]
-    return name if shown == "1" else f"{name}_{shown.replace('/', '_per_')}"
+    tail = "_" + display(unit)[1].replace("/", "_per_")
+    return name if tail == "_1" or name.endswith(tail) else name + tail

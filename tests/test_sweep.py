@@ -49,8 +49,8 @@ def test_local_pool_dask_and_single_runs_give_the_same_table(tmp_path, fmus):
     sweep = load_sweep(sweep_file(tmp_path, fmus, tmp_path / "alone"))
     for point, row in zip(sweep.points, rows):
         alone = run_point((sweep, point, point_hash(sweep, point)))
-        assert repr(alone["m1.position:max"]) == row["m1.position:max"]
-        assert repr(alone["force_at_0.1"]) == row["force_at_0.1"]
+        assert repr(alone["m1.position:max_mm"]) == row["m1.position:max_mm"]   # m -> mm
+        assert repr(alone["force_at_0.1_N"]) == row["force_at_0.1_N"]
     assert (tmp_path / "local" / "axis_m2_mass.png").exists()
 
 
@@ -95,6 +95,5 @@ def test_value_at_angle_metric(tmp_path, built_fmus):
     log = read_log(result.log_path)
     name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation",
                                        "stat": "at_angle", "angle": 75.0})
-    import math
-    assert name == "arm.scapula_upward_rotation:at_angle"
-    assert math.degrees(value) == pytest.approx(15.0, abs=0.2)     # (75 - 30) / 3, Inman
+    assert name == "arm.scapula_upward_rotation:at_angle_deg"      # rad -> deg at the edge
+    assert value == pytest.approx(15.0, abs=0.2)                   # (75 - 30) / 3, Inman
