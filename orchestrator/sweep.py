@@ -198,7 +198,11 @@ def executor_for(scheduler=None, dask_workers=None, workers=None):
     for name in BLAS_THREADS:
         os.environ.setdefault(name, "1")
     if scheduler or dask_workers:
-        from distributed import Client, LocalCluster
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ScenarioError("--dask-workers/--scheduler need Dask: pip install -e "
+                                "'.[dask]' (or run without them: a local process pool)") from None
         if scheduler:
             client = Client(scheduler)
             cluster = None
