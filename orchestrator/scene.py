@@ -165,10 +165,12 @@ class ShoulderScene:
                 geometry, beta, np.asarray(angles), head, muscle_set=self.muscle_set).paths]
         to_joint = geometry.joint_axes_in_scapula.T
         origin = geometry.joint_origin_in_scapula
+        # one product per line: each column equals to_joint @ (p - origin) to the last bit
         return [fox.LinePrimitive(
             type=fox.LinePrimitiveLineType.LineStrip, pose=pose([0, 0, 0]), thickness=0.002,
             scale_invariant=False, color=color(0.8, 0.2, 0.2, 0.8),
-            points=[point(to_joint @ (np.asarray(p) - origin)) for p in path])
+            points=[fox.Point3(x=x, y=y, z=z) for x, y, z in
+                    (to_joint @ (np.asarray(path, float) - origin).T).T.tolist()])
             for path in paths]
 
 
