@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import atexit
 import itertools
+import operator
 import os
 import shutil
 import tempfile
@@ -195,22 +196,24 @@ class FmuInstance:
                     raise FMICallException(function="fmi2GetReal", status=status)
                 return buffer[:]
             return read
-        calls = []
+        calls, read_order = [], []
         for kind, positions in kinds.items():
             function_name = "fmi2Get" + ("Integer" if kind == "Enumeration" else kind)
-            calls.append((positions, kind == "Boolean", function_name,
+            calls.append((kind == "Boolean", function_name,
                           self._typed_call(function_name, kind, [names[p] for p in positions])))
+            read_order += positions
+        # the values read type by type, put back in the order of `names`
+        in_order = operator.itemgetter(*sorted(range(len(names)), key=read_order.__getitem__))
 
         def read_mixed():
-            values = [None] * len(names)
-            for positions, boolean, function_name, (function, component, references, count,
-                                                   buffer) in calls:
+            read = []
+            for boolean, function_name, (function, component, references, count,
+                                         buffer) in calls:
                 status = function(component, references, count, buffer)
                 if status > 1:
                     raise FMICallException(function=function_name, status=status)
-                for position, value in zip(positions, buffer):
-                    values[position] = bool(value) if boolean else value
-            return values
+                read += [bool(value) for value in buffer] if boolean else buffer[:]
+            return list(in_order(read))
         return read_mixed
 
     def writer(self, names):

@@ -150,6 +150,30 @@ class Observer:
     def finish(self, summary: RunSummary) -> None: ...
 
 
+class Transfer:
+    """Outputs of `source` read and set as inputs of `target`; skipped while `source` is
+    unchanged since this transfer last read it (neither stepped, nor given a new input, nor
+    restored: its outputs, a function of its state and inputs, are the values the target
+    already holds). `forget` after a target's state is restored (its inputs with it)."""
+
+    __slots__ = ("source", "target", "read", "write", "versions", "seen")
+
+    def __init__(self, source, target, read, write, versions):
+        self.source, self.target, self.read, self.write = source, target, read, write
+        self.versions, self.seen = versions, None
+
+    def __call__(self):
+        versions = self.versions
+        if versions[self.source] == self.seen:
+            return
+        self.seen = versions[self.source]
+        self.write(self.read())
+        versions[self.target] += 1
+
+    def forget(self):
+        self.seen = None
+
+
 def notify(observers, summary: RunSummary, event, *args):
     """Call `event` on every observer, timing it into `summary.observer_time`."""
     start = clock.perf_counter()
@@ -166,6 +190,9 @@ class Master:
         self.experiment = scenario.experiment
         self.instances: dict[str, FmuInstance] = {}
         self.summary = RunSummary(component_time={c.name: 0.0 for c in scenario.components})
+        # how often each instance has changed (stepped, given inputs, restored): `Transfer`
+        self.versions = {c.name: 0 for c in scenario.components}
+        self.transfers: list[Transfer] = []
         self.logged = scenario.logged_variables()
         self.signal_received = 0
         base_ns = to_ns(self.experiment["step"])
@@ -218,11 +245,14 @@ class Master:
         return self.timed(name, self.instances[name].reader(outputs))
 
     def compile_transfers(self, connections) -> list:
-        """[(read outputs, write inputs)] per (source, target) pair of `connections`."""
+        """[Transfer] per (source, target) pair of `connections`."""
         pairs = group(connections, lambda c: (c.source, c.target))
-        return [(self.reader(source, [c.output for c in items]),
-                 self.timed(target, self.instances[target].writer([c.input for c in items])))
-                for (source, target), items in pairs.items()]
+        transfers = [Transfer(source, target, self.reader(source, [c.output for c in items]),
+                              self.timed(target, self.instances[target].writer(
+                                  [c.input for c in items])), self.versions)
+                     for (source, target), items in pairs.items()]
+        self.transfers += transfers
+        return transfers
 
     def compile(self):
         """Precompute every transfer and read the loop needs (no lookups per step)."""
@@ -249,8 +279,8 @@ class Master:
     def exchange(self, transfers=None):
         """Set inputs from outputs in level order (consistent direct feedthrough)."""
         for group in (self.level_transfers if transfers is None else [transfers]):
-            for read, write in group:
-                write(read())
+            for transfer in group:
+                transfer()
 
     def coupling_values(self) -> dict:
         """{connection: value} of the connections the error indicator watches."""
@@ -273,6 +303,7 @@ class Master:
         """fmi2DoStep of one instance; True for OK/warning, False for a discard. An error
         (or a discard with an error logged) is a ComponentFailure; a discard with
         fmi2Terminated set is SimulationTerminated at the FMU's last successful time."""
+        self.versions[name] += 1
         start = clock.perf_counter()
         status = self.steppers[name](time_ns / NS, step_ns / NS)
         self.summary.component_time[name] += clock.perf_counter() - start
@@ -326,7 +357,10 @@ class Master:
 
     def restore_states(self, states):
         for name, state in states.items():
+            self.versions[name] += 1
             self.instances[name].fmu.setFMUstate(state)
+        for transfer in self.transfers:
+            transfer.forget()
 
     def free_states(self, states):
         for name, state in states.items():
