@@ -2,6 +2,7 @@
 a member path could land outside the folder it is unpacked into."""
 from __future__ import annotations
 
+import os
 import re
 import zipfile
 
@@ -33,10 +34,25 @@ def open_archive(path, what: str) -> zipfile.ZipFile:
     return archive
 
 
+_descriptions: dict[tuple, object] = {}       # (path, size, mtime) -> its ModelDescription
+
+
 def fmu_description(path):
     """The fmpy ModelDescription of an FMI 2.0 co-simulation FMU; ValueError naming what is
     wrong (not a zip, unsafe member paths, no or unreadable modelDescription.xml, not FMI
-    2.0, not co-simulation)."""
+    2.0, not co-simulation). Read once per version of the file and process (every scenario
+    a sweep loads asks again); treat it as read-only."""
+    try:
+        status = os.stat(path)
+    except OSError:
+        return read_fmu_description(path)         # its error names what is wrong
+    key = (os.path.abspath(path), status.st_size, status.st_mtime_ns)
+    if key not in _descriptions:
+        _descriptions[key] = read_fmu_description(path)
+    return _descriptions[key]
+
+
+def read_fmu_description(path):
     with open_archive(path, "FMU") as archive:
         if "modelDescription.xml" not in archive.namelist():
             raise ValueError("not a readable FMU (no modelDescription.xml)")

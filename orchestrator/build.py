@@ -109,14 +109,23 @@ class Component:
         return self.fmu_directory / f"{self.model_identifier}.fmu"
 
 
+_slaves_found: dict[tuple, list[str]] = {}     # (script, size, mtime) -> slave_classes
+
+
 def slave_classes(script: Path) -> list[str]:
     """Names of the classes `script` defines with ComponentSlave as a direct base, read from
     its syntax tree (nothing is imported: the host does not load the components' physics,
-    numba or cvxpy just to find them)."""
-    tree = ast.parse(script.read_text(encoding="utf-8"), filename=str(script))
-    return [node.name for node in tree.body if isinstance(node, ast.ClassDef)
+    numba or cvxpy just to find them); parsed once per version of the file and process
+    (every scenario a sweep loads asks again)."""
+    status = script.stat()
+    key = (str(script), status.st_size, status.st_mtime_ns)
+    if key not in _slaves_found:
+        tree = ast.parse(script.read_text(encoding="utf-8"), filename=str(script))
+        _slaves_found[key] = [
+            node.name for node in tree.body if isinstance(node, ast.ClassDef)
             and any((base.id if isinstance(base, ast.Name) else getattr(base, "attr", None))
                     == "ComponentSlave" for base in node.bases)]
+    return list(_slaves_found[key])
 
 
 def discover() -> list[Component]:

@@ -148,7 +148,9 @@ def run_point(task) -> dict:
     log_path = (sweep.output / "logs" / f"{digest}.mcap") if sweep.keep_logs else (
         folder / f"{digest}.mcap")
     try:
-        result = run(sweep.base, point_overrides(sweep, point), log_path)
+        # a log only read for the metrics needs no 3D scene
+        scene = [] if sweep.keep_logs else ["logging.scene=false"]
+        result = run(sweep.base, point_overrides(sweep, point) + scene, log_path)
         row["status"] = result.summary.status
         row["error"] = result.summary.message
         if result.summary.status == "finished":
