@@ -1,10 +1,12 @@
 """Parameter sweeps: local pool and Dask give the same table, resume, failed points."""
 import csv
+import json
 import os
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -97,3 +99,36 @@ def test_value_at_angle_metric(tmp_path, built_fmus):
                                        "stat": "at_angle", "angle": 75.0})
     assert name == "arm.scapula_upward_rotation:at_angle_deg"      # rad -> deg at the edge
     assert value == pytest.approx(15.0, abs=0.2)                   # (75 - 30) / 3, Inman
+
+
+WORKER = """
+import json, sys, tempfile
+from pathlib import Path
+from orchestrator import instance
+from orchestrator.sweep import load_sweep, point_hash, run_point
+sweep = load_sweep(sys.argv[1])
+seen = []
+for point in sweep.points[:3]:
+    row = run_point((sweep, point, point_hash(sweep, point)))
+    assert row["status"] == "finished", row
+    seen.append([sorted(instance._extractions.values()),
+                 sorted(p.name for p in Path(tempfile.gettempdir()).iterdir())])
+print(json.dumps(seen))
+"""
+
+
+def test_a_worker_extracts_each_fmu_once_and_leaves_no_folder(tmp_path, fmus):
+    """Points in one worker process: each FMU extracted once, then a fresh instance from
+    that folder per point (no re-extraction); nothing left in the temporary folder after
+    the process ends (its own TMPDIR here)."""
+    path = sweep_file(tmp_path, fmus, tmp_path / "worker")
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    completed = subprocess.run([sys.executable, "-c", WORKER, str(path)], capture_output=True,
+                               text=True, env={**os.environ, "TMPDIR": str(temporary)})
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    seen = json.loads(completed.stdout.splitlines()[-1])
+    extractions = [folders for folders, _ in seen]
+    assert len(extractions[0]) == 2 and extractions == [extractions[0]] * 3   # m1, m2 FMUs
+    assert all(listing == sorted(Path(f).name for f in extractions[0]) for _, listing in seen)
+    assert list(temporary.iterdir()) == []
