@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 import traceback
 from dataclasses import dataclass
 from typing import Any, Optional
@@ -41,6 +42,7 @@ from pythonfmu.enums import Fmi2Initial, Fmi2Status
 # The FMI type of a Variable, declared (`Variable.type`); "Real" unless declared otherwise.
 TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 VENDOR_TOOL = "hht-cosim"
+MAX_PICKERS = 256          # lists of value references a component keeps a picker for
 
 # SI base-unit exponents (kg, m, s, rad) of every unit the components use.
 UNITS = {
@@ -186,6 +188,7 @@ class ComponentSlave(Fmi2Slave):
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
         self.real_names = {vr: var.name for vr, var in self.vars.items() if isinstance(var, Real)}
+        self.real_pickers: dict[tuple, Any] = {}        # value references -> `_real_picker`
 
     # ----- hooks for subclasses --------------------------------------------------------
     def configure(self, parameters: dict) -> None:
@@ -223,13 +226,28 @@ class ComponentSlave(Fmi2Slave):
         return variable.kind(variable.name, **options)
 
     def get_real(self, vrs):
-        """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics)."""
+        """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics); a
+        host reads the same lists of value references again and again, so each list's
+        picker of values is made once."""
         self._refresh_if_stale()
-        names, values = self.real_names, self.values
+        key = tuple(vrs)
+        pick = self.real_pickers.get(key)
+        if pick is None:
+            pick = self.real_pickers[key] = self._real_picker(key)
+        return list(map(float, pick(self.values)))
+
+    def _real_picker(self, vrs: tuple):
+        """A function of `self.values` giving the values of the Reals `vrs`, in order."""
         try:
-            return [float(values[names[vr]]) for vr in vrs]
+            names = [self.real_names[vr] for vr in vrs]
         except KeyError as error:
             raise not_real(error) from None
+        if len(self.real_pickers) >= MAX_PICKERS:
+            self.real_pickers.clear()
+        if len(names) == 1:
+            name = names[0]
+            return lambda values: (values[name],)
+        return operator.itemgetter(*names) if names else lambda values: ()
 
     def set_real(self, vrs, values):
         names = self.real_names
