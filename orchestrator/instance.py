@@ -202,8 +202,12 @@ class FmuInstance:
             calls.append((kind == "Boolean", function_name,
                           self._typed_call(function_name, kind, [names[p] for p in positions])))
             read_order += positions
-        # the values read type by type, put back in the order of `names`
-        in_order = operator.itemgetter(*sorted(range(len(names)), key=read_order.__getitem__))
+        # the values read type by type, put back in the order of `names` (one name: as read;
+        # itemgetter of one index returns the value, not a tuple)
+        order = sorted(range(len(names)), key=read_order.__getitem__)
+        pick = operator.itemgetter(*order)
+        in_order = (lambda values: values) if len(order) == 1 else \
+            (lambda values: list(pick(values)))
 
         def read_mixed():
             read = []
@@ -213,7 +217,7 @@ class FmuInstance:
                 if status > 1:
                     raise FMICallException(function=function_name, status=status)
                 read += [bool(value) for value in buffer] if boolean else buffer[:]
-            return list(in_order(read))
+            return in_order(read)
         return read_mixed
 
     def writer(self, names):

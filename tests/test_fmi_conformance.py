@@ -60,6 +60,20 @@ def test_every_type_runs_and_matches_fmpy_simulate_fmu(tmp_path, corpus):
     assert series["label"][-1] == "n:4:corpus"          # String output, logged as a string
 
 
+def test_the_typed_reader_returns_values_in_the_order_asked_for(corpus):
+    from orchestrator.instance import FmuInstance
+    instance = FmuInstance(corpus["TypesCounter"], "c")
+    try:
+        instance.initialize({})
+        assert instance.reader(["phase"])() == [1]                    # one Enumeration
+        assert instance.reader(["above"])() == [False]                # one Boolean
+        values = instance.reader(["phase", "x", "above", "counter", "level", "label"])()
+        assert values == [1, 0.0, False, 0, 0.0, "n:0:corpus"]
+        assert instance.reader(["counter", "above", "x"])() == [0, False, 0.0]
+    finally:
+        instance.close()
+
+
 def test_every_type_is_connectable_and_logged_with_its_type(tmp_path, corpus):
     """a -> b over all five types; the log's ros2msg schema decodes with mcap_ros2's own
     CDR decoder (an independent reader) to the values our reader gives."""
