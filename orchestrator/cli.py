@@ -320,8 +320,18 @@ def command_compare_muscles(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    main = argparse.ArgumentParser(prog="hht", description="hht-cosim: FMI co-simulation of "
-                                   "humeral head translations (Sarshari et al. 2017)")
+    main = argparse.ArgumentParser(
+        prog="hht", description="hht-cosim: FMI co-simulation of humeral head translations "
+        "(Sarshari et al. 2017)", formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="""a changed parameter, its report, and the comparison with the baseline:
+  hht paper                                    # baseline logs/abduction_6dof.mcap + report
+  hht params scenarios/abduction_6dof.yaml     # every parameter: unit, default, bounds
+  hht run scenarios/abduction_6dof.yaml --set contact.aggregate_modulus=3e6 --out logs/stiff.mcap
+  hht report logs/stiff.mcap
+  hht compare logs/abduction_6dof.mcap logs/stiff.mcap --channels 'arm.hht_*' \\
+      --x arm.thoracohumeral_elevation
+exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 interrupted
+(docs/robustness.md)""")
     commands = main.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build components/ into fmus/*.fmu")
