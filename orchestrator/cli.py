@@ -202,7 +202,7 @@ def open_log(path, ours=False):
         raise UserError(str(error)) from None
     except OSError as error:
         raise UserError(f"{path}: cannot read the log ({error.strerror})") from None
-    if ours and contents.library != "hht-cosim":
+    if ours and not contents.ours:
         raise UserError(f"{path}: an MCAP file, but not a log of hht-cosim (written by "
                         f"{contents.library or 'an unnamed library'!r})")
     return contents

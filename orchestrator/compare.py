@@ -69,7 +69,7 @@ def compare(logs: list, patterns=("*",), x_channel=None):
     channels = []
     for path in logs:
         contents = read_log(path)
-        if contents.library != "hht-cosim":
+        if not contents.ours:
             raise UserError(f"{path}: an MCAP file, but not a log of hht-cosim")
         channels.append(numeric_channels(contents))
     shared = [name for name in channels[0] if all(name in c for c in channels[1:])]

@@ -36,9 +36,9 @@ from mcap.writer import CompressionType, Writer
 from foxglove import messages as fox
 
 from .cdr import ROS2_TYPES, Layout
+from .outputs import LIBRARY, MCAP_MAGIC
 from .master import NS, Observer
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
 STEP_UNITS = ("s", "s", "1", "1", "s")
 PROFILE = "x-hht-cosim"
@@ -150,7 +150,7 @@ class McapLogger(Observer):
         self.stream = FlushingFile(self.path)
         self.writer = Writer(self.stream, chunk_size=256 * 1024,
                              compression=CompressionType.ZSTD)
-        self.writer.start(profile=PROFILE, library="hht-cosim")
+        self.writer.start(profile=PROFILE, library=LIBRARY)
         self.channels, self.packers = {}, {}
         self.logged = master.logged
         for spec in self.scenario.components:
@@ -374,6 +374,11 @@ class LogContents:
             if component.get("name") == instance:
                 values.update(component.get("parameters", {}))
         return values
+
+    @property
+    def ours(self) -> bool:
+        """Was the log written by this project's logger (the MCAP header's library)?"""
+        return self.library == LIBRARY
 
     def time_range(self):
         """(first, last) log time [s] over every message, or None if there is none."""

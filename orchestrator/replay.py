@@ -48,7 +48,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
         contents = read_log(log_path)
     except LogError as error:
         raise ReplayError(str(error)) from None
-    if contents.library != "hht-cosim" or "scenario.resolved.json" not in contents.attachments:
+    if not contents.ours or "scenario.resolved.json" not in contents.attachments:
         raise ReplayError(f"{log_path}: not a complete log of hht-cosim (no resolved scenario)")
     topics = {c.topic: c for c in contents.channels.values()}
     inputs_topic, outputs_topic = f"/{instance_name}/inputs", f"/{instance_name}/outputs"

@@ -50,7 +50,7 @@ class Run:
     def __init__(self, path, contents=None):
         """`contents`: the log as `read_log(path)` already returned it (else read here)."""
         contents = read_log(path) if contents is None else contents
-        if contents.library != "hht-cosim":
+        if not contents.ours:
             raise ValueError(f"{path}: an MCAP file, but not a log of hht-cosim")
         self.path = Path(path)
         self.instances = {}
