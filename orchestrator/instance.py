@@ -2,8 +2,7 @@
 
 The master and the tests talk to FMUs only through this class: typed get/set by variable
 name, the FMU's log messages collected (status, text) instead of printed, the FMU state
-and status calls, and the FMU's extraction folder removed on close. Works for any FMI 2.0
-CS FMU, not only ours.
+and status calls. Works for any FMI 2.0 CS FMU, not only ours.
 
 Log messages: fmpy's logger proxy (which formats the variadic message) keeps one
 process-wide Python logger, so every instance hands the same function to its FMU, and
@@ -117,14 +116,6 @@ class FmuInstance:
         except Exception as error:
             raise RuntimeError(f"{instance_name}: could not instantiate {self.path}: "
                                + ("; ".join(self.errors()) or str(error))) from None
-
-    @property
-    def can_get_and_set_state(self) -> bool:
-        return bool(self.description.coSimulation.canGetAndSetFMUstate)
-
-    @property
-    def can_vary_step(self) -> bool:
-        return bool(self.description.coSimulation.canHandleVariableCommunicationStepSize)
 
     def c_function(self, name):
         """The FMU's C function `name` with its FMI 2.0 signature (declared here, not

@@ -195,6 +195,7 @@ class Master:
         self.transfers: list[Transfer] = []
         self.logged = scenario.logged_variables()
         self.signal_received = 0
+        self.above_in_a_row = 0        # accepted steps above tolerance in a row (collapse)
         base_ns = to_ns(self.experiment["step"])
         # multi-rate: instances that step every step_multiple base steps (fixed), or that
         # are sampled at that period while the others step variably in between (variable)
@@ -408,7 +409,6 @@ class Master:
         wall_start = clock.perf_counter()
         self.time_ns = to_ns(self.experiment["start_time"])
         self.stop_ns = to_ns(self.experiment["stop_time"])
-        self.signal_received = 0
         handlers = self.catch_signals()
         started = False
         try:
@@ -516,9 +516,13 @@ class Master:
         h = min(max(h, to_ns(experiment["min_step"])), to_ns(experiment["max_step"]))
         return max(1, min(int(h), self.stop_ns - self.time_ns))
 
-    def accept_above_tolerance(self, error, why):
-        """Count a step accepted with indicator > 1; warn at the first; fail when steps
-        have collapsed (`max_steps_at_min_step` of them in a row)."""
+    def track_tolerance(self, error, why):
+        """Before accepting a step: one with indicator > 1 (accepted for `why`) is counted
+        and warned about at the first; `max_steps_at_min_step` of them in a row fail the
+        run (collapsed steps); one within tolerance ends the row."""
+        if error <= 1.0:
+            self.above_in_a_row = 0
+            return
         self.summary.above_tolerance_steps += 1
         self.above_in_a_row += 1
         if self.summary.above_tolerance_steps == 1:
@@ -529,8 +533,9 @@ class Master:
         if self.above_in_a_row > limit:
             raise ComponentFailure(
                 f"steps collapsed at t = {self.time_ns / NS:.9g} s: {self.above_in_a_row} steps "
-                f"in a row at min_step ({self.experiment['min_step']:g} s) with the error "
-                f"indicator above 1 (experiment.max_steps_at_min_step = {limit})")
+                f"in a row accepted with the error indicator above 1 ({why}; min_step "
+                f"{self.experiment['min_step']:g} s, experiment.max_steps_at_min_step = "
+                f"{limit})")
 
     def run_variable(self):
         """Variable steps; multi-rate instances keep their sample instants (the steps end
@@ -540,7 +545,7 @@ class Master:
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         rollback = experiment["rollback"]
         h = self.clip(to_ns(experiment["step"]))
-        previous_error, rejections, self.above_in_a_row = 1.0, 0, 0
+        previous_error, rejections = 1.0, 0
         next_sample = dict.fromkeys(self.periods, self.time_ns)
         held = self.coupling_values()
         while self.time_ns < self.stop_ns:
@@ -583,11 +588,8 @@ class Master:
                 raise ComponentFailure(f"an FMU discarded the step at t = "
                                        f"{self.time_ns / NS:.9g} s ({why})")
             self.fail_if_errors(self.time_ns, None)
-            if error > 1.0:
-                self.accept_above_tolerance(error, "at min_step" if at_minimum or not rollback
-                                            else "max_rejections exhausted")
-            else:
-                self.above_in_a_row = 0
+            self.track_tolerance(error, "no rollback" if not rollback else "at min_step"
+                                 if at_minimum else "max_rejections exhausted")
             next_sample = sample_times
             self.accept(StepRecord(self.time_ns, taken, error, True,
                                    clock.perf_counter() - start))
@@ -604,7 +606,7 @@ class Master:
         experiment = self.experiment
         atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
         h = self.clip(to_ns(experiment["step"]))
-        previous_error, self.above_in_a_row = 1.0, 0
+        previous_error = 1.0
         while self.time_ns < self.stop_ns:
             start = clock.perf_counter()
             half = max(1, h // 2)
@@ -638,10 +640,7 @@ class Master:
                 h = self.clip(self.propose(h, error, previous_error))
                 continue
             self.free_states(states)
-            if error > 1.0:
-                self.accept_above_tolerance(error, "at min_step")
-            else:
-                self.above_in_a_row = 0
+            self.track_tolerance(error, "at min_step")
             first_half.error = error
             self.accept(first_half, first_values)
             self.accept(StepRecord(self.time_ns, half, error, True,

@@ -628,10 +628,8 @@ def wrap_ellipsoid(point1, point2, radii, axis, sign, method):
                 s = (1.0 - t[best]) / SV_BOUNDARY_BLEND
             if s < 1.0:
                 weight = MU_BLEND_MIN + s * (weight - MU_BLEND_MIN)
-        sv = np.zeros(3)
         if method == AXIAL or weight > MU_BLEND_MIN:
             c1 = t_c1[best].copy()
-            sv = t_sv[best].copy()
         if method == HYBRID and weight < MU_BLEND_MAX:
             blades = np.zeros(3)
             middle = r1 + 0.5 * r1r2
