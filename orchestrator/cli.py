@@ -141,9 +141,8 @@ def command_compare(args) -> int:
     from .compare import compare, write_outputs
     if len(args.logs) < 2:
         raise UserError("compare needs two or more logs")
-    for path in args.logs:
-        open_log(path, ours=True)
-    label, curves, differences = compare(args.logs, args.channels or ["*"], args.x)
+    contents = [open_log(path, ours=True) for path in args.logs]
+    label, curves, differences = compare(args.logs, contents, args.channels or ["*"], args.x)
     folder = Path(args.output) if args.output else \
         Path(args.logs[0]).with_name(f"{Path(args.logs[0]).stem}_compare")
     written = write_outputs(args.logs, label, curves, differences, folder)

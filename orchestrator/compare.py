@@ -63,15 +63,10 @@ def along(x_values, values):
     return x_values[keep], values[keep]
 
 
-def compare(logs: list, patterns=("*",), x_channel=None):
-    """(x label, {channel: [(x, y) per log]}, [Difference]) for the shared channels."""
-    from .mcap_log import read_log
-    channels = []
-    for path in logs:
-        contents = read_log(path)
-        if not contents.ours:
-            raise UserError(f"{path}: an MCAP file, but not a log of hht-cosim")
-        channels.append(numeric_channels(contents))
+def compare(logs: list, contents: list, patterns=("*",), x_channel=None):
+    """(x label, {channel: [(x, y) per log]}, [Difference]) for the channels the logs
+    share; `contents`: each log as `read_log` returned it."""
+    channels = [numeric_channels(log) for log in contents]
     shared = [name for name in channels[0] if all(name in c for c in channels[1:])]
     chosen = [n for n in shared if any(fnmatch.fnmatchcase(n, p) for p in patterns)]
     if not chosen:
