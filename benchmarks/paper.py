@@ -34,7 +34,7 @@ def main():
     print(f"  ratio to the baseline: {full.wall_time / baseline.wall_time:.2f}")
     short = ["experiment.stop_time=1.5"]
     cosim = run(SCENARIO, short, folder / "cosim.mcap").summary
-    reference = run(SCENARIO, short, folder / "reference.mcap", monolithic=True).summary
+    reference = run(SCENARIO, short, folder / "reference.mcap", simulator="monolithic").summary
     print(f"first 1.5 s: co-simulation {cosim.wall_time:.1f} s, monolithic {reference.wall_time:.1f}"
           f" s: co-simulation / monolithic = {cosim.wall_time / reference.wall_time:.2f}")
 

@@ -33,7 +33,7 @@ import yaml
 from fmpy.validation import validate_fmu
 from pythonfmu import FmuBuilder
 
-from components.common.fmi_adapter import VENDOR_TOOL
+from .outputs import LIBRARY as VENDOR_TOOL
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 COMPONENTS = REPOSITORY / "components"

@@ -61,8 +61,11 @@ def command_validate(args) -> int:
 def command_run(args) -> int:
     from .progress import summary_lines
     from .run import run
-    result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
-                 monolithic=args.monolithic)
+    try:
+        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
+                     simulator=args.simulator)
+    except LookupError as error:
+        raise UserError(f"--simulator: {error}") from None
     summary = result.summary
     if summary.status == "failed" and not summary.initialized:
         # a parameter an FMU refused, or an FMU its host cannot load: the user's to mend
@@ -207,44 +210,6 @@ def open_log(path, ours=False):
     return contents
 
 
-def command_paper(args) -> int:
-    """The main job: the 6-DOF abduction, the 3-DOF comparator (each with its progress
-    bar), the report."""
-    from .progress import summary_lines
-    from .report import write_report
-    from .run import run
-    results = []
-    suffix = "" if args.muscles == "epfl_vhp" else f"_{args.muscles}"
-    for scenario in (f"scenarios/abduction_6dof{suffix}.yaml",
-                     f"scenarios/abduction_3dof{suffix}.yaml"):
-        result = run(scenario, args.set or (), progress=not args.quiet)
-        print(f"{scenario}: " + "; ".join(summary_lines(result.summary)[:2]))
-        if result.summary.status != "finished":
-            print(f"log: {result.log_path}")
-            return exit_status(result.summary) or 1
-        results.append(result)
-    folder, _, written = write_report(results[0].log_path, results[1].log_path)
-    sys.stdout.write((folder / "report.md").read_text())
-    print(f"logs: {results[0].log_path}, {results[1].log_path}")
-    print(f"report: {folder}/ ({', '.join(written)})")
-    return 0
-
-
-def command_report(args) -> int:
-    from .report import write_report
-    for path in (args.log, args.against):
-        if path:
-            require_file(path, "log")
-    from .mcap_log import LogError
-    try:
-        folder, _, written = write_report(args.log, args.against)
-    except (ValueError, LogError) as error:
-        raise UserError(str(error)) from None
-    sys.stdout.write((folder / "report.md").read_text())
-    print(f"report: {folder}/ ({', '.join(written)})")
-    return 0
-
-
 def command_replay(args) -> int:
     from .replay import plot, replay, verdict
     require_file(args.log, "log")
@@ -280,57 +245,17 @@ def command_sweep(args) -> int:
     return 0
 
 
-def command_moment_arms(args) -> int:
-    from .figures import plot_moment_arms
-    print(f"wrote {plot_moment_arms(args.output)}")
-    return 0
+EPILOG = """exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 interrupted
+(docs/robustness.md)"""
 
 
-def command_press(args) -> int:
-    from .press import press_table
-    press_table(args.max_depth_mm, args.steps, sys.stdout)
-    return 0
-
-
-def command_import_osim(args) -> int:
-    from components.muscle_controller.osim_import import OsimImportError, write_muscle_file
-    require_file(args.model, "OpenSim model")
-    output = args.output or f"muscles_{Path(args.model).stem}.json"
-    try:
-        data = write_muscle_file(args.model, output)
-    except OsimImportError as error:
-        raise UserError(str(error)) from None
-    muscles = sorted({line["muscle"] for line in data["lines"]})
-    print(f"wrote {output}: {len(data['lines'])} lines in {len(muscles)} muscles "
-          f"({len(data['provenance']['skipped_not_glenohumeral'])} muscles not crossing the "
-          "glenohumeral joint skipped)")
-    return 0
-
-
-def command_compare_muscles(args) -> int:
-    from .figures import plot_hht_compared, plot_moment_arms_compared
-    for path in (args.default_log, args.seth_log):
-        require_file(path, "log")
-    folder = Path(args.output)
-    folder.mkdir(parents=True, exist_ok=True)
-    print(f"wrote {plot_hht_compared([('EPFL VHP set', args.default_log), ('Seth 2019 set', args.seth_log)], folder / 'fig4_hht_muscle_sets.png')}")
-    print(f"wrote {plot_moment_arms_compared(folder / 'moment_arms_muscle_sets.png')}")
-    return 0
-
-
-def parser() -> argparse.ArgumentParser:
+def parser(extensions=(), description="hht-cosim: an FMI 2.0 co-simulation engine",
+           epilog=EPILOG) -> argparse.ArgumentParser:
+    """The engine's commands, then each extension's: `extension(commands)` adds its own
+    subparsers (and may add options to the engine's)."""
     main = argparse.ArgumentParser(
-        prog="hht", description="hht-cosim: FMI co-simulation of humeral head translations "
-        "(Sarshari et al. 2017)", formatter_class=argparse.RawDescriptionHelpFormatter,
-        epilog="""a changed parameter, its report, and the comparison with the baseline:
-  hht paper                                    # baseline logs/abduction_6dof.mcap + report
-  hht params scenarios/abduction_6dof.yaml     # every parameter: unit, default, bounds
-  hht run scenarios/abduction_6dof.yaml --set contact.aggregate_modulus=3e6 --out logs/stiff.mcap
-  hht report logs/stiff.mcap
-  hht compare logs/abduction_6dof.mcap logs/stiff.mcap --channels 'arm.hht_*' \\
-      --x arm.thoracohumeral_elevation
-exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 interrupted
-(docs/robustness.md)""")
+        prog="hht", description=description,
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=epilog)
     commands = main.add_subparsers(dest="command", required=True)
 
     build = commands.add_parser("build", help="build components/ into fmus/*.fmu")
@@ -348,8 +273,8 @@ exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 int
     run.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE",
                      help="override a parameter (repeatable)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.add_argument("--monolithic", action="store_true",
-                     help="the same physics as one ODE (scipy): the reference run")
+    run.add_argument("--simulator", metavar="NAME", help="run with this simulator plug-in "
+                     "in the master's place (orchestrator/plugins.py)")
     run.set_defaults(run=command_run)
 
     inspect = commands.add_parser("inspect", help="channels, counts, time range of a log")
@@ -390,17 +315,6 @@ exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 int
     schema.add_argument("-o", "--output")
     schema.set_defaults(run=command_schema)
 
-    paper = commands.add_parser("paper", help="the main job: 150 deg abduction, 6-DOF and "
-                                "3-DOF, and the report against the paper")
-    paper.add_argument("--set", action="append", metavar="INSTANCE.PARAMETER=VALUE")
-    paper.add_argument("--quiet", action="store_true")
-    paper.set_defaults(run=command_paper)
-
-    report = commands.add_parser("report", help="the paper's figures and numbers from a log")
-    report.add_argument("log")
-    report.add_argument("--against", help="the 3-DOF run's log (Fig. 5, force difference)")
-    report.set_defaults(run=command_report)
-
     replay = commands.add_parser("replay", help="drive one component with a log's recorded "
                                  "inputs and compare its outputs with the recorded ones")
     replay.add_argument("log")
@@ -428,36 +342,14 @@ exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 int
                        help="start a local Dask cluster of N worker processes")
     sweep.set_defaults(run=command_sweep)
 
-    arms = commands.add_parser("moment-arms", help="plot every muscle's abduction moment arm")
-    arms.add_argument("-o", "--output", default="docs/moment_arms.png")
-    arms.set_defaults(run=command_moment_arms)
-
-    press = commands.add_parser("press", help="press the head into the fossa through the "
-                                "CartilageContact FMU and print force, area, strain")
-    press.add_argument("--max-depth-mm", type=float, default=1.2)
-    press.add_argument("--steps", type=int, default=12)
-    press.set_defaults(run=command_press)
-
-    osim = commands.add_parser("import-osim", help="write the glenohumeral muscles of an "
-                               "OpenSim model (.osim) as the project's muscle data file")
-    osim.add_argument("model", help="the .osim file")
-    osim.add_argument("-o", "--output", help="muscle data file (default: "
-                      "muscles_<model>.json here)")
-    osim.set_defaults(run=command_import_osim)
-    commands.choices["paper"].add_argument(
-        "--muscles", choices=("epfl_vhp", "seth2019"), default="epfl_vhp",
-        help="muscle set: scenarios/abduction_{6,3}dof[_seth2019].yaml")
-    compare = commands.add_parser("compare-muscles", help="Fig. 4 and the moment arms of the "
-                                  "default and the Seth 2019 muscle sets side by side")
-    compare.add_argument("default_log")
-    compare.add_argument("seth_log")
-    compare.add_argument("-o", "--output", default="docs/results")
-    compare.set_defaults(run=command_compare_muscles)
+    for extension in extensions:
+        extension(commands)
     return main
 
 
-def main(argv=None) -> int:
-    args = parser().parse_args(argv)
+def main(argv=None, extensions=(), **texts) -> int:
+    """Run one command (`texts`: the parser's description and epilog)."""
+    args = parser(extensions, **texts).parse_args(argv)
 
     def terminate(number, frame):
         raise SignalExit(number)
@@ -478,13 +370,13 @@ def main(argv=None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
-def console_main():
+def console_main(extensions=(), **texts):
     """The `hht` command: main(), then an exit that skips the interpreter's teardown. The
     pythonfmu FMUs run in this process, and once in ~45 full runs here the teardown after a
     finished run aborted with "corrupted double-linked list" (the log already complete;
     pythonfmu issue #228 reports the same after fmpy simulations). Everything is written and
     closed by then, so nothing is lost by skipping it."""
-    code = main()
+    code = main(None, extensions, **texts)
     try:
         sys.stdout.flush()
         sys.stderr.flush()

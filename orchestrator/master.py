@@ -1,4 +1,5 @@
-"""The co-simulation master: a generic FMI 2.0 CS master algorithm with step control.
+"""The co-simulation master: the FMI 2.0 CS instances of a run, their value exchange, saved
+states and observers; what advances it in time is an algorithm (algorithms.py).
 
 Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenario
 `experiment.algorithm`):
@@ -43,8 +44,6 @@ from .instance import FmuInstance
 
 NS = 1_000_000_000
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
-PI_INTEGRAL, PI_PROPORTIONAL, SAFETY = 0.3, 0.4, 0.9   # Gustafsson PI, estimate O(h)
-MIN_FACTOR, MAX_FACTOR = 0.2, 2.0
 
 
 class ComponentFailure(Exception):
@@ -183,8 +182,12 @@ def notify(observers, summary: RunSummary, event, *args):
 
 
 class Master:
-    def __init__(self, scenario, observers=()):
+    def __init__(self, scenario, observers=(), algorithm=None):
+        """`algorithm`: a factory `algorithm(master)` of what advances the run
+        (algorithms.py; default: the scenario's experiment.algorithm)."""
+        from .algorithms import ALGORITHMS
         self.scenario = scenario
+        self.algorithm = algorithm or ALGORITHMS[scenario.experiment["algorithm"]]
         self.observers = list(observers)
         self.exchange_levels, self.order = analyse(scenario.components, scenario.connections)
         self.experiment = scenario.experiment
@@ -195,7 +198,6 @@ class Master:
         self.transfers: list[Transfer] = []
         self.logged = scenario.logged_variables()
         self.signal_received = 0
-        self.above_in_a_row = 0        # accepted steps above tolerance in a row (collapse)
         base_ns = to_ns(self.experiment["step"])
         # multi-rate: instances that step every step_multiple base steps (fixed), or that
         # are sampled at that period while the others step variably in between (variable)
@@ -367,18 +369,6 @@ class Master:
         for name, state in states.items():
             self.instances[name].fmu.freeFMUstate(state)
 
-    def indicator(self, predicted: dict, actual: dict, atol, rtol) -> float:
-        """max over connections of |actual - predicted| / (atol nominal + rtol |actual|)."""
-        worst = 0.0
-        nominals = self.nominals
-        for connection, guess in predicted.items():
-            value = actual[connection]
-            if isinstance(value, (bool, str)):
-                continue
-            worst = max(worst, abs(value - guess)
-                        / (atol * nominals[connection] + rtol * abs(value)))
-        return worst
-
     # ----- main loop ------------------------------------------------------------------------
     def setup(self):
         """Instantiate and initialise every FMU (its messages reach the observers, which
@@ -417,9 +407,7 @@ class Master:
             self.setup()
             self.notify("step", StepRecord(self.time_ns, 0, 0.0, True, 0.0, "initial"),
                         self.snapshot())
-            algorithm = self.experiment["algorithm"]
-            {"fixed": self.run_fixed, "variable": self.run_variable,
-             "richardson": self.run_richardson}[algorithm]()
+            self.algorithm(self).run()
             self.summary.status = "finished"
         except SimulationTerminated as ending:
             self.end_early(ending)
@@ -493,159 +481,3 @@ class Master:
             raise ComponentFailure(failures[0])
         if message:
             raise ComponentFailure(message)
-
-    def run_fixed(self):
-        step_ns = to_ns(self.experiment["step"])
-        next_sample = dict.fromkeys(self.periods, self.time_ns)
-        while self.time_ns < self.stop_ns:
-            start = clock.perf_counter()
-            h = min(step_ns, self.stop_ns - self.time_ns)
-            ok = self.step_all(self.time_ns, h, self.sampled_steps(self.time_ns, next_sample))
-            self.fail_if_errors(self.time_ns, None if ok else
-                                f"an FMU discarded the step at t = {self.time_ns / NS:.9g} s "
-                                "(fixed steps cannot retry it)")
-            self.accept(StepRecord(self.time_ns, h, 0.0, True, clock.perf_counter() - start))
-
-    def propose(self, h, error, previous_error):
-        error = max(error, 1e-10)
-        factor = SAFETY * error ** -PI_INTEGRAL * (previous_error / error) ** PI_PROPORTIONAL
-        return h * min(MAX_FACTOR, max(MIN_FACTOR, factor))
-
-    def clip(self, h):
-        experiment = self.experiment
-        h = min(max(h, to_ns(experiment["min_step"])), to_ns(experiment["max_step"]))
-        return max(1, min(int(h), self.stop_ns - self.time_ns))
-
-    def track_tolerance(self, error, why):
-        """Before accepting a step: one with indicator > 1 (accepted for `why`) is counted
-        and warned about at the first; `max_steps_at_min_step` of them in a row fail the
-        run (collapsed steps); one within tolerance ends the row."""
-        if error <= 1.0:
-            self.above_in_a_row = 0
-            return
-        self.summary.above_tolerance_steps += 1
-        self.above_in_a_row += 1
-        if self.summary.above_tolerance_steps == 1:
-            self.warn(self.time_ns, f"step at t = {self.time_ns / NS:.9g} s accepted with error "
-                                    f"indicator {error:.4g} > 1 ({why}); later ones are counted "
-                                    "in the run summary")
-        limit = self.experiment["max_steps_at_min_step"]
-        if self.above_in_a_row > limit:
-            raise ComponentFailure(
-                f"steps collapsed at t = {self.time_ns / NS:.9g} s: {self.above_in_a_row} steps "
-                f"in a row accepted with the error indicator above 1 ({why}; min_step "
-                f"{self.experiment['min_step']:g} s, experiment.max_steps_at_min_step = "
-                f"{limit})")
-
-    def run_variable(self):
-        """Variable steps; multi-rate instances keep their sample instants (the steps end
-        on them) and their outputs, discrete in time, are left out of the error indicator,
-        which watches the connected continuous outputs `experiment.watch` names."""
-        experiment = self.experiment
-        atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
-        rollback = experiment["rollback"]
-        h = self.clip(to_ns(experiment["step"]))
-        previous_error, rejections = 1.0, 0
-        next_sample = dict.fromkeys(self.periods, self.time_ns)
-        held = self.coupling_values()
-        while self.time_ns < self.stop_ns:
-            start = clock.perf_counter()
-            states = self.save_states() if rollback else None
-            sample_times = dict(next_sample)
-            sampled = self.sampled_steps(self.time_ns, sample_times)
-            taken = min([h] + [t - self.time_ns for t in sample_times.values()])
-            try:
-                ok = self.step_all(self.time_ns, taken, sampled)
-            except SimulationTerminated as ending:
-                if states and self.time_ns < ending.time_ns < self.time_ns + taken:
-                    self.end_on_time(states, ending)
-                self.free_states(states or {})
-                raise
-            except BaseException:
-                self.free_states(states or {})
-                raise
-            actual = self.coupling_values() if ok else None
-            error = self.indicator(held, actual, atol, rtol) if ok else math.inf
-            at_minimum = taken <= to_ns(experiment["min_step"])
-            budget_left = rejections < experiment["max_rejections"]
-            if error > 1.0 and rollback and not at_minimum and budget_left:
-                record = StepRecord(self.time_ns, taken, error, False,
-                                    clock.perf_counter() - start,
-                                    "rejected" if ok else "discarded")
-                values = self.snapshot() if ok else None
-                self.restore_states(states)
-                self.free_states(states)
-                self.summary.rejected_steps += 1
-                rejections += 1
-                self.notify("rejected", record, values)
-                self.notify("rollback", self.time_ns, taken)
-                h = self.clip(self.propose(taken, error, previous_error) if ok else taken // 4)
-                continue
-            self.free_states(states or {})
-            if not ok:
-                why = ("no rollback" if not rollback else "at min_step" if at_minimum else
-                       f"max_rejections ({experiment['max_rejections']}) exhausted")
-                raise ComponentFailure(f"an FMU discarded the step at t = "
-                                       f"{self.time_ns / NS:.9g} s ({why})")
-            self.fail_if_errors(self.time_ns, None)
-            self.track_tolerance(error, "no rollback" if not rollback else "at min_step"
-                                 if at_minimum else "max_rejections exhausted")
-            next_sample = sample_times
-            self.accept(StepRecord(self.time_ns, taken, error, True,
-                                   clock.perf_counter() - start))
-            held = actual
-            rejections = 0
-            # a step cut short by a sample instant does not shrink the next one
-            h_next = max(self.propose(taken, error, previous_error),
-                         h if taken < h and error <= 1.0 else 0)
-            previous_error = max(error, 1e-4)
-            if self.time_ns < self.stop_ns:
-                h = self.clip(h_next)
-
-    def run_richardson(self):
-        experiment = self.experiment
-        atol, rtol = experiment["absolute_tolerance"], experiment["relative_tolerance"]
-        h = self.clip(to_ns(experiment["step"]))
-        previous_error = 1.0
-        while self.time_ns < self.stop_ns:
-            start = clock.perf_counter()
-            half = max(1, h // 2)
-            states = self.save_states()
-            try:
-                full_ok = self.step_all(self.time_ns, 2 * half)
-                full = self.coupling_values() if full_ok else None
-                probe = StepRecord(self.time_ns, 2 * half, 0.0, False,
-                                   clock.perf_counter() - start, "richardson-probe")
-                self.notify("rejected", probe, self.snapshot() if full_ok else None)
-                self.restore_states(states)
-                self.notify("rollback", self.time_ns, 2 * half)
-                ok = self.step_all(self.time_ns, half)
-                self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
-                first_half = StepRecord(self.time_ns, half, 0.0, True,
-                                        clock.perf_counter() - start)
-                first_values = self.snapshot()
-                ok = self.step_all(self.time_ns + half, half)
-                self.fail_if_errors(self.time_ns, None if ok else "an FMU discarded a half step")
-            except BaseException:
-                self.free_states(states)
-                raise
-            error = self.indicator(full, self.coupling_values(), atol, rtol) if full_ok \
-                else math.inf
-            at_minimum = h <= to_ns(experiment["min_step"])
-            if error > 1.0 and not at_minimum:
-                self.restore_states(states)
-                self.free_states(states)
-                self.summary.rejected_steps += 1
-                self.notify("rollback", self.time_ns, 2 * half)
-                h = self.clip(self.propose(h, error, previous_error))
-                continue
-            self.free_states(states)
-            self.track_tolerance(error, "at min_step")
-            first_half.error = error
-            self.accept(first_half, first_values)
-            self.accept(StepRecord(self.time_ns, half, error, True,
-                                   clock.perf_counter() - start))
-            h_next = 2 * self.propose(half, error, previous_error)
-            previous_error = max(error, 1e-4)
-            if self.time_ns < self.stop_ns:
-                h = self.clip(h_next)

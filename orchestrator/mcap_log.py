@@ -375,6 +375,11 @@ class LogContents:
                 values.update(component.get("parameters", {}))
         return values
 
+    def roles(self) -> dict:
+        """{role: instance} of the run's instances that declared a role (scenario `role:`)."""
+        resolved = json.loads(self.attachments.get("scenario.resolved.json", b"{}") or b"{}")
+        return {c["role"]: c["name"] for c in resolved.get("components", []) if c.get("role")}
+
     @property
     def ours(self) -> bool:
         """Was the log written by this project's logger (the MCAP header's library)?"""

@@ -5,6 +5,7 @@ from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import plugins
 from .graph import AlgebraicLoopError, analyse
 from .master import Master, RunSummary, capability_problems
 from .mcap_log import McapLogger
@@ -42,21 +43,18 @@ def prepare(scenario_path, overrides=(), output=None, cleanup: ExitStack | None 
 
 
 def run(scenario_path, overrides=(), output=None, progress=False, observers=(),
-        monolithic=False) -> RunResult:
-    """Run a scenario (co-simulation, or the monolithic reference) with its MCAP log."""
+        simulator=None) -> RunResult:
+    """Run a scenario with its MCAP log: co-simulation by the `Master`, or by `simulator`
+    (a plug-in's name, plugins.py: e.g. a monolithic reference) in its place."""
     with ExitStack() as cleanup:
         scenario = prepare(scenario_path, overrides, output, cleanup)
         log_path = Path(scenario.logging["output"])
         scene = None
         if scenario.logging["scene"]:
-            from .scene import ShoulderScene
-            scene = ShoulderScene.for_scenario(scenario)
+            scene = plugins.load("scene", scenario.logging["scene"])(scenario)
         everyone = [McapLogger(log_path, scenario, scene), *observers]
         if progress:
             everyone.append(ProgressBar())
-        if monolithic:
-            from .monolithic import MonolithicRun
-            summary = MonolithicRun(scenario, everyone).run()
-        else:
-            summary = Master(scenario, everyone).run()
+        factory = Master if simulator is None else plugins.load("simulator", simulator)
+        summary = factory(scenario, everyone).run()
     return RunResult(summary, log_path, scenario)

@@ -20,7 +20,7 @@ from pathlib import Path
 import yaml
 from jsonschema import Draft202012Validator
 
-from . import yaml_input
+from . import plugins, yaml_input
 from .archives import fmu_description
 from .build import BuildError, discover, ensure_built
 from .errors import ScenarioError
@@ -56,6 +56,9 @@ SCHEMA = {
                     "name": {"type": "string", "pattern": r"^[A-Za-z_]\w*$"},
                     "fmu": {"type": "string", "description":
                             "component model identifier (built by hht build) or .fmu path"},
+                    "role": {"type": "string", "pattern": r"^[A-Za-z_][\w-]*$", "description":
+                             "what the instance is to an application (e.g. arm, contact): "
+                             "the engine logs it, an application finds its instances by it"},
                     "parameters": {"type": "object", "additionalProperties": SCALAR},
                     "step_multiple": {"type": "integer", "minimum": 1, "description":
                                       "steps every k base steps (multi-rate; with algorithm "
@@ -104,7 +107,9 @@ SCHEMA = {
                 "include": {"type": "array", "items": {"type": "string"}},
                 "exclude": {"type": "array", "items": {"type": "string"}},
                 "decimation": {"type": "integer", "minimum": 1},
-                "scene": {"type": "boolean"},
+                "scene": {"type": ["string", "boolean"],
+                          "description": "a scene plug-in by name (orchestrator/plugins.py), "
+                                         "or false for none"},
                 "scene_interval": POSITIVE,
             },
         },
@@ -136,6 +141,14 @@ class ComponentSpec:
     description: object            # fmpy ModelDescription
     parameters: dict = field(default_factory=dict)
     step_multiple: int = 1
+    role: str | None = None
+
+    def parameter_values(self) -> dict:
+        """{name: value} of every parameter in the run: the scenario's over the start values
+        of the modelDescription."""
+        values = {v.name: typed_start(v) for v in self.description.modelVariables
+                  if v.causality == "parameter" and v.start is not None}
+        return {**values, **self.parameters}
 
 
 @dataclass
@@ -151,6 +164,10 @@ class Scenario:
 
     def component(self, name) -> ComponentSpec:
         return next(c for c in self.components if c.name == name)
+
+    def roles(self) -> dict:
+        """{role: instance name} of the instances that declare one."""
+        return {c.role: c.name for c in self.components if c.role}
 
     def logged(self, instance: str, variable: str) -> bool:
         name = f"{instance}.{variable}"
@@ -300,6 +317,30 @@ def schema_message(error) -> str:
     return cut(error.message, 160)
 
 
+def typed_start(variable):
+    """A modelDescription start value as its FMI type's Python value."""
+    start = variable.start
+    if variable.type == "Boolean":
+        return start if isinstance(start, bool) else str(start).lower() in ("true", "1")
+    if variable.type == "Real":
+        return float(start)
+    if variable.type in ("Integer", "Enumeration"):
+        return int(start)
+    return start
+
+
+def check_scene(scene, located):
+    """`logging.scene`: false, or the name of an installed scene plug-in."""
+    if scene is False:
+        return
+    if scene is True:
+        raise located.error(["logging", "scene"], "name the scene plug-in, or false for none ("
+                            + (", ".join(plugins.names("scene")) or "none installed") + ")")
+    if scene not in plugins.names("scene"):
+        raise located.error(["logging", "scene"], f"no scene named {shorten(scene)} ("
+                            + (", ".join(plugins.names("scene")) or "none installed") + ")")
+
+
 def resolve_fmu(reference: str, base: Path) -> Path:
     identifiers = {c.model_identifier for c in discover()}
     if reference in identifiers:
@@ -357,6 +398,7 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
         raise located.error(["experiment", "min_step"], "must not exceed max_step "
                             f"({experiment['max_step']!r})", [["experiment", "max_step"]])
     logging["output"] = str(log_path(path, data, logging, output, located))
+    check_scene(logging["scene"], located)
     resolved["experiment"], resolved["logging"] = experiment, logging
 
     components, names = [], set()
@@ -375,7 +417,7 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
                                 "multi-rate needs algorithm: fixed or variable",
                                 [["experiment", "algorithm"]])
         spec = ComponentSpec(item["name"], fmu, description, dict(item.get("parameters", {})),
-                             multiple)
+                             multiple, item.get("role"))
         variables = {v.name: v for v in description.modelVariables}
         for name, value in spec.parameters.items():
             if name not in variables or variables[name].causality != "parameter":

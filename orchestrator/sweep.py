@@ -2,8 +2,9 @@
 
 A sweep file names a base scenario, parameter axes (lists, ranges; a full grid, or seeded
 random / Latin-hypercube samples over bounds), fixed overrides, the metrics to collect
-(`report`: the report's metrics; `{channel: inst.var, stat: min|max|mean|final|at_time|
-at_angle}`) and whether to keep each run's MCAP. Every
+(a metric set by name, plugins.py, e.g. the shoulder's `report`; or `{channel: inst.var,
+stat: min|max|mean|final|at_time|at}`, `at` taking the sample where channel `x` is nearest to
+`value`, both in display units) and whether to keep each run's MCAP. Every
 point is one `run(scenario, overrides)`; its identity is the sha256 of its resolved
 scenario, so a rerun skips the points already in the results table (resume). A failed run
 is a row with its error. Points run on a local process pool (one process per core: the
@@ -28,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import yaml_input
+from . import plugins, yaml_input
 from .progress import PointsProgress
 from .units import display, suffixed
 from .scenario import ScenarioError, load_scenario
@@ -94,8 +95,35 @@ def load_sweep(path) -> Sweep:
     points = sample_points(path, data["axes"], data.get("sampling", {}))
     output = Path(data.get("output", Path("logs") / "sweeps" / data.get("name", path.stem)))
     return Sweep(path, data.get("name", path.stem), base, points, list(data.get("overrides", [])),
-                 list(data.get("metrics", ["report"])), bool(data.get("keep_logs", False)),
+                 metric_specs(path, data.get("metrics", [])), bool(data.get("keep_logs", False)),
                  output)
+
+
+STATS = {"min": (), "max": (), "mean": (), "final": (), "at_time": ("time",),
+         "at": ("x", "value")}
+
+
+def metric_specs(path, specs) -> list:
+    """The sweep's `metrics`, checked: installed metric sets by name, channel statistics
+    with the fields their stat needs."""
+    if not isinstance(specs, list):
+        raise error(path, "metrics", "a list of metric-set names or {channel, stat} mappings")
+    for index, spec in enumerate(specs):
+        if isinstance(spec, str):
+            if spec not in plugins.names("metrics"):
+                raise error(path, f"metrics[{index}]", f"no metric set named {spec!r} ("
+                            + (", ".join(plugins.names("metrics")) or "none installed") + ")")
+            continue
+        if not isinstance(spec, dict) or "channel" not in spec or "." not in str(spec["channel"]):
+            raise error(path, f"metrics[{index}]", "needs channel: INSTANCE.VARIABLE")
+        stat = spec.get("stat", "max")
+        if stat not in STATS:
+            raise error(path, f"metrics[{index}].stat", f"one of {', '.join(STATS)}; got "
+                        f"{stat!r}")
+        for field in STATS[stat]:
+            if field not in spec:
+                raise error(path, f"metrics[{index}].{field}", f"needed for stat {stat}")
+    return list(specs)
 
 
 def point_overrides(sweep: Sweep, point: dict) -> list:
@@ -110,26 +138,30 @@ def point_hash(sweep: Sweep, point: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+def output_units(log, instance) -> dict:
+    """{output: unit} of an instance's outputs channel."""
+    channel = next(c for c in log.channels.values() if c.topic == f"/{instance}/outputs")
+    return dict(zip(json.loads(channel.metadata["variables"]),
+                    json.loads(channel.metadata.get("units", "null")) or []))
+
+
 def channel_metric(log, spec) -> tuple[str, float]:
     """(column name, value) of a `{channel, stat}` metric, in the channel's display unit
     (mm, deg, MPa, ...: units.py), which ends the column's name (`hht_superior_at_90_mm`)."""
     instance, variable = spec["channel"].split(".", 1)
     stat = spec.get("stat", "max")
     times, series = log.series(f"/{instance}/outputs")
-    channel = next(c for c in log.channels.values() if c.topic == f"/{instance}/outputs")
-    units = dict(zip(json.loads(channel.metadata["variables"]),
-                     json.loads(channel.metadata.get("units", "null")) or []))
+    units = output_units(log, instance)
     factor, _ = display(units.get(variable))
     values = np.array(series[variable], dtype=float) * factor
     if stat == "at_time":
         value = float(np.interp(spec["time"], times, values))
-    elif stat == "at_angle":         # at a thoracohumeral elevation of the arm [deg]
-        arm = next(c.topic.split("/")[1] for c in log.channels.values()
-                   if c.topic.endswith("/outputs") and "thoracohumeral_elevation" in c.metadata.get(
-                       "variables", ""))
-        elevation = np.degrees(np.array(log.series(f"/{arm}/outputs")[1][
-            "thoracohumeral_elevation"]))
-        value = float(values[int(np.argmin(np.abs(elevation - spec["angle"])))])
+    elif stat == "at":               # at the sample where channel `x` is closest to `value`
+        x_instance, x_variable = spec["x"].split(".", 1)
+        x_units = output_units(log, x_instance)
+        x_factor, _ = display(x_units.get(x_variable))
+        x = np.array(log.series(f"/{x_instance}/outputs")[1][x_variable], dtype=float) * x_factor
+        value = float(values[int(np.argmin(np.abs(x - spec["value"])))])
     else:
         value = float({"min": values.min, "max": values.max, "mean": values.mean,
                        "final": lambda: values[-1]}[stat]())
@@ -139,7 +171,6 @@ def channel_metric(log, spec) -> tuple[str, float]:
 def run_point(task) -> dict:
     """One sweep point, in whatever process the executor chose: a row of the table."""
     from .mcap_log import read_log
-    from .report import Run, metrics
     from .run import run
     sweep, point, digest = task
     row = {"hash": digest, **point}
@@ -156,9 +187,8 @@ def run_point(task) -> dict:
         if result.summary.status == "finished":
             log = read_log(log_path)
             for spec in sweep.metrics:
-                if spec == "report":
-                    values = metrics(Run(log_path, log), None)
-                    row.update({k: v for k, v in values.items() if isinstance(v, float)})
+                if isinstance(spec, str):        # a metric set's plug-in by name
+                    row.update(plugins.load("metrics", spec)(log_path, log))
                 else:
                     name, value = channel_metric(log, spec)
                     row[name] = value

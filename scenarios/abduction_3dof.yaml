@@ -13,11 +13,13 @@ shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mas
 components:
   - name: controller
     fmu: MuscleController
+    role: controller
     parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2, stability_constraint: true}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
+    role: arm
     parameters: {translations_locked: true, max_substep: 0.005}
 connections:
   - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}

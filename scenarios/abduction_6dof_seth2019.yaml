@@ -13,16 +13,19 @@ shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mas
 components:
   - name: controller
     fmu: MuscleController
+    role: controller
     parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  axial_rotation_per_elevation: -0.2, muscle_set: 1}
     step_multiple: 2
   - name: arm
     fmu: ArmDynamics
+    role: arm
     parameters: {max_substep: 0.0025, contact_point_from_inputs: true,
                  integrator: 1, relative_tolerance: 3.0e-3, absolute_tolerance: 3.0e-5,
                  initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact
     fmu: CartilageContact
+    role: contact
     # Physics faults as abduction_6dof.yaml: the head leaving the fossa, a peak strain above
     # max_strain; relax them on purpose with --set contact.fault_on_overcompression=false etc.
     parameters: {aggregate_modulus: 2.0e6, damping_coefficient: 5.0e6, surface_resolution: 6,
@@ -54,5 +57,5 @@ experiment:
   watch: [arm.head_position_*, contact.contact_force_*]
 logging:
   output: ../logs/abduction_6dof_seth2019.mcap
-  scene: true
+  scene: shoulder
   scene_interval: 0.02

@@ -14,7 +14,7 @@ from fmpy import simulate_fmu
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from orchestrator.master import Master
+from orchestrator.algorithms import StepControl
 from orchestrator.mcap_log import read_log
 from orchestrator.run import run
 from orchestrator.scenario import ScenarioError
@@ -196,12 +196,12 @@ def test_steps_above_tolerance_at_min_step_are_warned_counted_and_collapse_fails
 def test_richardson_proposes_with_the_previous_error(tmp_path, corpus, monkeypatch):
     """The PI controller's proportional term uses the error of the step before."""
     seen = []
-    original = Master.propose
+    original = StepControl.propose
 
     def spy(self, h, error, previous_error):
         seen.append((error, previous_error))
         return original(self, h, error, previous_error)
-    monkeypatch.setattr(Master, "propose", spy)
+    monkeypatch.setattr(StepControl, "propose", spy)
     fmu = corpus["TypesCounter"]
     path = scenario(tmp_path, "richardson", [f"{{name: a, fmu: {fmu}}}", f"{{name: b, fmu: {fmu}}}"],
                     ["a.x -> b.u"], experiment="stop_time: 0.5, step: 0.01, algorithm: richardson")

@@ -19,7 +19,7 @@ from mcap_protobuf.decoder import DecoderFactory
 
 from orchestrator.mcap_log import EVENT_SCHEMA, PROFILE, message_to_dict, read_log
 from orchestrator.run import run
-from orchestrator.scene import FORCE_SCALE, LAYOUT_PATH, foxglove_layout
+from shoulder.scene import FORCE_SCALE, LAYOUT_PATH, foxglove_layout
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "abduction_6dof.yaml"

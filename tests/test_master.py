@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from orchestrator.algorithms import Algorithm, error_indicator
 from orchestrator.master import Master
 from orchestrator.mcap_log import McapLogger, read_log
 from orchestrator.run import run
@@ -64,15 +65,14 @@ def test_variable_step_error_follows_the_tolerance(tmp_path, fmus):
 def test_the_error_indicator_scales_the_absolute_tolerance_by_the_nominal_value():
     """|y(t+h) - y(t)| / (atol nominal + rtol |y|): a head offset of 1 mm (nominal 1e-3 m)
     and a force of 100 N (nominal 100 N) weigh alike."""
-    master = Master.__new__(Master)
-    master.nominals = {"head": 1e-3, "force": 100.0, "angle": 1.0}
+    nominals = {"head": 1e-3, "force": 100.0, "angle": 1.0}
     start = {"head": 0.0, "force": 0.0, "angle": 0.0}
-    assert master.indicator(start, {"head": 1e-5, "force": 0.0, "angle": 0.0}, 1e-2, 0.0) \
-        == pytest.approx(1.0)
-    assert master.indicator(start, {"head": 0.0, "force": 1.0, "angle": 0.0}, 1e-2, 0.0) \
-        == pytest.approx(1.0)
-    assert master.indicator(start, {"head": 0.0, "force": 0.0, "angle": 5e-3}, 1e-2, 0.0) \
-        == pytest.approx(0.5)
+    assert error_indicator(start, {"head": 1e-5, "force": 0.0, "angle": 0.0}, nominals, 1e-2,
+                           0.0) == pytest.approx(1.0)
+    assert error_indicator(start, {"head": 0.0, "force": 1.0, "angle": 0.0}, nominals, 1e-2,
+                           0.0) == pytest.approx(1.0)
+    assert error_indicator(start, {"head": 0.0, "force": 0.0, "angle": 5e-3}, nominals, 1e-2,
+                           0.0) == pytest.approx(0.5)
 
 
 def test_variable_step_needs_5x_fewer_steps_at_equal_error(tmp_path, fmus):
@@ -86,19 +86,20 @@ def test_variable_step_needs_5x_fewer_steps_at_equal_error(tmp_path, fmus):
     assert fixed.summary.accepted_steps >= 5 * taken
 
 
-class ScheduledMaster(Master):
+class Scheduled(Algorithm):
     """Takes a given sequence of steps (the accepted steps of another run) directly."""
 
-    def __init__(self, scenario, observers, steps):
-        super().__init__(scenario, observers)
+    def __init__(self, master, steps):
+        super().__init__(master)
         self.steps = steps
 
-    def run_fixed(self):
+    def run(self):
         from orchestrator.master import StepRecord
+        m = self.master
         for start, size in self.steps:
-            assert start == self.time_ns
-            assert self.step_all(self.time_ns, size)
-            self.accept(StepRecord(self.time_ns, size, 0.0, True, 0.0))
+            assert start == m.time_ns
+            assert m.step_all(m.time_ns, size)
+            m.accept(StepRecord(m.time_ns, size, 0.0, True, 0.0))
 
 
 def test_rollback_leaves_states_and_log_as_if_the_attempt_never_happened(tmp_path, fmus):
@@ -111,7 +112,7 @@ def test_rollback_leaves_states_and_log_as_if_the_attempt_never_happened(tmp_pat
              for _, (start, size, *_rest) in log.messages["/master/step"][1:]]
     direct = load_scenario(two_mass_scenario(tmp_path, fmus, "step: 0.01", name="direct"))
     logger = McapLogger(direct.logging["output"], direct)
-    ScheduledMaster(direct, [logger], steps).run()
+    Master(direct, [logger], algorithm=lambda master: Scheduled(master, steps)).run()
     again = read_log(direct.logging["output"])
     for topic in ("/m1/outputs", "/m2/outputs", "/m1/inputs", "/m2/inputs"):
         assert again.messages[topic] == log.messages[topic]

@@ -10,7 +10,7 @@ from tests.osim_model import MODEL_FILE
 
 from components.muscle_controller.osim_import import GROUPS, import_model
 from components.muscle_controller.osim_paths import DATA_FOLDER
-from orchestrator.cli import main
+from shoulder.cli import main
 
 MODEL = MODEL_FILE.read_text(encoding="utf-8")
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from orchestrator.mcap_log import read_log
-from orchestrator.report import write_report
+from shoulder.report import write_report
 from orchestrator.run import run
 
 SCENARIO = "scenarios/abduction_6dof.yaml"
@@ -26,7 +26,7 @@ def series(log, topic):
 def short_runs(tmp_path_factory, built_fmus):
     folder = tmp_path_factory.mktemp("paper")
     cosim = run(SCENARIO, SHORT, folder / "cosim.mcap")
-    reference = run(SCENARIO, SHORT, folder / "reference.mcap", monolithic=True)
+    reference = run(SCENARIO, SHORT, folder / "reference.mcap", simulator="monolithic")
     assert cosim.summary.status == reference.summary.status == "finished"
     return cosim.log_path, reference.log_path, folder
 
@@ -149,7 +149,7 @@ def test_report_of_a_log_without_the_motion_says_so(tmp_path, built_fmus):
     log = run(SCENARIO, ["experiment.stop_time=0.1"], tmp_path / "rest.mcap").log_path
     with pytest.raises(ValueError, match="reaches 0.0 deg only"):
         write_report(log)
-    result = subprocess.run([sys.executable, "-m", "orchestrator.cli", "report", str(log)],
+    result = subprocess.run([sys.executable, "-m", "shoulder.cli", "report", str(log)],
                             capture_output=True, text=True)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "reaches 0.0 deg only" in result.stderr

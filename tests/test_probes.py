@@ -24,7 +24,7 @@ SHOULDER = REPOSITORY / "scenarios" / "abduction_6dof.yaml"
 
 
 def hht(*args, cwd=None, env=None, preexec_fn=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)],
+    return subprocess.run([sys.executable, "-m", "shoulder.cli", *map(str, args)],
                           capture_output=True, text=True, cwd=cwd or REPOSITORY,
                           env=env, preexec_fn=preexec_fn, timeout=timeout)
 
@@ -156,7 +156,7 @@ def test_a_log_that_stops_being_writable_fails_the_run_with_one_line(tmp_path, c
 def test_ctrl_c_in_a_shoulder_run_closes_the_log_as_interrupted(tmp_path, built_fmus):
     """The FMUs run Python inside pythonfmu: the signal must not land in their code."""
     log = tmp_path / "abduction.mcap"
-    process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", SHOULDER,
+    process = subprocess.Popen([sys.executable, "-m", "shoulder.cli", "run", SHOULDER,
                                 "--quiet", "--out", log], cwd=REPOSITORY, text=True,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120

@@ -6,7 +6,7 @@ import re
 import matplotlib.pyplot as plt
 import pytest
 
-from orchestrator.report import (PAPER_POINTS, Run, agreement, force_figure, hht_figure,
+from shoulder.report import (PAPER_POINTS, Run, agreement, force_figure, hht_figure,
                                  markdown, metrics, pressure_figure, strain_figure)
 from orchestrator.run import run
 

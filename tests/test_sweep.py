@@ -88,16 +88,16 @@ def test_a_failing_point_is_a_row_with_its_error(tmp_path, fmus):
     assert sum(1 for r in rows if r["status"] == "finished") == 4
 
 
-def test_value_at_angle_metric(tmp_path, built_fmus):
+def test_value_at_a_channel_value_metric(tmp_path, built_fmus):
     from orchestrator.mcap_log import read_log
     from orchestrator.run import run
     from orchestrator.sweep import channel_metric
     result = run("scenarios/abduction_3dof.yaml", ["experiment.stop_time=4.1"],
                  tmp_path / "short.mcap")
     log = read_log(result.log_path)
-    name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation",
-                                       "stat": "at_angle", "angle": 75.0})
-    assert name == "arm.scapula_upward_rotation:at_angle_deg"      # rad -> deg at the edge
+    name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation", "stat": "at",
+                                       "x": "arm.thoracohumeral_elevation", "value": 75.0})
+    assert name == "arm.scapula_upward_rotation:at_deg"            # rad -> deg at the edge
     assert value == pytest.approx(15.0, abs=0.2)                   # (75 - 30) / 3, Inman
 
 

@@ -7,4 +7,5 @@ sampling: {kind: latin-hypercube, samples: 6, seed: 1}
 metrics:
   - report
   - {channel: controller.tracking_error, stat: max}
-  - {channel: arm.hht_superior, stat: at_angle, angle: 90, name: hht_superior_at_90}
+  - {channel: arm.hht_superior, stat: at, x: arm.thoracohumeral_elevation, value: 90,
+     name: hht_superior_at_90}

@@ -19,9 +19,9 @@ from components.cartilage_contact.contact import evaluate_contact
 from components.cartilage_contact.fmu import CartilageContact
 from components.muscle_controller.fmu import MuscleController
 
-from .graph import analyse
-from .master import NS, RunSummary, StepRecord, notify, to_ns
-from .scenario import ScenarioError
+from orchestrator.graph import analyse
+from orchestrator.master import NS, RunSummary, StepRecord, notify, to_ns
+from orchestrator.scenario import ScenarioError
 
 CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
            "MuscleController": MuscleController}

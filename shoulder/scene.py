@@ -1,7 +1,8 @@
-"""3D scene of a shoulder run for Foxglove: /tf (foxglove.FrameTransform) and /scene
-(foxglove.SceneUpdate): glenoid and humeral head spheres, the contact force arrow, and the
-muscle lines (recomputed from the arm's pose when the scenario has a MuscleController, by
-the controller's compiled kernels). Written every `scene_interval` of simulated
+"""3D scene of a shoulder run for Foxglove (the `shoulder` scene plug-in, `logging.scene:
+shoulder`): /tf (foxglove.FrameTransform) and /scene (foxglove.SceneUpdate): glenoid and
+humeral head spheres, the contact force arrow, and the muscle lines (recomputed from the
+arm's pose when the scenario has an instance of role controller, by the controller's
+compiled kernels); the geometry is the arm's parameters in the run. Written every `scene_interval` of simulated
 time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
 
 The messages are built and encoded (protobuf) by the foxglove-sdk's own classes and are
@@ -19,7 +20,10 @@ from foxglove import messages as fox
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
 
-from .master import NS
+from orchestrator.errors import ScenarioError
+from orchestrator.master import NS
+
+from .roles import ARM, CONTACT, CONTROLLER, MOTION, require
 
 FORCE_SCALE = 1e-4            # m of arrow per N
 SCENE_SCHEMAS = {"/tf": fox.FrameTransform, "/scene": fox.SceneUpdate}
@@ -80,28 +84,31 @@ def stamp(time_ns) -> fox.Timestamp:
 
 
 class ShoulderScene:
-    """Finds the arm (and contact, controller) instances of a scenario by their FMU."""
+    """The scene of a scenario's arm (and contact, controller, motion), found by role."""
 
-    def __init__(self, scenario, arm, contact, controller):
-        self.scenario, self.arm, self.contact, self.controller = scenario, arm, contact, controller
-        params = scenario.component(arm).parameters
-        self.geometry = shoulder_geometry(params.get("glenoid_radius", 0.032),
-                                          params.get("humeral_head_radius", 0.030))
+    def __init__(self, scenario, roles: dict):
+        self.scenario = scenario
+        self.arm, self.contact, self.controller = (roles.get(r) for r in (ARM, CONTACT,
+                                                                            CONTROLLER))
+        # the scapula's rotation: an output of the motion instance (else of the arm)
+        self.motion = roles.get(MOTION, self.arm)
+        params = scenario.component(self.arm).parameter_values()
+        self.geometry = shoulder_geometry(params["glenoid_radius"], params["humeral_head_radius"])
         self.interval = int(scenario.logging["scene_interval"] * NS)
         self.next_ns = 0
-        self.muscle_set = (int(scenario.component(controller).parameters.get("muscle_set", 0))
-                           if controller is not None else 0)
+        self.muscle_set = (int(scenario.component(self.controller).parameter_values().get(
+            "muscle_set", 0)) if self.controller is not None else 0)
         self.muscles = None           # compiled muscle paths, built on the first frame
 
     @classmethod
     def for_scenario(cls, scenario):
-        roles = {}
-        for spec in scenario.components:
-            roles.setdefault(spec.description.coSimulation.modelIdentifier, spec.name)
-        if "ArmDynamics" not in roles:
-            return None
-        return cls(scenario, roles["ArmDynamics"], roles.get("CartilageContact"),
-                   roles.get("MuscleController"))
+        """The `shoulder` scene plug-in (orchestrator/plugins.py)."""
+        roles = scenario.roles()
+        try:
+            require(roles, (ARM,), f"{scenario.path}: logging.scene: shoulder")
+        except ValueError as error:
+            raise ScenarioError(str(error)) from None
+        return cls(scenario, roles)
 
     def register(self, logger):
         for topic, message in SCENE_SCHEMAS.items():
@@ -117,7 +124,7 @@ class ShoulderScene:
             return values[instance]["outputs"][outputs.index(name)] if name in outputs else 0.0
 
         arm = self.arm
-        beta = output(arm, "scapula_upward_rotation")
+        beta = output(self.motion, "scapula_upward_rotation")
         geometry = self.geometry
         scapula = geometry.scapula_orientation(beta)
         joint_rotation = scapula @ geometry.joint_axes_in_scapula

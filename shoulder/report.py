@@ -18,7 +18,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .mcap_log import read_log  # noqa: E402
+from orchestrator.mcap_log import read_log  # noqa: E402
+
+from .roles import ARM, CONTACT, CONTROLLER, require  # noqa: E402
 
 BODY_WEIGHT = 35.7 / 0.05             # N: the arm is 5 % of body weight (paper §2.1)
 FIGURE_ANGLES = (30, 60, 90, 120, 150)
@@ -58,16 +60,12 @@ class Run:
             if channel.topic.endswith("/outputs"):
                 name = channel.topic.strip("/").split("/")[0]
                 self.instances[name] = contents.series(channel.topic)
-        attachments = contents.attachments
-        self.identifiers = {}
-        for name in self.instances:
-            xml = attachments.get(f"{name}/modelDescription.xml", b"").decode()
-            for identifier in ("ArmDynamics", "CartilageContact", "MuscleController"):
-                if f'modelIdentifier="{identifier}"' in xml:
-                    self.identifiers[identifier] = name
-        if "ArmDynamics" not in self.identifiers:
-            raise ValueError(f"{path}: no ArmDynamics instance in the log")
-        times, arm = self.instances[self.identifiers["ArmDynamics"]]
+        self.roles = contents.roles()
+        try:
+            require(self.roles, (ARM,), path)
+        except ValueError as error:
+            raise ValueError(f"{error}; a log of an older version has no roles: run it again")
+        times, arm = self.instances[self.roles[ARM]]
         elevation = np.degrees(np.array(arm["thoracohumeral_elevation"]))
         moving = np.flatnonzero(elevation > elevation[0] + 0.5)
         self.start = max(int(moving[0]) - 1, 0) if moving.size else 0
@@ -76,14 +74,14 @@ class Run:
         self.truncated = contents.truncated
         self.state = contents.state()
         self.status = contents.status
-        arm_parameters = contents.parameters(self.identifiers["ArmDynamics"])
+        arm_parameters = contents.parameters(self.roles[ARM])
         self.joint = "3-DOF" if arm_parameters.get("translations_locked") else "6-DOF"
-        controller = self.identifiers.get("MuscleController")
+        controller = self.roles.get(CONTROLLER)
         self.stability_constraint = bool(controller and contents.parameters(controller).get(
             "stability_constraint"))
         self.reached_deg = float(self.elevation.max()) if self.elevation.size else 0.0
-        self.contact_parameters = contents.parameters(self.identifiers["CartilageContact"]) \
-            if "CartilageContact" in self.identifiers else {}
+        self.contact_parameters = contents.parameters(self.roles[CONTACT]) \
+            if CONTACT in self.roles else {}
 
     def reached(self, angle) -> bool:
         """Did the run get to `angle` deg (within 1 deg)?"""
@@ -95,13 +93,13 @@ class Run:
         return self.status == "finished" and not self.truncated and self.reached(150.0)
 
     def arm(self, name):
-        return np.array(self.instances[self.identifiers["ArmDynamics"]][1][name])[self.start:]
+        return np.array(self.instances[self.roles[ARM]][1][name])[self.start:]
 
     def has_contact(self):
-        return "CartilageContact" in self.identifiers
+        return CONTACT in self.roles
 
     def contact(self, name):
-        return np.array(self.instances[self.identifiers["CartilageContact"]][1][name])[self.start:]
+        return np.array(self.instances[self.roles[CONTACT]][1][name])[self.start:]
 
     def contact_force(self):
         """|contact force|: the cartilage's in 6-DOF, the socket reaction in 3-DOF."""
@@ -115,6 +113,13 @@ class Run:
         if not self.reached(angle):
             return None
         return float(values[int(np.argmin(np.abs(self.elevation - angle)))])
+
+
+def log_metrics(log_path, contents=None) -> dict:
+    """The `report` metric set of a sweep (orchestrator/plugins.py): the paper's numbers
+    of one run's log, the numeric ones."""
+    values = metrics(Run(log_path, contents), None)
+    return {k: v for k, v in values.items() if isinstance(v, float)}
 
 
 def metrics(run: Run, other: Run | None) -> dict:
@@ -316,7 +321,7 @@ def pressure_figure(run):
     log (`pressure_grid_spacing`, the pressure_grid_r*_c* channels), drawn with linear
     interpolation between the nodes; §3's peak pressures in the titles and its
     superior-posterior quarter (centre of pressure 30-145 deg) outlined."""
-    contact = run.identifiers["CartilageContact"]
+    contact = run.roles[CONTACT]
     size = int(round(math.sqrt(sum(1 for n in run.instances[contact][1]
                                    if n.startswith("pressure_grid_")))))
     spacing = 1e3 * run.contact_parameters["pressure_grid_spacing"]          # mm

@@ -5,8 +5,8 @@ head into the fossa along -z_J and print what the FMU reports (paper eq. 5).
 """
 from __future__ import annotations
 
-from .build import ensure_built
-from .instance import FmuInstance
+from orchestrator.build import ensure_built
+from orchestrator.instance import FmuInstance
 
 COLUMNS = ("depth_mm", "force_N", "area_cm2", "peak_MPa", "strain_%", "samples")
 

@@ -1,0 +1,34 @@
+"""What an application adds to the engine, found by name so that the engine imports none:
+Python entry points (pyproject.toml `[project.entry-points."hht_cosim.<kind>"]`).
+
+* scenes   `logging.scene: NAME` in a scenario: `factory(scenario) -> scene | None`; a scene
+           has `register(logger)` and `write(logger, time_ns, values)` (mcap_log.McapLogger);
+* metrics  `metrics: [NAME]` in a sweep: `function(log_path, contents) -> {name: value}`;
+* simulators `hht run --simulator NAME`: `factory(scenario, observers)` with `.run() ->
+           RunSummary`, run in the master's place (e.g. a monolithic reference).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib.metadata import entry_points
+
+GROUPS = {"scene": "hht_cosim.scenes", "metrics": "hht_cosim.metrics",
+          "simulator": "hht_cosim.simulators"}
+
+
+@lru_cache(maxsize=None)
+def _found(kind: str) -> dict:
+    return {point.name: point for point in entry_points(group=GROUPS[kind])}
+
+
+def names(kind: str) -> list[str]:
+    return sorted(_found(kind))
+
+
+def load(kind: str, name: str):
+    """The object registered as `name`; LookupError naming the installed ones if none."""
+    point = _found(kind).get(name)
+    if point is None:
+        installed = ", ".join(names(kind)) or "none installed"
+        raise LookupError(f"no {kind} named {name!r} ({installed})")
+    return point.load()
