@@ -53,8 +53,8 @@ def main():
     state[3:6] = geometry.seated_head_in_joint
     plant = ArmPlant(PlantSettings(geometry, ArmInertia(), AbductionProfile()), state)
     plant.time = 3.0
-    loads = StepLoads(muscle_force=np.array([0.0, 20.0, -300.0]),
-                      contact_force=np.array([0.0, 0.0, 300.0]))
+    loads = StepLoads(held_force=np.array([0.0, 20.0, -300.0]),
+                      linear_force=np.array([0.0, 0.0, 300.0]))
     direct = microseconds_per_call(lambda: plant.advance(STEP, loads), repeat=3)
     derivative = plant.derivative(loads)
     rhs = microseconds_per_call(lambda: derivative(3.0, plant.state))
@@ -64,7 +64,7 @@ def main():
     clock = {"t": 0.0}
 
     def fmu_step():
-        arm.set({"muscle_force_z": -300.0, "contact_force_z": 300.0})
+        arm.set({"load_1_force_z": -300.0, "load_2_force_z": 300.0})
         arm.fmu.doStep(clock["t"], STEP)
         arm.get_many(["head_position_z", "gh_angle_1"])
         clock["t"] += STEP

@@ -20,8 +20,8 @@ components:
     role: arm
     parameters: {translations_locked: true, max_substep: 0.005}
 connections:
-  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
-  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - controller.muscle_force_{x,y,z} -> arm.load_1_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.load_1_moment_{x,y,z}
   - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
   - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
   - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}

@@ -20,7 +20,7 @@ components:
   - name: arm
     fmu: ArmDynamics
     role: arm
-    parameters: {max_substep: 0.0025, contact_point_from_inputs: true,
+    parameters: {max_substep: 0.0025, load_2_point_from_inputs: true,
                  integrator: 1, relative_tolerance: 3.0e-3, absolute_tolerance: 3.0e-5,
                  initial_hht_x: -0.068e-3, initial_hht_y: 0.506e-3, initial_hht_z: -0.219e-3}
   - name: contact
@@ -34,13 +34,13 @@ connections:
   - arm.head_position_{x,y,z} -> contact.head_position_{x,y,z}
   - arm.head_velocity_{x,y,z} -> contact.head_velocity_{x,y,z}
   - arm.humerus_angular_velocity_{x,y,z} -> contact.humerus_angular_velocity_{x,y,z}
-  - contact.contact_force_{x,y,z} -> arm.contact_force_{x,y,z}
-  - contact.contact_moment_{x,y,z} -> arm.contact_moment_{x,y,z}
-  - contact.contact_stiffness_{x,y,z}{x,y,z} -> arm.contact_stiffness_{x,y,z}{x,y,z}
-  - contact.contact_damping_{x,y,z}{x,y,z} -> arm.contact_damping_{x,y,z}{x,y,z}
-  - contact.linearization_head_{position,velocity}_{x,y,z} -> arm.contact_head_{position,velocity}_{x,y,z}
-  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
-  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - contact.contact_force_{x,y,z} -> arm.load_2_force_{x,y,z}
+  - contact.contact_moment_{x,y,z} -> arm.load_2_moment_{x,y,z}
+  - contact.contact_stiffness_{x,y,z}{x,y,z} -> arm.load_2_stiffness_{x,y,z}{x,y,z}
+  - contact.contact_damping_{x,y,z}{x,y,z} -> arm.load_2_damping_{x,y,z}{x,y,z}
+  - contact.linearization_head_{position,velocity}_{x,y,z} -> arm.load_2_head_{position,velocity}_{x,y,z}
+  - controller.muscle_force_{x,y,z} -> arm.load_1_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.load_1_moment_{x,y,z}
   - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
   - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
   - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}

@@ -32,10 +32,10 @@ class ExactContactLoads(StepLoads):
     """Muscle wrench held; contact wrench of eq. 5 at the current state."""
 
     def __init__(self, contact, muscle_force, muscle_moment):
-        super().__init__(muscle_force=muscle_force, muscle_moment=muscle_moment)
+        super().__init__(held_force=muscle_force, held_moment=muscle_moment)
         self.parameters = contact
 
-    def contact(self, position, velocity, kinematics=None):
+    def linear_wrench(self, position, velocity, kinematics=None):
         state = evaluate_contact(self.parameters, position, velocity,
                                  kinematics.relative_angular_velocity_in_joint)
         return state.force, state.moment

@@ -225,8 +225,8 @@ def spring_run(direction_in_joint, stiffness, inertia, duration=0.4, step=1e-3):
     times, signal = [], []
     while plant.time < duration - 1e-12:
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
-        loads = StepLoads(contact_force=-stiffness * (position - SEATED),
-                          contact_stiffness=-stiffness * np.eye(3), head_position=position,
+        loads = StepLoads(linear_force=-stiffness * (position - SEATED),
+                          stiffness=-stiffness * np.eye(3), head_position=position,
                           head_velocity=velocity)
         plant.advance(step, loads)
         times.append(plant.time)
@@ -252,8 +252,8 @@ def test_three_dof_reaction_balances_newtons_law():
     plant = ArmPlant(settings(translations_locked=True), initial_state((0.9, 0.05, -0.1),
                                                                        (0.4, -0.2, 0.3)))
     plant.time = 3.1
-    loads = StepLoads(muscle_force=np.array([-40.0, 120.0, -300.0]),
-                      muscle_moment=np.array([2.0, -15.0, 4.0]))
+    loads = StepLoads(held_force=np.array([-40.0, 120.0, -300.0]),
+                      held_moment=np.array([2.0, -15.0, 4.0]))
     reaction = plant.reaction(loads)
     acceleration, kinematics = plant.accelerations(plant.time, plant.state, loads)
     assert np.all(acceleration[3:] == 0.0)
@@ -262,7 +262,7 @@ def test_three_dof_reaction_balances_newtons_law():
     joint = kinematics.base.joint_orientation
     gravity = np.array([0.0, -INERTIA.gravity, 0.0])
     residual = (INERTIA.mass * com_acceleration
-                - joint @ (loads.muscle_force + reaction) - INERTIA.mass * gravity)
+                - joint @ (loads.held_force + reaction) - INERTIA.mass * gravity)
     assert np.abs(residual).max() < 1e-9
     assert np.linalg.norm(reaction) > 100.0
 

@@ -13,9 +13,9 @@ OUTPUTS = ([f"gh_angle_{k}" for k in (1, 2, 3)] + [f"gh_angle_rate_{k}" for k in
                                    "joint_reaction_force") for a in "xyz"]
            + ["hht_superior", "hht_anterior", "hht_lateral", "thoracohumeral_elevation",
               "scapula_upward_rotation"])
-INPUTS = ([f"{p}_{a}" for p in ("muscle_force", "muscle_moment", "contact_force",
-                                 "contact_moment") for a in "xyz"]
-          + [f"contact_{q}_{i}{j}" for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"])
+INPUTS = [f"load_{k}_{q}_{a}" for k in (1, 2, 3, 4) for q in ("force", "moment")
+          for a in "xyz"] + [f"load_{k}_{q}_{i}{j}" for k in (1, 2, 3, 4)
+                             for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"]
 
 
 @pytest.fixture(scope="module")
@@ -40,15 +40,16 @@ def test_validates_and_declares_the_contract(fmu):
     dependencies = {names[int(u.get("index")) - 1]: u.get("dependencies")
                     for u in root.find("ModelStructure/Outputs")}
     assert dependencies["head_position_z"] == ""            # state only: no algebraic loop
-    muscle = {str(names.index(f"muscle_{q}_{a}") + 1) for q in ("force", "moment") for a in "xyz"}
-    assert set(dependencies["joint_reaction_force_y"].split()) == muscle
+    held = {str(names.index(f"load_{k}_{q}_{a}") + 1) for k in (1, 2, 3, 4)
+            for q in ("force", "moment") for a in "xyz"}
+    assert set(dependencies["joint_reaction_force_y"].split()) == held
 
 
 def drive(instance, steps, start=0):
     rows = []
     for k in range(start, start + steps):
         t = 0.005 * k
-        instance.set({"muscle_force_z": -200.0 * (1 + np.sin(t)), "muscle_moment_x": 3.0 * t})
+        instance.set({"load_1_force_z": -200.0 * (1 + np.sin(t)), "load_1_moment_x": 3.0 * t})
         instance.fmu.doStep(t, 0.005)
         rows.append(instance.get_many(OUTPUTS))
     return np.array(rows)
@@ -97,10 +98,10 @@ def test_a_non_finite_input_fails_the_step_naming_it(fmu):
     """The arm's step reads only its inputs and state (outputs are not refreshed first), so
     the inputs are checked on their own before the integration."""
     arm = session(fmu)
-    arm.set({"contact_stiffness_zz": float("inf")})
+    arm.set({"load_2_stiffness_zz": float("inf")})
     with pytest.raises(Exception, match="discard"):
         arm.fmu.doStep(0.0, 0.005)
-    assert arm.errors() and "contact_stiffness_zz" in arm.errors()[0]
+    assert arm.errors() and "load_2_stiffness_zz" in arm.errors()[0]
     assert "not finite" in arm.errors()[0]
     arm.close()
 
@@ -129,16 +130,19 @@ def test_outputs_follow_parameters_and_inputs_in_initialization_mode(fmu, built_
     controller.close()
 
 
-def test_outputs_are_recomputed_only_when_an_input_they_depend_on_changes():
+@pytest.mark.parametrize("locked", [True, False], ids=["3-DOF", "6-DOF"])
+def test_outputs_are_recomputed_only_when_an_input_they_depend_on_changes(locked):
     """The adapter's lazy outputs (in process, the real ArmDynamics class): before the
     first step every input change recomputes them (initial values follow the inputs);
-    after it only inputs some output declares a dependency on (the muscle wrench, for the
-    3-DOF joint reaction), not the contact wrench the master writes after every step."""
+    after it only inputs some output depends on: the held forces, for the 3-DOF joint
+    reaction; in 6-DOF, where that reaction is 0, none (not the wrenches the master writes
+    after every step)."""
     from components.arm_dynamics.fmu import ArmDynamics
     arm = ArmDynamics(instance_name="arm")
-    arm.enter_initialization_mode()
-    arm.exit_initialization_mode()
     reference = {variable.name: vr for vr, variable in arm.vars.items()}
+    arm.enter_initialization_mode()
+    arm.set_boolean([reference["translations_locked"]], [locked])
+    arm.exit_initialization_mode()
     calls = []
     compute = arm.compute_outputs
     arm.compute_outputs = lambda inputs: calls.append(inputs) or compute(inputs)
@@ -148,10 +152,11 @@ def test_outputs_are_recomputed_only_when_an_input_they_depend_on_changes():
         arm.get_real([reference["hht_superior"]])
         return len(calls)
 
-    assert set_and_read("contact_force_z", 50.0) == 1          # before the first step
+    assert set_and_read("load_2_force_z", 50.0) == 1          # before the first step
     assert arm.do_step(0.0, 1e-3)
     after_step = len(calls)                                      # outputs at the new time
-    assert set_and_read("contact_force_z", 60.0) == after_step
-    assert set_and_read("contact_stiffness_zz", -1e5) == after_step
-    assert set_and_read("muscle_force_z", -10.0) == after_step + 1
-    assert calls[-1]["contact_force_z"] == 60.0                  # the inputs are current
+    assert set_and_read("load_2_stiffness_zz", -1e5) == after_step
+    assert set_and_read("load_1_force_z", -10.0) == after_step + locked
+    assert set_and_read("load_2_force_z", 60.0) == after_step + 2 * locked
+    if locked:
+        assert calls[-1]["load_2_force_z"] == 60.0              # the inputs are current

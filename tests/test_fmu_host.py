@@ -71,8 +71,8 @@ def test_the_fmus_run_without_pyyaml_and_cvxpy(built_fmus, tmp_path, name, modul
 
 
 INPUTS = {
-    "ArmDynamics": lambda k: {"muscle_force_y": 40.0 + k, "muscle_moment_z": 0.5,
-                              "contact_force_z": 80.0},
+    "ArmDynamics": lambda k: {"load_1_force_y": 40.0 + k, "load_1_moment_z": 0.5,
+                              "load_2_force_z": 80.0},
     "CartilageContact": lambda k: {"head_position_z": -0.0022 - 1e-5 * k,
                                    "head_velocity_z": -1e-3, "humerus_angular_velocity_y": 0.3},
     "MuscleController": lambda k: {"gh_angle_1": 0.01 * k, "gh_angle_rate_1": 0.3,

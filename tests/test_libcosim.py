@@ -164,7 +164,7 @@ def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, com
 def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmus):
     # libcosim's one-pass transfer hands the arm a contact wrench evaluated one step
     # earlier; the arm linearises it about the head state it belongs to
-    # (contact_point_from_inputs), so the loop stays stable. Both masters propagate the
+    # (load_2_point_from_inputs), so the loop stays stable. Both masters propagate the
     # initial values through the connections (libcosim in initialization mode, where our
     # FMUs compute their outputs), so they agree from the first step: measured 5e-6 mm at
     # rest, 3.9e-4 mm where the head moves fastest, 2 % of the 0.02 mm budget.

@@ -273,7 +273,7 @@ def closed_loop(stability_constraint, duration=7.2, step=0.005):
     for k in range(int(round(duration / step))):
         command = controller.command(plant.time, plant.state[:6], plant.state[6:], np.zeros(3),
                                      np.zeros(3))
-        loads = StepLoads(muscle_force=command.force, muscle_moment=command.moment)
+        loads = StepLoads(held_force=command.force, held_moment=command.moment)
         reaction = plant.reaction(loads)
         on_glenoid = -reaction
         cone_margins.append(-on_glenoid[2] - math.hypot(on_glenoid[0] / (0.0119 / 0.03),

@@ -1,10 +1,11 @@
 """ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
 
 The sub-steps run through the compiled kernels (`kernels.py`; the numpy `plant` and
-`integrator` are their reference). Inputs: the muscle wrench (held over a step) and the
-contact wrench with its Jacobians
-(DESIGN §3; left unconnected the Jacobians read 0 and the wrench is held). Outputs depend on
-the state only, except the 3-DOF joint reaction, which depends on the muscle force.
+`integrator` are their reference). Inputs: LOAD_SLOTS external loads on the humerus
+(`load_<k>_*`: the muscles, the contact, any other load component), each a wrench in J with
+its Jacobians when its source gives them (DESIGN §3; left unconnected the Jacobians read 0
+and the wrench is held; `plant.StepLoads.combine`). Outputs depend on the state only,
+except the 3-DOF joint reaction, which depends on the held forces.
 """
 from __future__ import annotations
 
@@ -14,11 +15,14 @@ from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from ..common.motion import HANGING_GH_ANGLES, shaft_elevation
 from .integrator import IntegrationError
-from .plant import ArmPlant, PlantSettings, StepLoads
+from .plant import ArmPlant, PlantSettings, StepLoads, Wrench
 
 AXES = "xyz"
 INTEGRATORS = ("rkf45", "rosenbrock23")
-MUSCLE = tuple(f"muscle_{q}_{a}" for q in ("force", "moment") for a in AXES)
+LOAD_SLOTS = 4                 # external loads the arm takes (load_1_* ... load_4_*)
+LOADS = tuple(range(1, LOAD_SLOTS + 1))
+HELD_INPUTS = tuple(f"load_{k}_{q}_{a}" for k in LOADS for q in ("force", "moment")
+                    for a in AXES)
 
 
 def matrix_inputs(prefix, unit, description):
@@ -26,18 +30,25 @@ def matrix_inputs(prefix, unit, description):
                  for i in AXES for j in AXES)
 
 
+def load_inputs(k):
+    """The ports of external load k: its wrench on the humerus and, when its source gives
+    them, its Jacobians and the head state they belong to."""
+    return (
+        *vector(f"load_{k}_force", "input", "N", f"Load {k}: force on the humerus"),
+        *vector(f"load_{k}_moment", "input", "N.m", f"Load {k}: moment about HH"),
+        *matrix_inputs(f"load_{k}_stiffness", "N/m", f"Load {k}: dF_i/dr_j"),
+        *matrix_inputs(f"load_{k}_damping", "N.s/m", f"Load {k}: dF_i/dv_j"),
+        *vector(f"load_{k}_head_position", "input", "m", f"Load {k}: head position its "
+                "wrench and Jacobians belong to (if connected)", start=(0.0, 0.0, -0.002)),
+        *vector(f"load_{k}_head_velocity", "input", "m/s", f"Load {k}: head velocity its "
+                "wrench and Jacobians belong to (if connected)"))
+
+
+# per slot: force, moment, stiffness (row-major), damping, head position, head velocity
+LOAD_INPUT_NAMES = tuple(port.name for k in LOADS for port in load_inputs(k))
+
 VARIABLES = (
-    *vector("muscle_force", "input", "N", "Resultant muscle force on the humerus"),
-    *vector("muscle_moment", "input", "N.m", "Resultant muscle moment about HH"),
-    *vector("contact_force", "input", "N", "Contact force on the humerus"),
-    *vector("contact_moment", "input", "N.m", "Contact moment about HH"),
-    *matrix_inputs("contact_stiffness", "N/m", "dF_i/dr_j of the contact"),
-    *matrix_inputs("contact_damping", "N.s/m", "dF_i/dv_j of the contact"),
-    *vector("contact_head_position", "input", "m",
-            "Head position the contact wrench and Jacobians belong to (if connected)",
-            start=(0.0, 0.0, -0.002)),
-    *vector("contact_head_velocity", "input", "m/s",
-            "Head velocity the contact wrench and Jacobians belong to (if connected)"),
+    *(port for k in LOADS for port in load_inputs(k)),
     *(Variable(f"gh_angle_{k}", "output", 0.0, "rad", f"GH angle theta_{k} (docs/arm_dynamics.md)",
                depends_on=()) for k in (1, 2, 3)),
     *(Variable(f"gh_angle_rate_{k}", "output", 0.0, "rad/s", f"Rate of theta_{k}",
@@ -59,7 +70,7 @@ VARIABLES = (
              "Prescribed scapula upward rotation (rhythm)", depends_on=()),
     *vector("joint_reaction_force", "output", "N",
             "Socket reaction on the humerus keeping the head seated (3-DOF mode; 0 in 6-DOF)",
-            depends_on=MUSCLE),
+            depends_on=HELD_INPUTS),
     Variable("kinetic_energy", "output", 0.0, "J", "Kinetic energy of the arm in T",
              depends_on=()),
     Variable("potential_energy", "output", 0.0, "J", "Gravitational energy m g y_c",
@@ -69,9 +80,9 @@ VARIABLES = (
     *ARM_MODEL_PARAMETERS,
     parameter("translations_locked", False, "1", "3-DOF mode: head centre held seated",
               type="Boolean"),
-    parameter("contact_point_from_inputs", False, "1",
-              "Linearise the contact about contact_head_* (else about the arm's own state at "
-              "the start of the step)", type="Boolean"),
+    *(parameter(f"load_{k}_point_from_inputs", False, "1",
+                f"Load {k}'s Jacobians belong to load_{k}_head_* (else to the arm's own state "
+                "at the start of the step)", type="Boolean") for k in LOADS),
     *(parameter(f"initial_gh_angle_{k}", start, "rad", f"Initial theta_{k} (default: the arm "
                 "hanging vertically, HT = 0 of common.motion)")
       for k, start in zip((1, 2, 3), HANGING_GH_ANGLES)),
@@ -101,6 +112,11 @@ class ArmDynamics(ComponentSlave):
                                       p["absolute_tolerance"], p["max_substep"],
                                       INTEGRATORS[p["integrator"]], compiled=True)
         self.seated = geometry.seated_head_in_joint
+        if not self.settings.translations_locked:
+            # the one output that follows inputs, the 3-DOF joint reaction, is 0 in 6-DOF:
+            # no input change makes the outputs stale (the declared dependencies stay an
+            # upper bound, as FMI 2.0 allows)
+            self.feedthrough_inputs = frozenset()
         state = np.zeros(12)
         state[:3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]
         state[6:9] = [p[f"initial_gh_angle_rate_{k}"] for k in (1, 2, 3)]
@@ -110,20 +126,21 @@ class ArmDynamics(ComponentSlave):
         self.plant = ArmPlant(self.settings, state)
 
     def loads(self, inputs) -> StepLoads:
-        def vec(prefix):
-            return np.array([inputs[f"{prefix}_{a}"] for a in AXES])
-
-        def mat(prefix):
-            return np.array([[inputs[f"{prefix}_{i}{j}"] for j in AXES] for i in AXES])
-
+        """The step's loads from the load slots; a slot whose wrench and Jacobians are all
+        zero (unconnected) is left out."""
+        rows = np.array([inputs[name] for name in LOAD_INPUT_NAMES]).reshape(LOAD_SLOTS, -1)
         state = self.plant.state
-        if self.values["contact_point_from_inputs"]:
-            point, rate = vec("contact_head_position"), vec("contact_head_velocity")
-        else:
-            point, rate = state[3:6].copy(), state[9:12].copy()
-        return StepLoads(vec("muscle_force"), vec("muscle_moment"), vec("contact_force"),
-                         vec("contact_moment"), mat("contact_stiffness"),
-                         mat("contact_damping"), point, rate)
+        wrenches = []
+        for k, row in zip(LOADS, rows):
+            if not row[:24].any():
+                continue
+            if self.values[f"load_{k}_point_from_inputs"]:
+                point, rate = row[24:27], row[27:30]
+            else:
+                point, rate = state[3:6].copy(), state[9:12].copy()
+            wrenches.append(Wrench(row[0:3], row[3:6], row[6:15].reshape(3, 3),
+                                   row[15:24].reshape(3, 3), point, rate))
+        return StepLoads.combine(wrenches)
 
     def advance(self, time, step):
         loads = self.loads(self.input_values())

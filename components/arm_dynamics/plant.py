@@ -1,8 +1,8 @@
 """The arm plant: state, loads held or linearised over a step, and its integration.
 
 State y = (q, q') with q = (theta_1, theta_2, theta_3, r_HH in J). Over one communication
-step the muscle wrench is held; the contact wrench is either held or, when its Jacobians
-are given (interface-Jacobian coupling, DESIGN §3), follows
+step each external load (`Wrench`: the muscles, the contact, any other) is held or, when
+its Jacobians are given (interface-Jacobian coupling, DESIGN §3), follows
 
     F(r, v) = F0 + K (r - r0) + D (v - v0),     M(r, v) = M0 + r0 x F0 - r x F(r, v),
 
@@ -27,47 +27,97 @@ ZERO3 = np.zeros(3)
 
 
 @dataclass
-class StepLoads:
-    """Loads on the humerus during one communication step (all in J)."""
+class Wrench:
+    """One external load on the humerus over a step (in J): force through HH and moment
+    about HH at the head state (r0, v0) it was evaluated at, with its Jacobians dF/dr (K)
+    and dF/dv (D) when its source gives them (zero: the load is held over the step)."""
 
-    muscle_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
-    muscle_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
-    contact_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
-    contact_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
-    contact_stiffness: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
-    contact_damping: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    force: np.ndarray
+    moment: np.ndarray
+    stiffness: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    damping: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    head_position: np.ndarray = field(default_factory=lambda: ZERO3.copy())     # r0
+    head_velocity: np.ndarray = field(default_factory=lambda: ZERO3.copy())     # v0
+
+    @property
+    def linearised(self) -> bool:
+        return bool(np.any(self.stiffness) or np.any(self.damping))
+
+
+@dataclass
+class StepLoads:
+    """The loads on the humerus during one communication step (all in J): the held wrench
+    (the sum of the loads without Jacobians, e.g. the muscles) and the linearised one (the
+    loads with Jacobians, e.g. the contact: F0, M0, K, D at (r0, v0))."""
+
+    held_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    held_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    linear_force: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    linear_moment: np.ndarray = field(default_factory=lambda: ZERO3.copy())
+    stiffness: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    damping: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
     head_position: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # r0
     head_velocity: np.ndarray = field(default_factory=lambda: ZERO3.copy())   # v0
+
+    @classmethod
+    def combine(cls, wrenches) -> "StepLoads":
+        """The loads of any number of wrenches. Held ones add up. Linearised ones, each a
+        force through the glenoid centre, are one such force, linear in (r, v):
+        sum_k F0_k + K_k (r - r0_k) + D_k (v - v0_k) = F0 + K (r - r0) + D (v - v0) about the
+        first one's (r0, v0), with M0 + r0 x F0 = sum_k M0_k + r0_k x F0_k (a single one is
+        taken as it is)."""
+        loads = cls()
+        linear = [w for w in wrenches if w.linearised]
+        for wrench in wrenches:
+            if not wrench.linearised:
+                loads.held_force = loads.held_force + wrench.force
+                loads.held_moment = loads.held_moment + wrench.moment
+        if len(linear) == 1:
+            (only,) = linear
+            loads.linear_force, loads.linear_moment = only.force, only.moment
+            loads.stiffness, loads.damping = only.stiffness, only.damping
+            loads.head_position, loads.head_velocity = only.head_position, only.head_velocity
+        elif linear:
+            point, rate = linear[0].head_position, linear[0].head_velocity
+            loads.head_position, loads.head_velocity = point, rate
+            loads.stiffness = sum(w.stiffness for w in linear)
+            loads.damping = sum(w.damping for w in linear)
+            loads.linear_force = sum(w.force + w.stiffness @ (point - w.head_position)
+                                     + w.damping @ (rate - w.head_velocity) for w in linear)
+            loads.linear_moment = sum(w.moment + cross(w.head_position, w.force)
+                                      for w in linear) - cross(point, loads.linear_force)
+        return loads
 
     @classmethod
     def from_contact(cls, wrench, head_position, head_velocity, muscle_force=None,
                      muscle_moment=None, coupled=True) -> "StepLoads":
         """Loads of a step from a contact evaluated at the head state (r0, v0) (`wrench`:
         force, moment, stiffness, damping, as `cartilage_contact.evaluate_contact` gives
-        them); its K and D handed over if `coupled`, else the wrench is held."""
-        loads = cls(contact_force=wrench.force, contact_moment=wrench.moment,
+        them) and a held muscle wrench; the contact's K and D handed over if `coupled`,
+        else its wrench is held too."""
+        loads = cls(linear_force=wrench.force, linear_moment=wrench.moment,
                     head_position=head_position, head_velocity=head_velocity)
         if muscle_force is not None:
-            loads.muscle_force = np.asarray(muscle_force, dtype=float)
+            loads.held_force = np.asarray(muscle_force, dtype=float)
         if muscle_moment is not None:
-            loads.muscle_moment = np.asarray(muscle_moment, dtype=float)
+            loads.held_moment = np.asarray(muscle_moment, dtype=float)
         if coupled:
-            loads.contact_stiffness, loads.contact_damping = wrench.stiffness, wrench.damping
+            loads.stiffness, loads.damping = wrench.stiffness, wrench.damping
         return loads
 
     @cached_property
     def coupled(self) -> bool:
         """Jacobians given (evaluated once: the loads are fixed over a step)."""
-        return bool(np.any(self.contact_stiffness) or np.any(self.contact_damping))
+        return bool(np.any(self.stiffness) or np.any(self.damping))
 
-    def contact(self, position, velocity, kinematics=None):
-        """Contact force and moment at head position/velocity (interface-Jacobian model;
-        `kinematics` is there for loads that evaluate the contact exactly)."""
+    def linear_wrench(self, position, velocity, kinematics=None):
+        """The linearised force and moment at head position/velocity (interface-Jacobian
+        model; `kinematics` is there for loads that evaluate their source exactly)."""
         if not self.coupled:
-            return self.contact_force, self.contact_moment
-        force = (self.contact_force + self.contact_stiffness @ (position - self.head_position)
-                 + self.contact_damping @ (velocity - self.head_velocity))
-        moment = (self.contact_moment + cross(self.head_position, self.contact_force)
+            return self.linear_force, self.linear_moment
+        force = (self.linear_force + self.stiffness @ (position - self.head_position)
+                 + self.damping @ (velocity - self.head_velocity))
+        moment = (self.linear_moment + cross(self.head_position, self.linear_force)
                   - cross(position, force))
         return force, moment
 
@@ -114,9 +164,10 @@ class ArmPlant:
         settings = self.settings
         kinematics = self.kinematics(time, state)
         mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
-        force, moment, contact_force = loads.muscle_force, loads.muscle_moment, ZERO3
+        force, moment, contact_force = loads.held_force, loads.held_moment, ZERO3
         if not settings.translations_locked:
-            contact_force, contact_moment = loads.contact(state[3:6], state[9:12], kinematics)
+            contact_force, contact_moment = loads.linear_wrench(state[3:6], state[9:12],
+                                                                kinematics)
             force, moment = force + contact_force, moment + contact_moment
         return (kinematics, mass_matrix, generalized_force(kinematics, force, moment) - bias,
                 contact_force)
@@ -154,8 +205,8 @@ class ArmPlant:
             moment_map = kinematics.rotation_jacobian.T @ joint
             force_map = kinematics.head_jacobian.T @ joint - moment_map @ skew(state[3:6])
             solved = np.linalg.solve(mass_matrix, np.column_stack([
-                rhs, force_map @ loads.contact_stiffness + moment_map @ skew(contact_force),
-                force_map @ loads.contact_damping]))
+                rhs, force_map @ loads.stiffness + moment_map @ skew(contact_force),
+                force_map @ loads.damping]))
             jacobian[6:, 3:6], jacobian[6:, 9:12] = solved[:, 1:4], solved[:, 4:7]
             return np.concatenate([state[6:], solved[:, 0]]), jacobian
         return linearization
@@ -185,7 +236,7 @@ class ArmPlant:
         """Joint reaction force (J) that keeps the locked head seated (3-DOF mode)."""
         acceleration, kinematics = self.accelerations(self.time, self.state, loads)
         return joint_reaction(self.settings.inertia, kinematics, acceleration,
-                              loads.muscle_force)
+                              loads.held_force)
 
     def energy(self):
         return mechanical_energy(self.settings.inertia, self.kinematics(self.time, self.state))

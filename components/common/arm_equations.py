@@ -23,7 +23,7 @@ MASS, COM_DISTANCE, INERTIA, GRAVITY = 36, 37, 38, 41
 FINAL_ELEVATION, DURATION, RHYTHM, START_TIME, SCAPULA_MOVES, LOCKED = 42, 43, 44, 45, 46, 47
 MODEL_SIZE = 48
 # packed loads: muscle F, M, contact F, M, K, D (row-major), r0, v0, coupled
-(MUSCLE_FORCE, MUSCLE_MOMENT, CONTACT_FORCE, CONTACT_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
+(HELD_FORCE, HELD_MOMENT, LINEAR_FORCE, LINEAR_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
  COUPLED, LOADS_SIZE) = 0, 3, 6, 9, 12, 21, 30, 33, 36, 37
 
 
@@ -50,11 +50,11 @@ def pack(geometry, inertia, profile, scapula_moves: bool = True,
 def pack_loads(loads) -> np.ndarray:
     """`arm_dynamics.plant.StepLoads` as the kernels' loads array."""
     packed = np.empty(LOADS_SIZE)
-    for start, value in ((MUSCLE_FORCE, loads.muscle_force), (MUSCLE_MOMENT, loads.muscle_moment),
-                         (CONTACT_FORCE, loads.contact_force),
-                         (CONTACT_MOMENT, loads.contact_moment),
-                         (STIFFNESS, np.ravel(loads.contact_stiffness)),
-                         (DAMPING, np.ravel(loads.contact_damping)),
+    for start, value in ((HELD_FORCE, loads.held_force), (HELD_MOMENT, loads.held_moment),
+                         (LINEAR_FORCE, loads.linear_force),
+                         (LINEAR_MOMENT, loads.linear_moment),
+                         (STIFFNESS, np.ravel(loads.stiffness)),
+                         (DAMPING, np.ravel(loads.damping)),
                          (POINT, loads.head_position), (RATE, loads.head_velocity)):
         packed[start:start + len(value)] = value
     packed[COUPLED] = float(loads.coupled)
@@ -209,12 +209,12 @@ def dynamics(model, loads, time, state):
             + rotation_jacobian_t @ (body_inertia @ angular_bias
                                      + cross(omega, body_inertia @ omega)))
     # loads (plant.StepLoads.contact, generalized_force)
-    force = vector3(loads, MUSCLE_FORCE)
-    moment = vector3(loads, MUSCLE_MOMENT)
+    force = vector3(loads, HELD_FORCE)
+    moment = vector3(loads, HELD_MOMENT)
     contact_force = np.zeros(3)
     if model[LOCKED] == 0.0:
-        held_force = vector3(loads, CONTACT_FORCE)
-        contact_moment = vector3(loads, CONTACT_MOMENT)
+        held_force = vector3(loads, LINEAR_FORCE)
+        contact_moment = vector3(loads, LINEAR_MOMENT)
         contact_force = held_force
         if loads[COUPLED] != 0.0:
             point = vector3(loads, POINT)

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..common import arm_equations
-from ..common.arm_equations import (CONTACT_FORCE, CONTACT_MOMENT, HUMERUS_REST, LOADS_SIZE,
+from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, HUMERUS_REST, LOADS_SIZE,
                                     SCAPULA_REST, dynamics, elevation, matrix3, rotation_x,
                                     rotation_y, scapula_motion, scapula_rotation)
 from ..common.jit import njit
@@ -381,7 +381,7 @@ class CompiledFeedforward:
 
     def torque(self, time, q, q_rate, contact_force, contact_moment, command):
         """(rotation torque of eqs. 9-10, E_T^T R_TJ, upward rotation beta)."""
-        self.loads[CONTACT_FORCE:CONTACT_FORCE + 3] = contact_force
-        self.loads[CONTACT_MOMENT:CONTACT_MOMENT + 3] = contact_moment
+        self.loads[LINEAR_FORCE:LINEAR_FORCE + 3] = contact_force
+        self.loads[LINEAR_MOMENT:LINEAR_MOMENT + 3] = contact_moment
         return feedforward(self.model, self.loads, time, np.concatenate([q, q_rate]),
                            np.asarray(command, dtype=float))
