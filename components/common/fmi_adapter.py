@@ -19,7 +19,8 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
   exact JSON when a host asks for bytes;
 * `to_xml` writes units (UnitDefinitions), min/max, nominal values, the output
   dependencies and the Python packages the FMU needs (`REQUIREMENTS`, in the description
-  and a VendorAnnotation) into modelDescription.xml. Every output is computed by the
+  and a VendorAnnotation) into modelDescription.xml, and the declared types of String
+  variables (TypeDefinitions: `FilePath`, a file the host resolves, FMI 2.0 §2.2.3). Every output is computed by the
   component, so it is initial="calculated" (no start value) and listed in
   ModelStructure/InitialUnknowns with what it depends on in initialization mode: the
   parameters and its direct inputs (every input for a component whose held sample follows
@@ -35,12 +36,16 @@ from dataclasses import dataclass
 from typing import Any, Optional
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import (Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real,
+                       String)
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 # The FMI type of a Variable, declared (`Variable.type`); "Real" unless declared otherwise.
-TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
+# Declared types of String variables (TypeDefinitions SimpleType of String): a FilePath is
+# a file path a host resolves (a relative one against the scenario file, orchestrator.scenario)
+STRING_TYPES = {"FilePath": "path of a file (relative: to the scenario file)"}
 VENDOR_TOOL = "hht-cosim"
 MAX_PICKERS = 256          # lists of value references a component keeps a picker for
 
@@ -48,6 +53,7 @@ MAX_PICKERS = 256          # lists of value references a component keeps a picke
 UNITS = {
     "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
     "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2},
+    "rad/s3": {"rad": 1, "s": -3}, "rad/s4": {"rad": 1, "s": -4}, "Hz": {"s": -1},
     "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
     "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s/m": {"kg": 1, "m": -2, "s": -1},
@@ -75,7 +81,8 @@ class Variable:
     """One declared FMI variable. `depends_on` (outputs only) lists the inputs it depends on
     directly; None means every input. `type` is the FMI type, "Real" unless declared: a
     Real's start is a float (an int start is refused as ambiguous unless type="Real" is
-    declared), an Integer's an int, a Boolean's a bool."""
+    declared), an Integer's an int, a Boolean's a bool, a String's a str.
+    `declared_type` (String only) names a STRING_TYPES entry, e.g. "FilePath"."""
 
     name: str
     causality: str                      # "input" | "output" | "parameter"
@@ -85,7 +92,8 @@ class Variable:
     minimum: Optional[float] = None
     maximum: Optional[float] = None
     depends_on: Optional[tuple] = None
-    type: Optional[str] = None          # "Real" (default) | "Integer" | "Boolean"
+    type: Optional[str] = None          # "Real" (default) | "Integer" | "Boolean" | "String"
+    declared_type: Optional[str] = None  # String only: a key of STRING_TYPES
 
     def __post_init__(self):
         declared, start = self.type or "Real", self.start
@@ -103,6 +111,12 @@ class Variable:
             raise TypeError(f"{self.name}: an Integer's start must be an int, got {start!r}")
         elif declared == "Boolean" and not isinstance(start, bool):
             raise TypeError(f"{self.name}: a Boolean's start must be a bool, got {start!r}")
+        elif declared == "String" and not isinstance(start, str):
+            raise TypeError(f"{self.name}: a String's start must be a str, got {start!r}")
+        if self.declared_type is not None and (declared != "String"
+                                               or self.declared_type not in STRING_TYPES):
+            raise TypeError(f"{self.name}: declared_type {self.declared_type!r} needs "
+                            f"type='String' and one of {', '.join(STRING_TYPES)}")
         object.__setattr__(self, "type", declared)
         object.__setattr__(self, "start", start)
 
@@ -406,6 +420,13 @@ class ComponentSlave(Fmi2Slave):
             if UNITS[unit]:
                 SubElement(node, "BaseUnit", {k: repr(e) for k, e in UNITS[unit].items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions)
+        declared_types = sorted({v.declared_type for v in self.VARIABLES if v.declared_type})
+        if declared_types:
+            type_definitions = Element("TypeDefinitions")
+            for name in declared_types:
+                SubElement(SubElement(type_definitions, "SimpleType", name=name,
+                                      description=STRING_TYPES[name]), "String")
+            root.insert(list(root).index(unit_definitions) + 1, type_definitions)
 
         index_of, inputs = {}, []
         for position, node in enumerate(root.find("ModelVariables"), start=1):
@@ -418,6 +439,8 @@ class ComponentSlave(Fmi2Slave):
                 real.set("unit", variable.unit)
                 if variable.nominal != 1.0:
                     real.set("nominal", repr(float(variable.nominal)))
+            if variable.declared_type is not None:
+                node.find("String").set("declaredType", variable.declared_type)
             typed = real if real is not None else node.find("Integer")
             number = float if real is not None else int
             for attribute, bound in (("min", variable.minimum), ("max", variable.maximum)):

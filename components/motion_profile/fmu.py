@@ -1,0 +1,98 @@
+"""MotionProfile FMU: a thin pythonfmu slave over the motion sources (`paper.PaperMotion`).
+
+Its outputs are functions of time only (no inputs): the desired GH angles q_rd with their
+rates and accelerations (eq. 12), the thoracohumeral elevation, and the scapula's upward
+rotation from the rhythm with its derivatives up to the 4th order (docs/motion_profile.md).
+"""
+from __future__ import annotations
+
+from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable
+from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
+from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from .paper import PaperMotion
+from .sample import SCAPULA_SUFFIXES
+
+SOURCES = {0: "the paper's profile"}
+SCAPULA_UNITS = ("rad", "rad/s", "rad/s2", "rad/s3", "rad/s4")
+SCAPULA_WORDS = ("", " rate", " acceleration", " jerk", " snap")
+
+
+def output(name, unit, description):
+    return Variable(name, "output", 0.0, unit, description, depends_on=())
+
+
+def parameter(name, start, unit, description, minimum=None, maximum=None, type=None):
+    return Variable(name, "parameter", start, unit, description, minimum, maximum, type=type)
+
+
+VARIABLES = (
+    *(output(f"desired_gh_angle_{k}", "rad", f"Desired theta_{k} (q_rd of eq. 12)")
+      for k in (1, 2, 3)),
+    *(output(f"desired_gh_angle_rate_{k}", "rad/s", f"Rate of the desired theta_{k}")
+      for k in (1, 2, 3)),
+    *(output(f"desired_gh_angle_acceleration_{k}", "rad/s2",
+             f"Acceleration of the desired theta_{k}") for k in (1, 2, 3)),
+    output("desired_thoracohumeral_elevation", "rad",
+           "Thoracohumeral elevation HT of the desired motion"),
+    *(output(f"scapula_upward_rotation{suffix}", unit,
+             f"Scapula upward rotation beta{word} from the rhythm (0 if the scapula is fixed)")
+      for suffix, unit, word in zip(SCAPULA_SUFFIXES, SCAPULA_UNITS, SCAPULA_WORDS)),
+    parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
+    parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
+    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)",
+              type="Boolean"),
+    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
+        f"{k} = {v}" for k, v in RHYTHMS.items()), min(RHYTHMS), max(RHYTHMS), "Integer"),
+    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
+    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
+    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
+    parameter("axial_rotation_per_elevation", 0.0, "1",
+              "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
+    parameter("elevation_plane", THORAX_SCAPULAR_PLANE, "1", "Plane of the abduction: " + ", ".join(
+        f"{k} = {v}" for k, v in ELEVATION_PLANES.items()), min(ELEVATION_PLANES),
+        max(ELEVATION_PLANES), "Integer"),
+    parameter("source", 0, "1", "Source of the motion: " + ", ".join(
+        f"{k} = {v}" for k, v in SOURCES.items()), min(SOURCES), max(SOURCES), "Integer"),
+)
+
+
+class MotionProfile(ComponentSlave):
+    """The desired motion of the arm and the scapula, as functions of time."""
+
+    VARIABLES = VARIABLES
+    REQUIREMENTS = ("numpy>=1.26",)
+    ADVANCE_READS_OUTPUTS = False           # a step only moves the time
+    description = "Desired arm and scapula motion (Sarshari et al. 2017 §2.4)"
+
+    def __init__(self, **kwargs):
+        self.time = 0.0                     # the communication point the outputs are at
+        super().__init__(**kwargs)
+
+    def configure(self, p):
+        for name in ("motion_duration", "humeral_head_radius"):
+            if not p[name] > 0.0:
+                raise ComponentError(name, f"must be > 0, got {p[name]}")
+        if not p["glenoid_radius"] > p["humeral_head_radius"]:
+            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
+                                 f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
+        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+        profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
+                                   p["rhythm"], p["motion_start_time"])
+        self.motion = PaperMotion(geometry, profile, p["axial_rotation_per_elevation"],
+                                  p["elevation_plane"], bool(p["scapula_moves"]))
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.time = start_time
+
+    def compute_outputs(self, inputs):
+        return self.motion(self.time).outputs()
+
+    def advance(self, time, step):
+        self.time = time + step
+
+    def internal_state(self):
+        return {"time": self.time} if self.configured else {}
+
+    def restore_internal_state(self, state):
+        if state:
+            self.time = state["time"]

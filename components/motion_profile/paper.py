@@ -1,0 +1,32 @@
+"""The paper's motion (source 0): scapular-plane abduction by the quintic profile, the
+rhythm and the axial-rotation ratio (Sarshari et al. 2017 §2.4; common.shoulder and
+common.motion, whose arithmetic is reused so that q_rd, q'_rd, q''_rd and beta, beta',
+beta'' are bit-identical to what the controller and the arm computed themselves)."""
+from __future__ import annotations
+
+from ..common.motion import DesiredMotion
+from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from .derivatives import compose, elevation_derivatives, rhythm_derivatives
+from .sample import SCAPULA_AT_REST, MotionSample
+
+
+class PaperMotion:
+    """q_rd(t) (eq. 12) and beta(t) with its derivatives up to the 4th order."""
+
+    def __init__(self, geometry: ShoulderGeometry, profile: AbductionProfile,
+                 axial_rotation_per_elevation: float, plane: int, scapula_moves: bool):
+        self.profile, self.scapula_moves = profile, scapula_moves
+        self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
+
+    def scapula(self, time: float) -> tuple:
+        """beta(t), beta', ..., beta'''' (0 when the scapula does not move)."""
+        if not self.scapula_moves:
+            return SCAPULA_AT_REST
+        elevation = elevation_derivatives(self.profile, time)
+        higher = compose(rhythm_derivatives(elevation[0], self.profile.rhythm), elevation)
+        return (*self.profile.scapula(time), higher[3], higher[4])
+
+    def __call__(self, time: float) -> MotionSample:
+        angles, rates, accelerations = self.desired(time)
+        return MotionSample(angles, rates, accelerations, self.profile.elevation(time)[0],
+                            self.scapula(time))

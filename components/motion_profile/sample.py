@@ -1,0 +1,32 @@
+"""What a motion source gives at one instant: the FMU's outputs, in SI units."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SCAPULA_AT_REST = (0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class MotionSample:
+    gh_angles: np.ndarray            # q_rd of eq. 12: theta_1..3 [rad]
+    gh_angle_rates: np.ndarray       # q'_rd [rad/s]
+    gh_angle_accelerations: np.ndarray   # q''_rd [rad/s2]
+    elevation: float                 # thoracohumeral elevation HT [rad]
+    scapula: tuple                   # beta and its time derivatives 1-4 [rad, rad/s, ...]
+
+    def outputs(self) -> dict:
+        """The FMU's output values by name (components/motion_profile/fmu.py)."""
+        values = {"desired_thoracohumeral_elevation": float(self.elevation)}
+        for k in range(3):
+            values[f"desired_gh_angle_{k + 1}"] = float(self.gh_angles[k])
+            values[f"desired_gh_angle_rate_{k + 1}"] = float(self.gh_angle_rates[k])
+            values[f"desired_gh_angle_acceleration_{k + 1}"] = float(
+                self.gh_angle_accelerations[k])
+        for suffix, value in zip(SCAPULA_SUFFIXES, self.scapula):
+            values[f"scapula_upward_rotation{suffix}"] = float(value)
+        return values
+
+
+SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap")
