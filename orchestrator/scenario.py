@@ -389,6 +389,7 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
         resolved["components"][index]["fmu"] = str(fmu)
 
     bind_shared_parameters(data, components, resolved, located)
+    resolve_file_paths(path, data, components, resolved, located)
     by_name = {c.name: c for c in components}
     connections, driven = [], {}
     for index, line in enumerate(data.get("connections", [])):
@@ -489,6 +490,34 @@ def bind_shared_parameters(data, components, resolved, located):
                                 f"(shared_parameters) and they disagree ({listed}); set it "
                                 f"once under the scenario's parameters:",
                                 [["shared_parameters", position]])
+
+
+def is_file_path(variable) -> bool:
+    """A String parameter whose declared type is FilePath (components.common.fmi_adapter)."""
+    declared = getattr(variable, "declaredType", None)
+    return variable.type == "String" and getattr(declared, "name", None) == "FilePath"
+
+
+def resolve_file_paths(path: Path, data, components, resolved, located):
+    """FilePath parameters to absolute paths before they reach an FMU: a relative path in the
+    file is relative to the scenario's folder, one given with --set to the current folder
+    (as any command-line path); a missing file is an error naming instance, parameter, file."""
+    for index, spec in enumerate(components):
+        for variable in spec.description.modelVariables:
+            name = variable.name
+            if variable.causality != "parameter" or not is_file_path(variable) \
+                    or not spec.parameters.get(name):
+                continue
+            own = name in (data["components"][index].get("parameters") or {})
+            keys = ["components", index, "parameters", name] if own else ["parameters", name]
+            base = Path.cwd() if located.override(keys) is not None else path.parent
+            target = (base / Path(spec.parameters[name]).expanduser()).resolve()
+            if not target.is_file():
+                raise located.error(keys, f"{spec.name}.{name}: no file {cut(str(target), 160)}")
+            spec.parameters[name] = str(target)
+            resolved["components"][index].setdefault("parameters", {})[name] = str(target)
+            if keys[0] == "parameters":
+                resolved["parameters"][name] = str(target)
 
 
 def log_path(path: Path, data: dict, logging: dict, output, located: _Located) -> Path:

@@ -1,4 +1,5 @@
-"""MotionProfile FMU: a thin pythonfmu slave over the motion sources (`paper.PaperMotion`).
+"""MotionProfile FMU: a thin pythonfmu slave over the motion sources (`paper.PaperMotion`,
+`table_motion.TableMotion` of a `table_file.read_table`).
 
 Its outputs are functions of time only (no inputs): the desired GH angles q_rd with their
 rates and accelerations (eq. 12), the thoracohumeral elevation, and the scapula's upward
@@ -6,13 +7,18 @@ rotation from the rhythm with its derivatives up to the 4th order (docs/motion_p
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable
 from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
 from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
 from .paper import PaperMotion
 from .sample import SCAPULA_SUFFIXES
+from .table_file import ANGLE_SETS, THORACOHUMERAL, TableError, read_table
+from .table_motion import TableMotion
 
-SOURCES = {0: "the paper's profile"}
+PAPER, TABLE = 0, 1
+SOURCES = {PAPER: "the paper's profile", TABLE: "table_file"}
 SCAPULA_UNITS = ("rad", "rad/s", "rad/s2", "rad/s3", "rad/s4")
 SCAPULA_WORDS = ("", " rate", " acceleration", " jerk", " snap")
 
@@ -21,8 +27,10 @@ def output(name, unit, description):
     return Variable(name, "output", 0.0, unit, description, depends_on=())
 
 
-def parameter(name, start, unit, description, minimum=None, maximum=None, type=None):
-    return Variable(name, "parameter", start, unit, description, minimum, maximum, type=type)
+def parameter(name, start, unit, description, minimum=None, maximum=None, type=None,
+              declared_type=None):
+    return Variable(name, "parameter", start, unit, description, minimum, maximum, type=type,
+                    declared_type=declared_type)
 
 
 VARIABLES = (
@@ -53,6 +61,14 @@ VARIABLES = (
         max(ELEVATION_PLANES), "Integer"),
     parameter("source", 0, "1", "Source of the motion: " + ", ".join(
         f"{k} = {v}" for k, v in SOURCES.items()), min(SOURCES), max(SOURCES), "Integer"),
+    parameter("table_file", "", "1", "Table of angles against time (.mot, .sto or .csv; "
+              "docs/motion_profile.md), read when source = 1", type="String",
+              declared_type="FilePath"),
+    parameter("table_angles", THORACOHUMERAL, "1", "Angles of the table: " + ", ".join(
+        f"{k} = {v}" for k, v in ANGLE_SETS.items()), min(ANGLE_SETS), max(ANGLE_SETS),
+        "Integer"),
+    parameter("table_cutoff_frequency", 6.0, "Hz", "Cutoff of the zero-lag Butterworth "
+              "low-pass on the table's angles (0 = not filtered)", 0.0),
 )
 
 
@@ -60,7 +76,7 @@ class MotionProfile(ComponentSlave):
     """The desired motion of the arm and the scapula, as functions of time."""
 
     VARIABLES = VARIABLES
-    REQUIREMENTS = ("numpy>=1.26",)
+    REQUIREMENTS = ("numpy>=1.26", "scipy>=1.11")
     ADVANCE_READS_OUTPUTS = False           # a step only moves the time
     description = "Desired arm and scapula motion (Sarshari et al. 2017 §2.4)"
 
@@ -78,8 +94,22 @@ class MotionProfile(ComponentSlave):
         geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
         profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
                                    p["rhythm"], p["motion_start_time"])
-        self.motion = PaperMotion(geometry, profile, p["axial_rotation_per_elevation"],
-                                  p["elevation_plane"], bool(p["scapula_moves"]))
+        if p["source"] == PAPER:
+            self.motion = PaperMotion(geometry, profile, p["axial_rotation_per_elevation"],
+                                      p["elevation_plane"], bool(p["scapula_moves"]))
+            return
+        if not p["table_file"]:
+            raise ComponentError("table_file", "source = 1 reads a table: name its file")
+        path = Path(p["table_file"])
+        if not path.is_file():
+            raise ComponentError("table_file", f"no file {path.resolve()}")
+        try:
+            self.motion = TableMotion(geometry, read_table(path, p["table_angles"]),
+                                      p["table_cutoff_frequency"], p["rhythm"],
+                                      bool(p["scapula_moves"]),
+                                      p["axial_rotation_per_elevation"], p["elevation_plane"])
+        except TableError as error:
+            raise ComponentError("table_file", str(error)) from None
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.time = start_time

@@ -1,0 +1,83 @@
+"""The motion of a table file (source 1): measured angles -> q_rd(t) and beta(t).
+
+The table's angle columns are low-pass filtered (`smoothing.low_pass`), each filtered
+sample is turned into GH angles (thoracohumeral tables: the shaft at the elevation in the
+sample's plane of elevation, the scapula rotated by the rhythm of that elevation; GH tables:
+their elevation is the fixed point of the rhythm, `thoracohumeral.elevation_for_gh_angles`),
+and a quintic spline through the GH angles and the elevation gives their derivatives
+(`smoothing.QuinticSpline`); beta and its four derivatives follow from the spline's
+elevation by the rhythm and Faa di Bruno, as for the paper's profile. Columns a
+thoracohumeral table leaves out: the plane is the `elevation_plane` of the paper's motion
+and theta_3 = axial_rotation_per_elevation x HT. The table's times are simulation times.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..common.motion import DesiredMotion, gh_angles_for_elevation
+from ..common.shoulder import AbductionProfile, ShoulderGeometry, scapula_rotation
+from .derivatives import compose, rhythm_derivatives
+from .sample import SCAPULA_AT_REST, MotionSample
+from .smoothing import QuinticSpline, low_pass, sample_rate
+from .table_file import GLENOHUMERAL, MotionTable, TableError
+from .thoracohumeral import elevation_for_gh_angles, plane_direction
+
+
+def smoothed_angles(table: MotionTable, cutoff: float) -> dict:
+    """{quantity: filtered values} (cutoff 0: as given)."""
+    if cutoff == 0.0:
+        return dict(table.angles)
+    try:
+        filtered = low_pass(np.column_stack(list(table.angles.values())),
+                            sample_rate(table.time), cutoff)
+    except ValueError as error:
+        raise TableError(f"{table.path}: column time: {error}") from None
+    return dict(zip(table.angles, filtered.T))
+
+
+def thoracohumeral_to_gh(geometry: ShoulderGeometry, table: MotionTable, angles: dict,
+                         rhythm: int, axial_ratio: float, plane: int) -> np.ndarray:
+    """(n, 3) GH angles of the thoracohumeral samples (theta_1 unwrapped)."""
+    default = DesiredMotion(geometry, AbductionProfile(rhythm=rhythm), axial_ratio, plane)
+    elevation = angles["elevation"]
+    gh = np.empty((len(elevation), 3))
+    for i, value in enumerate(elevation):
+        try:
+            if "plane_of_elevation" in angles:
+                beta = scapula_rotation(value, rhythm)[0]
+                gh[i, :2] = gh_angles_for_elevation(
+                    geometry, value, beta, plane_direction(angles["plane_of_elevation"][i]))
+            else:
+                gh[i, :2] = default.angles_at(value)[:2]
+        except ValueError as error:
+            raise TableError(f"{table.path}: column elevation: t = {table.time[i]:g} s: "
+                             f"{error}") from None
+    gh[:, 0] = np.unwrap(gh[:, 0])
+    gh[:, 2] = angles["axial_rotation"] if "axial_rotation" in angles else axial_ratio * elevation
+    return gh
+
+
+class TableMotion:
+    """q_rd(t) and beta(t) with their derivatives from a checked MotionTable."""
+
+    def __init__(self, geometry: ShoulderGeometry, table: MotionTable, cutoff: float,
+                 rhythm: int, scapula_moves: bool, axial_rotation_per_elevation: float,
+                 plane: int):
+        self.rhythm, self.scapula_moves = rhythm, scapula_moves
+        angles = smoothed_angles(table, cutoff)
+        if table.angle_set == GLENOHUMERAL:
+            gh = np.column_stack([angles[f"theta_{k}"] for k in (1, 2, 3)])
+            elevation = np.array([elevation_for_gh_angles(geometry, a, b, rhythm)
+                                  for a, b, _ in gh])
+        else:
+            gh = thoracohumeral_to_gh(geometry, table, angles, rhythm,
+                                      axial_rotation_per_elevation, plane)
+            elevation = angles["elevation"]
+        self.spline = QuinticSpline(table.time, np.column_stack([gh, elevation]))
+
+    def __call__(self, time: float) -> MotionSample:
+        orders = self.spline(time)
+        elevation = tuple(float(order[3]) for order in orders)
+        scapula = (compose(rhythm_derivatives(elevation[0], self.rhythm), elevation)
+                   if self.scapula_moves else SCAPULA_AT_REST)
+        return MotionSample(orders[0][:3], orders[1][:3], orders[2][:3], elevation[0], scapula)
