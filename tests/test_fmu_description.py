@@ -8,9 +8,10 @@ from fmpy.validation import validate_fmu
 
 from components.common.fmi_adapter import Variable
 
-FMUS = ("ArmDynamics", "CartilageContact", "MuscleController")
+FMUS = ("ArmDynamics", "CartilageContact", "MuscleController", "MotionProfile")
 NEEDS = {"ArmDynamics": ["numpy>=1.26"], "CartilageContact": ["numpy>=1.26"],
-         "MuscleController": ["numpy>=1.26", "daqp>=0.5"]}
+         "MuscleController": ["numpy>=1.26", "daqp>=0.5"],
+         "MotionProfile": ["numpy>=1.26", "scipy>=1.11"]}
 
 
 def read(fmu, name):

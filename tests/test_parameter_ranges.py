@@ -8,7 +8,7 @@ from fmpy import read_model_description
 from orchestrator.cli import main
 from orchestrator.instance import FmuInstance
 
-COMPONENTS = ("ArmDynamics", "CartilageContact", "MuscleController")
+COMPONENTS = ("ArmDynamics", "CartilageContact", "MuscleController", "MotionProfile")
 
 
 def bounded_parameters(fmu):

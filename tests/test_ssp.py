@@ -295,3 +295,31 @@ def test_every_fmi_type_goes_through_the_ssp_and_reruns_identically(tmp_path):
     yaml_log, ssp_log = read_log(tmp_path / "chain.mcap"), read_log(tmp_path / "ssp.mcap")
     for topic in ("/a/outputs", "/b/inputs", "/b/outputs"):
         assert ssp_log.series(topic) == yaml_log.series(topic), topic
+
+
+def test_a_file_path_parameter_goes_through_the_ssp_as_an_absolute_path(tmp_path):
+    """MotionProfile's table_file (String, declared type FilePath) relative in the YAML: the
+    SSP binds the absolute path the scenario resolved, validates, and reruns identically."""
+    from components.motion_profile.table_file import write_opensim_table
+    (tmp_path / "motions").mkdir()
+    table = write_opensim_table(tmp_path / "motions" / "ramp.sto", np.arange(20) * 0.05,
+                                {"elevation": np.linspace(0.0, 0.5, 20)})
+    path = tmp_path / "motion.yaml"
+    path.write_text(textwrap.dedent(f"""
+        components:
+          - name: motion
+            fmu: MotionProfile
+            parameters: {{source: 1, table_file: motions/ramp.sto}}
+        experiment: {{stop_time: 1.0, step: 0.05}}
+        logging: {{output: {tmp_path / 'motion.mcap'}}}
+        """))
+    archive = export_ssp(path, tmp_path / "motion.ssp")
+    text, _ = ssd_of(archive)
+    assert [str(e) for e in ssd_schema().iter_errors(text.decode())] == []
+    bound = {p.get("name"): p[0].get("value") for p in ET.fromstring(text).iter(
+        "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")}
+    assert bound["table_file"] == str(table)
+    assert main(["run", str(path), "--quiet"]) == 0
+    assert main(["run", str(archive), "--quiet", "--out", str(tmp_path / "ssp.mcap")]) == 0
+    yaml_log, ssp_log = read_log(tmp_path / "motion.mcap"), read_log(tmp_path / "ssp.mcap")
+    assert ssp_log.series("/motion/outputs") == yaml_log.series("/motion/outputs")
