@@ -27,6 +27,7 @@ from components.motion_profile.thoracohumeral import (elevation_for_gh_angles,
 from orchestrator.build import ensure_built
 from orchestrator.cli import main
 from orchestrator.errors import ScenarioError
+from orchestrator.instance import FmuInstance
 from orchestrator.mcap_log import read_log
 from orchestrator.scenario import load_scenario
 
@@ -360,6 +361,26 @@ def test_the_fmu_gives_the_paper_source_and_a_table_to_1e_12(motion_fmu, tmp_pat
         assert len(result) == 201 and np.max(np.abs(got - want)) <= 1e-12
 
 
+def test_a_restored_state_gives_the_same_outputs_without_reading_the_table_again(
+        motion_fmu, tmp_path):
+    """A master's rollback (fmi2SetFMUstate) configures the FMU again: same outputs, and the
+    table is not read again (the file broken after initialisation does not matter)."""
+    path = paper_table(tmp_path / "paper.sto", stop=2.0)
+    instance = FmuInstance(motion_fmu, "motion")
+    instance.initialize({"source": 1, "table_file": str(path)})
+    instance.fmu.doStep(0.0, 0.6)
+    state = instance.fmu.getFMUstate()
+    instance.fmu.doStep(0.6, 0.2)
+    first = instance.get_many(OUTPUTS)
+    path.write_text("broken")
+    instance.fmu.setFMUstate(state)
+    instance.fmu.doStep(0.6, 0.2)
+    assert instance.get_many(OUTPUTS) == first and not instance.errors()
+    assert instance.get("desired_thoracohumeral_elevation") == pytest.approx(
+        PAPER.elevation(0.8)[0], abs=1e-5)
+    instance.close()
+
+
 def test_the_table_file_is_a_string_parameter_of_declared_type_file_path(motion_fmu):
     description = fmpy.read_model_description(motion_fmu)
     variable = next(v for v in description.modelVariables if v.name == "table_file")
@@ -398,6 +419,12 @@ def test_a_file_path_is_resolved_against_the_scenario_and_logged(motion_fmu, tmp
     assert load_scenario(path).component("motion").parameters["table_file"] == str(table)
     moved = load_scenario(path, ["motion.table_file=scenarios/motions/paper.sto"])
     assert moved.component("motion").parameters["table_file"] == str(table)
+    shared = path.with_name("shared.yaml")
+    shared.write_text(path.read_text().replace("table_file: motions/paper.sto", "").replace(
+        "name: motion_only", "name: shared\nparameters: {table_file: motions/paper.sto}"))
+    bound = load_scenario(shared)
+    assert bound.component("motion").parameters["table_file"] == str(table)
+    assert bound.resolved["parameters"]["table_file"] == str(table)
     with pytest.raises(ScenarioError, match=r"motion\.yaml:\d+: components\[0\]\.parameters"
                        r"\.table_file: motion\.table_file: no file .*missing\.sto$"):
         load_scenario(scenario_file(tmp_path / "other", "missing.sto"))
@@ -419,3 +446,20 @@ def test_a_bad_table_stops_the_run_in_one_line(motion_fmu, tmp_path, capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "table_file" in lines[0] and "bad.sto: column time" in lines[0]
     assert "Traceback" not in lines[0]
+
+
+def test_the_shipped_paper_table_is_what_its_script_writes(tmp_path):
+    """scenarios/motions/paper_abduction_100hz.sto is reproducible from make_tables.py, and
+    read back it is the analytic HT(t) at its samples (1e-15 rad)."""
+    import importlib.util
+    from pathlib import Path
+    folder = Path(__file__).resolve().parent.parent / "scenarios" / "motions"
+    spec = importlib.util.spec_from_file_location("make_tables", folder / "make_tables.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    written = script.paper_abduction(tmp_path / "paper.sto")
+    shipped = folder / "paper_abduction_100hz.sto"
+    assert written.read_bytes() == shipped.read_bytes()
+    table = read_table(shipped, THORACOHUMERAL)
+    assert np.allclose(table.angles["elevation"], [PAPER.elevation(t)[0] for t in table.time],
+                       rtol=0, atol=1e-15)

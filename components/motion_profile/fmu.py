@@ -82,9 +82,21 @@ class MotionProfile(ComponentSlave):
 
     def __init__(self, **kwargs):
         self.time = 0.0                     # the communication point the outputs are at
+        self.built = None                   # (parameter values, motion) last configured
         super().__init__(**kwargs)
 
     def configure(self, p):
+        # a restored FMU state configures again (every rollback): a table is read once
+        key = tuple(sorted(p.items()))
+        if self.built is not None and self.built[0] == key:
+            self.motion = self.built[1]
+            return
+        self.motion = self.motion_of(p)
+        self.built = (key, self.motion)
+
+    @staticmethod
+    def motion_of(p):
+        """The motion source the parameter values describe; ComponentError naming a bad one."""
         for name in ("motion_duration", "humeral_head_radius"):
             if not p[name] > 0.0:
                 raise ComponentError(name, f"must be > 0, got {p[name]}")
@@ -95,19 +107,17 @@ class MotionProfile(ComponentSlave):
         profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
                                    p["rhythm"], p["motion_start_time"])
         if p["source"] == PAPER:
-            self.motion = PaperMotion(geometry, profile, p["axial_rotation_per_elevation"],
-                                      p["elevation_plane"], bool(p["scapula_moves"]))
-            return
+            return PaperMotion(geometry, profile, p["axial_rotation_per_elevation"],
+                               p["elevation_plane"], bool(p["scapula_moves"]))
         if not p["table_file"]:
             raise ComponentError("table_file", "source = 1 reads a table: name its file")
         path = Path(p["table_file"])
         if not path.is_file():
             raise ComponentError("table_file", f"no file {path.resolve()}")
         try:
-            self.motion = TableMotion(geometry, read_table(path, p["table_angles"]),
-                                      p["table_cutoff_frequency"], p["rhythm"],
-                                      bool(p["scapula_moves"]),
-                                      p["axial_rotation_per_elevation"], p["elevation_plane"])
+            return TableMotion(geometry, read_table(path, p["table_angles"]),
+                               p["table_cutoff_frequency"], p["rhythm"], bool(p["scapula_moves"]),
+                               p["axial_rotation_per_elevation"], p["elevation_plane"])
         except TableError as error:
             raise ComponentError("table_file", str(error)) from None
 
