@@ -113,3 +113,12 @@ def test_a_variable_type_is_declared_not_guessed_from_the_start_value():
                             (1, "Boolean"), ("x", None), (1.0, "String")):
         with pytest.raises(TypeError, match="gain"):
             Variable("gain", "parameter", start, type=declared)
+
+
+def test_a_string_variable_may_declare_the_file_path_type_and_nothing_else():
+    path = Variable("table", "parameter", "", type="String", declared_type="FilePath")
+    assert (path.type, path.kind.__name__, path.declared_type) == ("String", "String", "FilePath")
+    for start, declared, declared_type in (("", "String", "Directory"), (1.0, "Real", "FilePath"),
+                                           (1.0, None, "FilePath")):
+        with pytest.raises(TypeError, match="table"):
+            Variable("table", "parameter", start, type=declared, declared_type=declared_type)

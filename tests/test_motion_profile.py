@@ -56,7 +56,8 @@ def test_rhythm_jerk_and_snap_are_the_derivatives_of_its_lower_orders():
     for elevation in np.linspace(-0.3, 2.8, 63):
         d = rhythm_derivatives(elevation, INMAN)
         assert d[:3] == scapula_rotation(elevation, INMAN)            # the same numbers
-        up, down = rhythm_derivatives(elevation + h, INMAN), rhythm_derivatives(elevation - h, INMAN)
+        up = rhythm_derivatives(elevation + h, INMAN)
+        down = rhythm_derivatives(elevation - h, INMAN)
         scale = 1.0 / (3.0 * INMAN_ROUNDING ** 3)                      # |beta''''| <= ~scale/8
         assert abs((up[2] - down[2]) / (2 * h) - d[3]) < 1e-6 * scale
         assert abs((up[3] - down[3]) / (2 * h) - d[4]) < 1e-6 * scale / INMAN_ROUNDING

@@ -20,8 +20,8 @@ The adapter keeps pythonfmu's contract safe for any host (DESIGN §3):
 * `to_xml` writes units (UnitDefinitions), min/max, nominal values, the output
   dependencies and the Python packages the FMU needs (`REQUIREMENTS`, in the description
   and a VendorAnnotation) into modelDescription.xml, and the declared types of String
-  variables (TypeDefinitions: `FilePath`, a file the host resolves, FMI 2.0 §2.2.3). Every output is computed by the
-  component, so it is initial="calculated" (no start value) and listed in
+  variables (TypeDefinitions: `FilePath`, a file the host resolves, FMI 2.0 §2.2.3). Every
+  output is computed by the component, so it is initial="calculated" (no start value) and listed in
   ModelStructure/InitialUnknowns with what it depends on in initialization mode: the
   parameters and its direct inputs (every input for a component whose held sample follows
   the inputs at the start time, `INITIAL_OUTPUTS_READ_EVERY_INPUT`), FMI 2.0 §2.2.8.
