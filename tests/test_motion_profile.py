@@ -13,8 +13,8 @@ from components.common.motion import (DATA_SCAPULAR_PLANE, TERRIER_SCAPULAR_PLAN
                                       THORAX_SCAPULAR_PLANE, DesiredMotion, elevation_direction,
                                       gh_angles_for_elevation)
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, INMAN_ROUNDING,
-                                        INMAN_START, AbductionProfile, scapula_rotation,
-                                        shoulder_geometry)
+                                        INMAN_START, AbductionProfile, rotation_x, rotation_y,
+                                        rotation_z, scapula_rotation, shoulder_geometry)
 from components.motion_profile.derivatives import elevation_derivatives, rhythm_derivatives
 from components.motion_profile.paper import PaperMotion
 from components.motion_profile.smoothing import QuinticSpline, low_pass
@@ -22,7 +22,8 @@ from components.motion_profile.table_file import (GLENOHUMERAL, THORACOHUMERAL, 
                                                   read_table, write_opensim_table)
 from components.motion_profile.table_motion import TableMotion
 from components.motion_profile.thoracohumeral import (elevation_for_gh_angles,
-                                                      elevation_of_shaft, plane_angle,
+                                                      elevation_of_shaft, gh_axial_rotation,
+                                                      isb_humerus_in_thorax, plane_angle,
                                                       plane_direction, shaft_in_thorax)
 from orchestrator.build import ensure_built
 from orchestrator.cli import main
@@ -147,6 +148,33 @@ def test_a_plane_of_elevation_generalises_the_scapular_plane():
             expected = -math.cos(elevation) * np.array([0, 1, 0]) + math.sin(elevation) * direction
             assert np.allclose(distal, expected, rtol=0, atol=1e-12)
             assert elevation_of_shaft(-distal) == pytest.approx(elevation, abs=1e-12)
+
+
+def humerus_in_thorax(theta, upward_rotation):
+    """R_TH of GH angles: R_TS(beta) R_y(-theta_1) R_x(theta_2) R_SH0 R_z(theta_3)."""
+    return (GEOMETRY.scapula_orientation(upward_rotation) @ rotation_y(-theta[0])
+            @ rotation_x(theta[1]) @ GEOMETRY.humerus_rest_in_scapula @ rotation_z(theta[2]))
+
+
+def test_the_isb_axial_rotation_becomes_the_theta_3_of_the_same_orientation():
+    """ISB Y-X-Y (plane, elevation, axial) -> theta_1..3 rebuilds the same R_TH (1e-12) over
+    planes, elevations and axial rotations; the ISB frame's proximal axis is the shaft at HT
+    in the plane, and a positive axial rotation of the hanging arm turns its anterior axis
+    medially (internal rotation)."""
+    for plane in (0.0, 28.5 * DEGREE, 90.0 * DEGREE, -30.0 * DEGREE):
+        for elevation in np.linspace(0.02, 170.0 * DEGREE, 9):
+            beta = scapula_rotation(elevation, INMAN)[0]
+            theta_1, theta_2 = gh_angles_for_elevation(GEOMETRY, elevation, beta,
+                                                       plane_direction(plane))
+            for axial in np.linspace(-170.0, 170.0, 7) * DEGREE:
+                target = isb_humerus_in_thorax(plane, elevation, axial)
+                proximal = math.cos(elevation) * np.array([0.0, 1.0, 0.0]) - math.sin(
+                    elevation) * plane_direction(plane)
+                assert np.allclose(target[:, 2], proximal, rtol=0, atol=1e-15)
+                theta_3 = gh_axial_rotation(GEOMETRY, target, beta, theta_1, theta_2)
+                assert np.allclose(humerus_in_thorax((theta_1, theta_2, theta_3), beta), target,
+                                   rtol=0, atol=1e-12)
+    assert isb_humerus_in_thorax(0.0, 0.0, 10.0 * DEGREE)[2, 1] < 0.0     # Y_H toward -z_T
 
 
 def test_the_elevation_of_gh_angles_is_the_fixed_point_of_the_rhythm():
@@ -277,8 +305,8 @@ BAD_TABLES = [
     ("radians.sto", STO.replace("yes", "no") + "time\televation\n" + ROWS, "elevation"),
     ("seth.sto", STO + "time\tshoulder_elv\tplane_elv\n" + "".join(
         f"{0.01 * i:.2f}\t{i}\t0\n" for i in range(12)), "plane_elv"),
-    ("holzbaur_rotation.sto", STO + "time\tshoulder_elv\tshoulder_rot\n" + "".join(
-        f"{0.01 * i:.2f}\t{i}\t0\n" for i in range(12)), "shoulder_rot"),
+    ("seth_rotation.sto", STO + "time\tshoulder_elv\taxial_rot\n" + "".join(
+        f"{0.01 * i:.2f}\t{i}\t0\n" for i in range(12)), "axial_rot"),
     ("gh_in_thoracohumeral.sto", STO + "time\televation\ttheta_1\n" + "".join(
         f"{0.01 * i:.2f}\t{i}\t0\n" for i in range(12)), "theta_1"),
     ("ragged.sto", STO + "time\televation\n" + ROWS + "0.12\n", "line 17"),
@@ -324,7 +352,16 @@ def test_a_csv_with_units_in_its_column_names(tmp_path):
     assert np.allclose(table.angles["elevation"], 3 * np.arange(20) * DEGREE, rtol=0, atol=1e-15)
     assert np.all(table.angles["plane_of_elevation"] == 0.5)
     motion = TableMotion(GEOMETRY, table, 0.0, INMAN, True, 0.0, THORAX_SCAPULAR_PLANE)
-    assert motion(0.2).gh_angles[2] == pytest.approx(-10 * DEGREE, abs=1e-12)
+    sample = motion(0.2)                                   # the 11th row: 30, 0.5 rad, -10 deg
+    assert np.allclose(humerus_in_thorax(sample.gh_angles, sample.scapula[0]),
+                       isb_humerus_in_thorax(0.5, 30 * DEGREE, -10 * DEGREE), rtol=0, atol=1e-12)
+    tilted = TableMotion(GEOMETRY, table, 0.0, INMAN, True, 0.0, DATA_SCAPULAR_PLANE)
+    assert np.allclose(tilted(0.2).gh_angles, sample.gh_angles, rtol=0, atol=0)
+    path.write_text("time,elevation_deg,axial_rotation_deg\n" + "".join(
+        f"{t},{3 * i},{-i}\n" for i, t in enumerate(time)))
+    with pytest.raises(TableError, match="column axial_rotation: needs a vertical plane"):
+        TableMotion(GEOMETRY, read_table(path, THORACOHUMERAL), 0.0, INMAN, True, 0.0,
+                    DATA_SCAPULAR_PLANE)
 
 
 # ----- the FMU -----------------------------------------------------------------------------------

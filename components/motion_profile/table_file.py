@@ -9,8 +9,8 @@
 Angle columns (`COLUMNS`), one set per table (`table_angles`):
 * thoracohumeral: `elevation` (aliases `thoracohumeral_elevation`, Holzbaur 2005's
   `shoulder_elv`), optional `plane_of_elevation` (`elv_angle`; 0 = frontal plane, 90 deg =
-  sagittal, anterior positive) and `axial_rotation` (the GH axial rotation theta_3 about the
-  shaft);
+  sagittal, anterior positive) and `axial_rotation` (`shoulder_rot`; the third angle of the
+  ISB Y-X-Y sequence, internal rotation positive: components/motion_profile/thoracohumeral);
 * GH: `theta_1`, `theta_2`, `theta_3` (aliases `gh_angle_1..3`), docs/arm_dynamics.md.
 Names that look alike but mean something else are refused with the reason (`MISLEADING`).
 """
@@ -34,18 +34,16 @@ COLUMNS = {
     "plane_of_elevation": (THORACOHUMERAL, "plane_of_elevation"),
     "elv_angle": (THORACOHUMERAL, "plane_of_elevation"),
     "axial_rotation": (THORACOHUMERAL, "axial_rotation"),
+    "shoulder_rot": (THORACOHUMERAL, "axial_rotation"),
     **{f"{prefix}{k}": (GLENOHUMERAL, f"theta_{k}") for prefix in ("theta_", "gh_angle_")
        for k in (1, 2, 3)},
 }
 REQUIRED = {THORACOHUMERAL: ("elevation",), GLENOHUMERAL: ("theta_1", "theta_2", "theta_3")}
-MISLEADING = {
-    "plane_elv": "a GlenoHumeral coordinate of Seth et al. 2019 (the humerus in Seth's scapula "
-                 "frame, not thoracohumeral and not this model's theta): give thoracohumeral "
-                 "angles (elevation, plane_of_elevation) or this model's theta_1..3",
-    "shoulder_rot": "the third angle of Holzbaur's Y-X-Y thoracohumeral sequence, not the GH "
-                    "axial rotation theta_3 about the shaft used here: give axial_rotation",
-}
-MISLEADING["axial_rot"] = MISLEADING["plane_elv"]
+SETH_GLENOHUMERAL = ("a GlenoHumeral coordinate of Seth et al. 2019 (the humerus in Seth's "
+                     "scapula frame, not thoracohumeral and not this model's theta): give "
+                     "thoracohumeral angles (elevation, plane_of_elevation, axial_rotation) or "
+                     "this model's theta_1..3")
+MISLEADING = {name: SETH_GLENOHUMERAL for name in ("plane_elv", "axial_rot")}
 # allowed values [rad]: a noisy rest pose may dip slightly below 0 of elevation
 RANGES = {"elevation": (-10.0 * DEGREE, 180.0 * DEGREE),
           "plane_of_elevation": (-180.0 * DEGREE, 180.0 * DEGREE),

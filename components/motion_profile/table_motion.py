@@ -2,25 +2,29 @@
 
 The table's angle columns are low-pass filtered (`smoothing.low_pass`), each filtered
 sample is turned into GH angles (thoracohumeral tables: the shaft at the elevation in the
-sample's plane of elevation, the scapula rotated by the rhythm of that elevation; GH tables:
-their elevation is the fixed point of the rhythm, `thoracohumeral.elevation_for_gh_angles`),
+sample's plane of elevation, the scapula rotated by the rhythm of that elevation, theta_3
+from the ISB axial rotation, `thoracohumeral.gh_axial_rotation`; GH tables: their elevation
+is the fixed point of the rhythm, `thoracohumeral.elevation_for_gh_angles`),
 and a quintic spline through the GH angles and the elevation gives their derivatives
 (`smoothing.QuinticSpline`); beta and its four derivatives follow from the spline's
 elevation by the rhythm and Faa di Bruno, as for the paper's profile. Columns a
 thoracohumeral table leaves out: the plane is the `elevation_plane` of the paper's motion
-and theta_3 = axial_rotation_per_elevation x HT. The table's times are simulation times.
+(an axial rotation then needs a vertical one) and theta_3 = axial_rotation_per_elevation x
+HT. The table's times are simulation times.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..common.motion import DesiredMotion, gh_angles_for_elevation
+from ..common.motion import (DATA_SCAPULAR_PLANE, DesiredMotion, elevation_direction,
+                             gh_angles_for_elevation)
 from ..common.shoulder import AbductionProfile, ShoulderGeometry, scapula_rotation
 from .derivatives import compose, rhythm_derivatives
 from .sample import SCAPULA_AT_REST, MotionSample
 from .smoothing import QuinticSpline, low_pass, sample_rate
 from .table_file import GLENOHUMERAL, MotionTable, TableError
-from .thoracohumeral import elevation_for_gh_angles, plane_direction
+from .thoracohumeral import (elevation_for_gh_angles, gh_axial_rotation,
+                             isb_humerus_in_thorax, plane_angle, plane_direction)
 
 
 def smoothed_angles(table: MotionTable, cutoff: float) -> dict:
@@ -37,23 +41,31 @@ def smoothed_angles(table: MotionTable, cutoff: float) -> dict:
 
 def thoracohumeral_to_gh(geometry: ShoulderGeometry, table: MotionTable, angles: dict,
                          rhythm: int, axial_ratio: float, plane: int) -> np.ndarray:
-    """(n, 3) GH angles of the thoracohumeral samples (theta_1 unwrapped)."""
+    """(n, 3) GH angles of the thoracohumeral samples (theta_1 and theta_3 unwrapped)."""
     default = DesiredMotion(geometry, AbductionProfile(rhythm=rhythm), axial_ratio, plane)
     elevation = angles["elevation"]
+    planes = angles.get("plane_of_elevation")
+    if planes is None and "axial_rotation" in angles:
+        if plane == DATA_SCAPULAR_PLANE:
+            raise TableError(f"{table.path}: column axial_rotation: needs a vertical plane of "
+                             "elevation (a plane_of_elevation column, or elevation_plane 0 or 2)")
+        planes = np.full(len(elevation), plane_angle(elevation_direction(geometry, plane)))
     gh = np.empty((len(elevation), 3))
     for i, value in enumerate(elevation):
+        beta = scapula_rotation(value, rhythm)[0]
         try:
             if "plane_of_elevation" in angles:
-                beta = scapula_rotation(value, rhythm)[0]
-                gh[i, :2] = gh_angles_for_elevation(
-                    geometry, value, beta, plane_direction(angles["plane_of_elevation"][i]))
+                gh[i, :2] = gh_angles_for_elevation(geometry, value, beta,
+                                                    plane_direction(planes[i]))
             else:
                 gh[i, :2] = default.angles_at(value)[:2]
         except ValueError as error:
             raise TableError(f"{table.path}: column elevation: t = {table.time[i]:g} s: "
                              f"{error}") from None
-    gh[:, 0] = np.unwrap(gh[:, 0])
-    gh[:, 2] = angles["axial_rotation"] if "axial_rotation" in angles else axial_ratio * elevation
+        gh[i, 2] = (gh_axial_rotation(geometry, isb_humerus_in_thorax(
+            planes[i], value, angles["axial_rotation"][i]), beta, gh[i, 0], gh[i, 1])
+            if "axial_rotation" in angles else axial_ratio * value)
+    gh[:, 0], gh[:, 2] = np.unwrap(gh[:, 0]), np.unwrap(gh[:, 2])
     return gh
 
 

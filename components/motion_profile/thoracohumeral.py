@@ -6,6 +6,12 @@ The plane of elevation is the vertical plane through a horizontal direction at t
 Holzbaur et al. 2005); the paper's plane, the thorax's scapular plane
 (common.motion.elevation_direction), is at ~28.5 deg. `common.motion.gh_angles_for_elevation`
 puts the shaft at the elevation in the plane through that direction.
+
+The thoracohumeral axial rotation is the third angle of the ISB Y-X-Y sequence (Wu et al.
+2005): R_T,Hisb = R_y(plane) R_x(-elevation) R_y(axial), internal rotation positive, the
+humerus' ISB axes (X anterior = Y_H, Y proximal = Z_H, Z lateral = X_H) aligned with the
+thorax's at zero. Its GH counterpart theta_3 follows from R_SH = R_y(-theta_1) R_x(theta_2)
+R_SH0 R_z(theta_3) (docs/arm_dynamics.md).
 """
 from __future__ import annotations
 
@@ -30,6 +36,22 @@ def plane_direction(plane: float) -> np.ndarray:
 def plane_angle(direction) -> float:
     """Inverse of `plane_direction` for a horizontal direction in T."""
     return math.atan2(direction[0], direction[2])
+
+
+def isb_humerus_in_thorax(plane: float, elevation: float, axial: float) -> np.ndarray:
+    """R_TH (columns X_H, Y_H, Z_H in T) of the ISB Y-X-Y thoracohumeral angles."""
+    isb = rotation_y(plane) @ rotation_x(-elevation) @ rotation_y(axial)
+    return isb[:, [2, 0, 1]]
+
+
+def gh_axial_rotation(geometry: ShoulderGeometry, humerus_in_thorax, upward_rotation: float,
+                      theta_1: float, theta_2: float) -> float:
+    """theta_3 of a humerus orientation R_TH whose shaft theta_1, theta_2 already place:
+    R_z(theta_3) = R_SH0^T R_x(-theta_2) R_y(theta_1) R_TS(beta)^T R_TH."""
+    humerus_in_scapula = geometry.scapula_orientation(upward_rotation).T @ humerus_in_thorax
+    turn = geometry.humerus_rest_in_scapula.T @ (
+        rotation_x(-theta_2) @ (rotation_y(theta_1) @ humerus_in_scapula))
+    return math.atan2(turn[1, 0], turn[0, 0])
 
 
 def shaft_in_thorax(geometry: ShoulderGeometry, theta_1: float, theta_2: float,
