@@ -17,7 +17,7 @@ from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, INMAN_ROU
                                         rotation_z, scapula_rotation, shoulder_geometry)
 from components.motion_profile.derivatives import elevation_derivatives, rhythm_derivatives
 from components.motion_profile.paper import PaperMotion
-from components.motion_profile.smoothing import QuinticSpline, low_pass
+from components.motion_profile.smoothing import CutoffError, QuinticSpline, low_pass
 from components.motion_profile.table_file import (GLENOHUMERAL, THORACOHUMERAL, TableError,
                                                   read_table, write_opensim_table)
 from components.motion_profile.table_motion import TableMotion
@@ -334,10 +334,12 @@ def test_uneven_times_or_a_cutoff_above_nyquist_refuse_to_filter(tmp_path):
                                  {"elevation": np.linspace(0, 30, 20) * DEGREE})
     even = write_opensim_table(tmp_path / "even.sto", np.arange(20) * 0.01,
                                {"elevation": np.linspace(0, 30, 20) * DEGREE})
-    for path, cutoff, expected in ((uneven, 6.0, "not even"), (even, 60.0, "Nyquist")):
-        with pytest.raises(TableError, match=f"{path}: column time: .*{expected}"):
-            TableMotion(GEOMETRY, read_table(path, THORACOHUMERAL), cutoff, INMAN, True, 0.0,
-                        THORAX_SCAPULAR_PLANE)
+    with pytest.raises(TableError, match=f"{uneven}: column time: .*not even"):
+        TableMotion(GEOMETRY, read_table(uneven, THORACOHUMERAL), 6.0, INMAN, True, 0.0,
+                    THORAX_SCAPULAR_PLANE)
+    with pytest.raises(CutoffError, match="60 Hz .* Nyquist frequency 50 Hz"):
+        TableMotion(GEOMETRY, read_table(even, THORACOHUMERAL), 60.0, INMAN, True, 0.0,
+                    THORAX_SCAPULAR_PLANE)
     TableMotion(GEOMETRY, read_table(uneven, THORACOHUMERAL), 0.0, INMAN, True, 0.0,
                 THORAX_SCAPULAR_PLANE)                        # unfiltered: any time base
 
@@ -484,6 +486,11 @@ def test_a_bad_table_stops_the_run_in_one_line(motion_fmu, tmp_path, capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "table_file" in lines[0] and "bad.sto: column time" in lines[0]
     assert "Traceback" not in lines[0]
+    paper_table(folder / "good.sto", stop=1.0)
+    fast = scenario_file(folder, "good.sto", table_cutoff_frequency=60.0)
+    assert main(["run", str(fast), "--quiet"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "motion: table_cutoff_frequency: the cutoff 60 Hz" in lines[0]
 
 
 def test_the_shipped_paper_table_is_what_its_script_writes(tmp_path):

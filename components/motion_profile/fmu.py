@@ -14,6 +14,7 @@ from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
 from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
 from .paper import PaperMotion
 from .sample import SCAPULA_SUFFIXES
+from .smoothing import CutoffError
 from .table_file import ANGLE_SETS, THORACOHUMERAL, TableError, read_table
 from .table_motion import TableMotion
 
@@ -120,6 +121,8 @@ class MotionProfile(ComponentSlave):
                                p["axial_rotation_per_elevation"], p["elevation_plane"])
         except TableError as error:
             raise ComponentError("table_file", str(error)) from None
+        except CutoffError as error:
+            raise ComponentError("table_cutoff_frequency", f"{error} ({path})") from None
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.time = start_time

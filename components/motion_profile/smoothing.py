@@ -26,6 +26,10 @@ DERIVATIVES = 4                                # orders 1..4 are given
 EVEN_SPACING = 1e-3                            # largest relative deviation of a time step
 
 
+class CutoffError(ValueError):
+    """A cutoff frequency the sampled signal cannot be filtered at."""
+
+
 def sample_rate(time) -> float:
     """Samples per second of evenly spaced times; ValueError if they are not."""
     steps = np.diff(time)
@@ -41,7 +45,7 @@ def low_pass(values, rate: float, cutoff: float) -> np.ndarray:
     """Zero-lag Butterworth low-pass of the columns of `values` sampled at `rate` [Hz],
     -3 dB at `cutoff` [Hz] (< rate / 2)."""
     if not 0.0 < cutoff < 0.5 * rate:
-        raise ValueError(f"the cutoff {cutoff:g} Hz must lie between 0 and the table's "
+        raise CutoffError(f"the cutoff {cutoff:g} Hz must lie between 0 and the table's "
                          f"Nyquist frequency {0.5 * rate:g} Hz")
     warped = math.tan(math.pi * cutoff / rate) / DOUBLE_PASS_CORRECTION
     b, a = butter(BUTTERWORTH_ORDER, 2.0 / math.pi * math.atan(warped))

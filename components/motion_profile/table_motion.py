@@ -28,14 +28,15 @@ from .thoracohumeral import (elevation_for_gh_angles, gh_axial_rotation,
 
 
 def smoothed_angles(table: MotionTable, cutoff: float) -> dict:
-    """{quantity: filtered values} (cutoff 0: as given)."""
+    """{quantity: filtered values} (cutoff 0: as given); TableError for uneven times,
+    smoothing.CutoffError for a cutoff at or above the table's Nyquist frequency."""
     if cutoff == 0.0:
         return dict(table.angles)
     try:
-        filtered = low_pass(np.column_stack(list(table.angles.values())),
-                            sample_rate(table.time), cutoff)
+        rate = sample_rate(table.time)
     except ValueError as error:
         raise TableError(f"{table.path}: column time: {error}") from None
+    filtered = low_pass(np.column_stack(list(table.angles.values())), rate, cutoff)
     return dict(zip(table.angles, filtered.T))
 
 
