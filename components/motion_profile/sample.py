@@ -6,6 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SCAPULA_AT_REST = (0.0, 0.0, 0.0, 0.0, 0.0)
+SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap")     # orders 0-4
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,3 @@ class MotionSample:
         for suffix, value in zip(SCAPULA_SUFFIXES, self.scapula):
             values[f"scapula_upward_rotation{suffix}"] = float(value)
         return values
-
-
-SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap")
