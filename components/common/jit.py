@@ -131,7 +131,63 @@ def _content_locator_class():
 
     implementation = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
     implementation._locator_classes.insert(0, ContentCacheLocator)
+    _load_without_refresh(caching.Cache)
     return ContentCacheLocator
+
+
+def _load_without_refresh(cache_class):
+    """Load a marked function's cached machine code without numba's `refresh()` first.
+
+    numba refreshes its target context before every cache load: on the first one it
+    imports and installs every typing and lowering registry (~0.15 s, with scipy.linalg),
+    which only compiling needs; running loaded code needs the NRT (its symbols and atomic
+    functions), which is initialised here. A compilation (a cache miss) refreshes the
+    context itself (numba's compiler pipeline), so nothing is skipped for it."""
+    from numba.core.runtime import rtsys
+    full_load = cache_class.load_overload
+
+    def load_overload(self, sig, target_context):
+        if not getattr(self._py_func, MARK, False):
+            return full_load(self, sig, target_context)
+        rtsys.initialize(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    cache_class.load_overload = load_overload
+
+
+@functools.lru_cache(maxsize=None)
+def preload_blas_and_lapack() -> None:
+    """Load scipy's `cython_blas` and `cython_lapack` extension modules by themselves.
+
+    Compiled matrix products and solves call BLAS and LAPACK through the function pointers
+    these two modules export; numba imports them by name at the first call, and importing
+    `scipy.linalg.cython_blas` first runs all of `scipy.linalg/__init__` (~0.1 s: scipy's
+    array-API layer imports numpy.f2py and pydoc). Loaded here from their files under the
+    same module names, the later import finds them in sys.modules: the same modules, the
+    same pointers. Anything unexpected leaves it to numba's own import."""
+    import importlib.machinery
+    import importlib.util
+    try:
+        scipy = importlib.util.find_spec("scipy")
+        folder = Path(scipy.origin).parent / "linalg"
+        for name in ("cython_blas", "cython_lapack"):
+            full_name = f"scipy.linalg.{name}"
+            if full_name in sys.modules:
+                continue
+            path = next(folder / f"{name}{suffix}" for suffix in
+                        importlib.machinery.EXTENSION_SUFFIXES
+                        if (folder / f"{name}{suffix}").exists())
+            spec = importlib.util.spec_from_file_location(full_name, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[full_name] = module
+            try:
+                spec.loader.exec_module(module)
+            except BaseException:
+                del sys.modules[full_name]
+                raise
+    except Exception:  # noqa: BLE001 - numba imports them itself then
+        pass
 
 
 @functools.lru_cache(maxsize=None)
@@ -147,6 +203,7 @@ def njit(function=None, **options):
             python_function.py_func = python_function
             return python_function
         import numba
+        preload_blas_and_lapack()
         cache = caching_possible()
         if cache:
             _content_locator_class()
