@@ -147,3 +147,54 @@ def test_only_the_most_recent_folders_of_a_package_are_kept(tmp_path):
     assert len([name for name in kept if name.startswith("hht_Probe-")]) == jit.KEPT
     assert f"hht_Probe-old{jit.KEPT - 1}" not in kept and "hht_Probe-old0" in kept
     assert "other-keep" in kept
+
+
+LINEAR_KERNEL = textwrap.dedent('''
+    import numpy as np
+    from .common.jit import njit
+
+    @njit
+    def solve_product(matrix, vector):
+        return np.linalg.solve(matrix @ matrix.T + np.eye(3), matrix @ vector)
+''')
+
+LIGHT_PROBE = textwrap.dedent('''
+    import json, sys
+    import numpy as np
+    sys.path.insert(0, sys.argv[1])
+    if sys.argv[2] == "scipy":
+        import scipy.linalg                        # numba's own route to BLAS and LAPACK
+    from hht_Probe.kernel import solve_product
+    matrix = np.array([[2.0, 0.3, -0.1], [0.2, 1.5, 0.4], [-0.3, 0.1, 1.1]])
+    value = solve_product(matrix, np.array([1.0, -2.0, 0.5]))
+    stats = solve_product.stats
+    loaded = {"hits": sum(stats.cache_hits.values()), "misses": sum(stats.cache_misses.values()),
+              "registries": "numba.np.arraymath" in sys.modules,
+              "scipy_linalg_package": "scipy.linalg" in sys.modules}
+    import numba                                   # compiling after a light load still works
+    later = numba.njit(lambda a: np.linalg.det(a @ a))(matrix)
+    print(json.dumps({"value": value.tolist(), "later": later, **loaded}))
+''')
+
+
+def test_warm_load_skips_the_registries_and_scipy_linalg(tmp_path):
+    """A cached kernel with a matrix product and a solve (BLAS, LAPACK) loads without
+    numba's typing/lowering registries and without scipy.linalg's package, and gives the
+    bits of a process that compiled it with all of scipy.linalg imported (numba's own
+    route); compiling afterwards works (it refreshes the registries itself)."""
+    folder = lay_out_package(tmp_path / "extract", kernel=LINEAR_KERNEL)
+
+    def run(cache, scipy):
+        env = {**{k: v for k, v in os.environ.items() if k != jit.DISABLE_VARIABLE},
+               jit.CACHE_VARIABLE: str(tmp_path / cache)}
+        return json.loads(subprocess.run([sys.executable, "-c", LIGHT_PROBE, str(folder), scipy],
+                                         env=env, capture_output=True, text=True, check=True)
+                          .stdout.strip().splitlines()[-1])
+    reference = run("reference", "scipy")
+    cold, warm = run("cache", "preload"), run("cache", "preload")
+    assert reference["misses"] == 1 and reference["scipy_linalg_package"]
+    assert cold["misses"] == 1 and cold["registries"]
+    assert warm["hits"] == 1 and warm["misses"] == 0
+    assert not warm["registries"] and not warm["scipy_linalg_package"]
+    for run_ in (cold, warm):
+        assert run_["value"] == reference["value"] and run_["later"] == reference["later"]
