@@ -5,12 +5,17 @@ from __future__ import annotations
 import sys
 import time as clock
 
-from tqdm import tqdm
-
 from .master import NS, Observer
 
 BAR_FORMAT = ("{desc}: {percentage:5.1f}%|{bar:30}| t = {n:.3f}/{total:.3g} s "
               "[{elapsed}<{remaining}{postfix}]")
+
+
+def tqdm():
+    """tqdm's class, imported when a bar or its line is first shown (~30 ms: `hht run
+    --quiet` and the summary lines need none of it)."""
+    from tqdm import tqdm as bar
+    return bar
 
 
 class ProgressBar(Observer):
@@ -30,7 +35,7 @@ class ProgressBar(Observer):
         self.total = (master.stop_ns - master.time_ns) / NS
         self.name = master.scenario.name
         if self.interactive:
-            self.bar = tqdm(total=self.total, desc=self.name, file=self.stream,
+            self.bar = tqdm()(total=self.total, desc=self.name, file=self.stream,
                             mininterval=self.interval, bar_format=BAR_FORMAT,
                             dynamic_ncols=True)
 
@@ -46,7 +51,7 @@ class ProgressBar(Observer):
         if decile == self.last_decile:
             return
         self.last_decile = decile
-        self.stream.write(tqdm.format_meter(simulated, self.total, wall, prefix=self.name,
+        self.stream.write(tqdm().format_meter(simulated, self.total, wall, prefix=self.name,
                                             bar_format=BAR_FORMAT, postfix=postfix,
                                             ncols=100) + "\n")
         self.stream.flush()
@@ -83,7 +88,7 @@ class PointsProgress:
         self.begin = clock.perf_counter()
         self.first = done
         interactive = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.bar = tqdm(total=total, initial=done, desc=name, unit="point", file=self.stream,
+        self.bar = tqdm()(total=total, initial=done, desc=name, unit="point", file=self.stream,
                         dynamic_ncols=True) if interactive else None
 
     def point(self, status):
@@ -96,8 +101,8 @@ class PointsProgress:
         ran = self.done - self.first
         eta = elapsed / ran * (self.total - self.done)
         self.stream.write(f"{self.name}: {self.done}/{self.total} points  {status:9s} "
-                          f"elapsed {tqdm.format_interval(elapsed)}  ETA "
-                          f"{tqdm.format_interval(eta)}\n")
+                          f"elapsed {tqdm().format_interval(elapsed)}  ETA "
+                          f"{tqdm().format_interval(eta)}\n")
         self.stream.flush()
 
     def close(self):
