@@ -65,23 +65,27 @@ class StaticOptimization:
         self.lower = self.min_force / self.max_force
         self.upper = np.ones_like(self.max_force)
         self.previous = None
+        n = self.max_force.size
+        # the bounds and senses of eq. 13 without a cone: f_min..f_max, then W_g f = tau
+        self.bounds_upper, self.bounds_lower = np.r_[self.upper, np.zeros(3)], \
+            np.r_[self.lower, np.zeros(3)]
+        self.senses = np.r_[np.zeros(n, dtype=np.int32), np.full(3, 5, dtype=np.int32)]
 
     def solve(self, moment_map, torque, cone=None) -> Solution:
         """Forces for W_g = `moment_map` (3 x n) and tau (3,); optional cone (G, g)."""
         start = time.perf_counter()
         a_map = moment_map * self.max_force                        # W_g diag(f_max)
         n = self.max_force.size
-        rows, upper, lower, sense = [a_map], [torque], [torque], [np.full(3, 5, dtype=np.int32)]
-        if cone is not None:
+        if cone is None:
+            matrix, b_upper, b_lower = a_map, self.bounds_upper.copy(), self.bounds_lower.copy()
+            b_upper[n:] = b_lower[n:] = torque
+            senses = self.senses.copy()            # fresh: DAQP may mark it (warm start)
+        else:
             g_rows, g_limits = cone
-            rows.append(g_rows * self.max_force)
-            upper.append(g_limits)
-            lower.append(np.full(len(g_limits), -1e30))
-            sense.append(np.zeros(len(g_limits), dtype=np.int32))
-        matrix = np.vstack(rows)
-        b_upper = np.concatenate([self.upper, *upper])
-        b_lower = np.concatenate([self.lower, *lower])
-        senses = np.concatenate([np.zeros(n, dtype=np.int32), *sense])
+            matrix = np.vstack([a_map, g_rows * self.max_force])
+            b_upper = np.concatenate([self.upper, torque, g_limits])
+            b_lower = np.concatenate([self.lower, torque, np.full(len(g_limits), -1e30)])
+            senses = np.concatenate([self.senses, np.zeros(len(g_limits), dtype=np.int32)])
         activation, _, flag, _ = daqp.solve(self.hessian, np.zeros(n), matrix, b_upper,
                                             b_lower, senses)
         status = OPTIMAL
@@ -126,6 +130,7 @@ def residual_norm(moment_map, forces, torque) -> float:
     """|W f - tau|, each row one math.fsum of the products w f and -tau (summed without
     rounding error): it does not depend on how BLAS splits and aligns a product in memory,
     so a restored FMU state replays it bit for bit."""
+    forces = np.asarray(forces, dtype=float).tolist()      # floats: the same products
     rows = [math.fsum([*(w * f for w, f in zip(row, forces)), -target])
             for row, target in zip(np.asarray(moment_map).tolist(), np.asarray(torque).tolist())]
     return math.sqrt(math.fsum(r * r for r in rows))
