@@ -46,14 +46,22 @@ def quaternion(rotation) -> tuple:
     return tuple(map(float, q))
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b of two 3-vectors, as numpy.cross computes it (the same products and
+    differences) without its general-shape overhead."""
+    a0, a1, a2 = map(float, a)
+    b0, b1, b2 = map(float, b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def along_x(direction) -> tuple:
     """Quaternion turning +x onto `direction`."""
     d = np.asarray(direction, float)
     d = d / np.linalg.norm(d)
     helper = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    y = np.cross(helper, d)
+    y = cross(helper, d)
     y /= np.linalg.norm(y)
-    return quaternion(np.column_stack([d, y, np.cross(d, y)]))
+    return quaternion(np.column_stack([d, y, cross(d, y)]))
 
 
 def vector(v) -> fox.Vector3:
@@ -81,6 +89,12 @@ def color(r, g, b, a) -> fox.Color:
 
 def stamp(time_ns) -> fox.Timestamp:
     return fox.Timestamp(time_ns // NS, time_ns % NS)
+
+
+# the same in every frame (the SDK copies them into each message)
+AT_ORIGIN = pose([0, 0, 0])
+GLENOID_COLOR, HEAD_COLOR = color(0.3, 0.5, 0.9, 0.25), color(0.9, 0.8, 0.6, 0.6)
+FORCE_COLOR, MUSCLE_COLOR = color(0.9, 0.1, 0.1, 1.0), color(0.8, 0.2, 0.2, 0.8)
 
 
 class ShoulderScene:
@@ -139,10 +153,10 @@ class ShoulderScene:
                 timestamp=stamp(time_ns), parent_frame_id=parent, child_frame_id=child,
                 translation=vector(translation), rotation=rotation(quaternion(turn))))
         r_g, r_h = geometry.glenoid_radius, geometry.humeral_head_radius
-        spheres = [fox.SpherePrimitive(pose=pose([0, 0, 0]), size=vector([2 * r_g] * 3),
-                                       color=color(0.3, 0.5, 0.9, 0.25)),
+        spheres = [fox.SpherePrimitive(pose=AT_ORIGIN, size=vector([2 * r_g] * 3),
+                                       color=GLENOID_COLOR),
                    fox.SpherePrimitive(pose=pose(head), size=vector([2 * r_h] * 3),
-                                       color=color(0.9, 0.8, 0.6, 0.6))]
+                                       color=HEAD_COLOR)]
         arrows = []
         if self.contact is not None:
             force = np.array([output(self.contact, f"contact_force_{a}") for a in "xyz"])
@@ -151,7 +165,7 @@ class ShoulderScene:
                 arrows.append(fox.ArrowPrimitive(
                     pose=pose(head, along_x(force)), shaft_length=FORCE_SCALE * magnitude,
                     shaft_diameter=0.002, head_length=0.006, head_diameter=0.005,
-                    color=color(0.9, 0.1, 0.1, 1.0)))
+                    color=FORCE_COLOR))
         lines = self.muscle_lines(beta, angles, head) if self.controller is not None else []
         entity = fox.SceneEntity(timestamp=stamp(time_ns), frame_id="joint", id="shoulder",
                                  lifetime=fox.Duration(0, 0), frame_locked=False,
@@ -166,7 +180,9 @@ class ShoulderScene:
                 from components.muscle_controller.kernels import CompiledMuscles
                 from components.muscle_controller.muscles import muscle_properties
                 self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
-            paths = self.muscles.path_points(beta, np.asarray(angles), head)
+            self.muscles.evaluate(beta, np.asarray(angles), head)
+            paths = [self.muscles.paths[line, :size]
+                     for line, size in enumerate(self.muscles.path_sizes)]
         else:                         # an imported set (numpy paths)
             from components.muscle_controller.muscles import muscle_geometry
             paths = [[p for _, p in path.points] for path in muscle_geometry(
@@ -175,8 +191,8 @@ class ShoulderScene:
         origin = geometry.joint_origin_in_scapula
         # one product per line: each column equals to_joint @ (p - origin) to the last bit
         return [fox.LinePrimitive(
-            type=fox.LinePrimitiveLineType.LineStrip, pose=pose([0, 0, 0]), thickness=0.002,
-            scale_invariant=False, color=color(0.8, 0.2, 0.2, 0.8),
+            type=fox.LinePrimitiveLineType.LineStrip, pose=AT_ORIGIN, thickness=0.002,
+            scale_invariant=False, color=MUSCLE_COLOR,
             points=[fox.Point3(x=x, y=y, z=z) for x, y, z in
                     (to_joint @ (np.asarray(path, float) - origin).T).T.tolist()])
             for path in paths]
