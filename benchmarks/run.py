@@ -5,7 +5,7 @@ import importlib
 import sys
 
 BENCHMARKS = ["contact", "arm", "master", "controller", "sweep", "paper", "step_control",
-              "kernels", "whole_process", "sweep_paper"]
+              "kernels", "whole_process", "sweep_paper", "aot"]
 
 
 def main(names=None):
