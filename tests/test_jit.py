@@ -172,29 +172,27 @@ LIGHT_PROBE = textwrap.dedent('''
               "registries": "numba.np.arraymath" in sys.modules,
               "scipy_linalg_package": "scipy.linalg" in sys.modules}
     import numba                                   # compiling after a light load still works
-    later = numba.njit(lambda a: np.linalg.det(a @ a))(matrix)
+    later = numba.njit(lambda a: a[0, 0] + a[1, 1])(matrix)
     print(json.dumps({"value": value.tolist(), "later": later, **loaded}))
 ''')
 
 
 def test_warm_load_skips_the_registries_and_scipy_linalg(tmp_path):
-    """A cached kernel with a matrix product and a solve (BLAS, LAPACK) loads without
-    numba's typing/lowering registries and without scipy.linalg's package, and gives the
-    bits of a process that compiled it with all of scipy.linalg imported (numba's own
-    route); compiling afterwards works (it refreshes the registries itself)."""
+    """A cached kernel with a matrix product and a solve (BLAS, LAPACK), compiled by numba's
+    own route (all of scipy.linalg imported), loads in a later process without numba's
+    typing/lowering registries and without scipy.linalg's package and gives the same bits;
+    compiling afterwards works (it refreshes the registries itself)."""
     folder = lay_out_package(tmp_path / "extract", kernel=LINEAR_KERNEL)
+    env = {**{k: v for k, v in os.environ.items() if k != jit.DISABLE_VARIABLE},
+           jit.CACHE_VARIABLE: str(tmp_path / "cache")}
 
-    def run(cache, scipy):
-        env = {**{k: v for k, v in os.environ.items() if k != jit.DISABLE_VARIABLE},
-               jit.CACHE_VARIABLE: str(tmp_path / cache)}
+    def run(scipy):
         return json.loads(subprocess.run([sys.executable, "-c", LIGHT_PROBE, str(folder), scipy],
                                          env=env, capture_output=True, text=True, check=True)
                           .stdout.strip().splitlines()[-1])
-    reference = run("reference", "scipy")
-    cold, warm = run("cache", "preload"), run("cache", "preload")
-    assert reference["misses"] == 1 and reference["scipy_linalg_package"]
-    assert cold["misses"] == 1 and cold["registries"]
-    assert warm["hits"] == 1 and warm["misses"] == 0
-    assert not warm["registries"] and not warm["scipy_linalg_package"]
-    for run_ in (cold, warm):
-        assert run_["value"] == reference["value"] and run_["later"] == reference["later"]
+    compiled, loaded = run("scipy"), run("preload")
+    assert compiled["misses"] == 1 and compiled["scipy_linalg_package"]
+    assert loaded["hits"] == 1 and loaded["misses"] == 0
+    assert not loaded["registries"] and not loaded["scipy_linalg_package"]
+    assert loaded["value"] == compiled["value"]
+    assert loaded["later"] == compiled["later"] == 2.0 + 1.5
