@@ -16,11 +16,17 @@ it every run would recompile (~20 s). Here the cache is keyed by content instead
 * when that folder cannot be created or written, the kernels are compiled in memory
   (`cache=False`): every process then pays the compilation, but runs.
 
+Start-up of a warm process (~0.15 s less than numba's own route): a cached kernel is
+loaded without numba's registry refresh (`_load_without_refresh`) and scipy's BLAS and
+LAPACK modules are loaded without the rest of scipy.linalg (`preload_blas_and_lapack`);
+the machine code and the function pointers are the same, so are the results.
+
 `HHT_NO_JIT=1` turns `njit` into the identity: the kernels run as plain Python (slow;
 for debugging and coverage). `kernel.py_func` is the plain-Python kernel in both cases.
 
-This uses numba's cache-locator internals (numba.core.caching); pyproject pins numba's
-version range accordingly.
+This uses numba's internals (numba.core.caching: the cache locators and
+`Cache.load_overload`; numba.core.runtime.rtsys); pyproject pins numba's version range
+accordingly.
 """
 from __future__ import annotations
 
