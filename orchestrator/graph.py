@@ -93,19 +93,28 @@ def levels(edges) -> dict:
 
 def stepping_order(components, connections) -> list:
     """Gauss-Seidel order: an instance steps after those whose state outputs (outputs with
-    no direct feedthrough, valid at t + h right after their step) it reads; ties and cycles
-    are broken by the scenario's order."""
+    no direct feedthrough, valid at t + h right after their step) it reads, but a source
+    (an instance that reads no connection, e.g. a prescribed motion) steps after those
+    that read it: nothing couples back to it, and its readers step from its values of
+    time t, where FMI 2 places input derivatives (a Taylor expansion about the step's
+    start) and a sampled controller samples. Ties and cycles are broken by the scenario's
+    order (a source never breaks one: it waits for its readers)."""
     names = [c.name for c in components]
     state_outputs = {c.name: {o for o, inputs in feedthrough(c.description).items() if not inputs}
                      for c in components}
+    sources = set(names) - {c.target for c in connections}
     after = defaultdict(set)
     for connection in connections:
         if connection.source != connection.target and \
                 connection.output in state_outputs[connection.source]:
-            after[connection.target].add(connection.source)
+            if connection.source in sources:
+                after[connection.source].add(connection.target)
+            else:
+                after[connection.target].add(connection.source)
     order, remaining = [], list(names)
     while remaining:
-        ready = [n for n in remaining if not (after[n] & set(remaining))] or remaining[:1]
+        ready = [n for n in remaining if not (after[n] & set(remaining))] or \
+            [n for n in remaining if n not in sources] or remaining        # a cycle
         order.append(ready[0])
         remaining.remove(ready[0])
     return order

@@ -117,7 +117,9 @@ class ShoulderScene:
             return values[instance]["outputs"][outputs.index(name)] if name in outputs else 0.0
 
         arm = self.arm
-        beta = output(arm, "scapula_upward_rotation")
+        inputs = logger.logged[arm]["inputs"]              # the scapula is the arm's input
+        beta = (values[arm]["inputs"][inputs.index("scapula_upward_rotation")]
+                if "scapula_upward_rotation" in inputs else 0.0)
         geometry = self.geometry
         scapula = geometry.scapula_orientation(beta)
         joint_rotation = scapula @ geometry.joint_axes_in_scapula

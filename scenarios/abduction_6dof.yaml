@@ -72,17 +72,19 @@
 #                                (docs/results.md, sensitivity)
 #   motion_start_time 0.5 s    - the arm rests 0.5 s before the paper's 7.2-s motion
 name: abduction_6dof
-# The motion, which the controller and the arm share (one value for both; --set
-# parameters.final_elevation_deg=90 changes it for every instance that has it).
+# The motion: the motion instance's parameters, which the controller and the arm follow
+# through their inputs (--set parameters.final_elevation_deg=90 changes it for both).
 parameters: {final_elevation_deg: 150.0, motion_duration: 7.2, motion_start_time: 0.5}
 # One quantity in every instance that has it: a run whose instances disagree is refused.
 shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mass_distance,
-                    inertia_xx, inertia_yy, inertia_zz, gravity, scapula_moves, rhythm]
+                    inertia_xx, inertia_yy, inertia_zz, gravity]
 components:
+  - name: motion
+    fmu: MotionProfile
+    parameters: {axial_rotation_per_elevation: -0.2}
   - name: controller
     fmu: MuscleController
-    parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
-                 axial_rotation_per_elevation: -0.2}
+    parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05}
     step_multiple: 2
   - name: arm
     fmu: ArmDynamics
@@ -113,6 +115,9 @@ connections:
   - arm.head_velocity_{x,y,z} -> controller.head_velocity_{x,y,z}
   - contact.contact_force_{x,y,z} -> controller.contact_force_{x,y,z}
   - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
+  - motion.desired_gh_angle{,_rate,_acceleration}_{1,2,3} -> controller.desired_gh_angle{,_rate,_acceleration}_{1,2,3}
+  - motion.scapula_upward_rotation{,_rate,_acceleration} -> controller.scapula_upward_rotation{,_rate,_acceleration}
+  - motion.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap} -> arm.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap}
 experiment:
   stop_time: 7.7
   algorithm: variable

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.cartilage_contact.contact import ContactParameters, evaluate_contact
 from components.common.motion import DesiredMotion
 from components.common.rigid_body import (ArmInertia, arm_kinematics, base_motion,
@@ -22,9 +22,15 @@ SEATED = GEOMETRY.seated_head_in_joint
 
 
 def settings(**changes):
-    options = dict(geometry=GEOMETRY, inertia=INERTIA, profile=PROFILE)
+    options = dict(geometry=GEOMETRY, inertia=INERTIA)
     options.update(changes)
     return PlantSettings(**options)
+
+
+def on_the_profile(plant, time):
+    """The plant at `time`, its scapula on PROFILE's rhythm there (exact at `time`)."""
+    plant.time, plant.scapula = time, ScapulaMotion(time, (*PROFILE.scapula(time), 0.0, 0.0))
+    return plant
 
 
 def initial_state(angles=(0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0), offset=(0.0, 0.0, 0.0)):
@@ -170,7 +176,7 @@ def test_mass_matrix_is_spd_and_the_angles_regular_over_the_abduction():
 
 
 def test_release_from_rest_conserves_energy_over_ten_seconds():
-    plant = ArmPlant(settings(scapula_moves=False, translations_locked=True,
+    plant = ArmPlant(settings(translations_locked=True,
                               relative_tolerance=1e-12, absolute_tolerance=1e-14,
                               max_substep=1e-2), initial_state((0.6, 0.3, 0.4)))
     start = sum(plant.energy())
@@ -202,7 +208,7 @@ def crossing_times(times, signal):
 def test_small_oscillations_have_the_compound_pendulum_period():
     inertia = ArmInertia(inertia=(0.116, 0.116, 0.005755))
     equilibrium = hanging_equilibrium(inertia)
-    plant = ArmPlant(settings(inertia=inertia, scapula_moves=False, translations_locked=True,
+    plant = ArmPlant(settings(inertia=inertia, translations_locked=True,
                               relative_tolerance=1e-11, absolute_tolerance=1e-13),
                      initial_state((equilibrium[0] + 0.01, equilibrium[1], 0.0)))
     times, signal = [], []
@@ -219,7 +225,7 @@ def test_small_oscillations_have_the_compound_pendulum_period():
 
 def spring_run(direction_in_joint, stiffness, inertia, duration=0.4, step=1e-3):
     """Head on a linear spring (interface-Jacobian loads), no gravity, scapula fixed."""
-    plant = ArmPlant(settings(inertia=inertia, scapula_moves=False, relative_tolerance=1e-10,
+    plant = ArmPlant(settings(inertia=inertia, relative_tolerance=1e-10,
                               absolute_tolerance=1e-13),
                      initial_state(offset=1e-4 * np.asarray(direction_in_joint)))
     times, signal = [], []
@@ -249,9 +255,8 @@ def test_head_on_a_spring_oscillates_at_the_coupled_analytic_frequencies():
 
 
 def test_three_dof_reaction_balances_newtons_law():
-    plant = ArmPlant(settings(translations_locked=True), initial_state((0.9, 0.05, -0.1),
-                                                                       (0.4, -0.2, 0.3)))
-    plant.time = 3.1
+    plant = on_the_profile(ArmPlant(settings(translations_locked=True), initial_state(
+        (0.9, 0.05, -0.1), (0.4, -0.2, 0.3))), 3.1)
     loads = StepLoads(muscle_force=np.array([-40.0, 120.0, -300.0]),
                       muscle_moment=np.array([2.0, -15.0, 4.0]))
     reaction = plant.reaction(loads)
@@ -271,7 +276,7 @@ def pressed_plant(**options):
     """The arm, no gravity, scapula still, head 0.3 mm into the cartilage; `options`
     change the plant settings (default tolerances 1e-9 / 1e-12)."""
     options = {"relative_tolerance": 1e-9, "absolute_tolerance": 1e-12, **options}
-    return ArmPlant(settings(inertia=ArmInertia(gravity=0.0), scapula_moves=False, **options),
+    return ArmPlant(settings(inertia=ArmInertia(gravity=0.0), **options),
                     initial_state(offset=(0.0, 0.0, -0.3e-3)))
 
 
@@ -316,9 +321,8 @@ def test_the_w_methods_contact_jacobian_matches_finite_differences():
     leaves out (dh/dr, dh/dr': centripetal, Coriolis and base-motion terms, ~ omega^2 and
     omega) is below 1e-3 of each column (measured 2e-5 for r, 2e-4 for r')."""
     contact = ContactParameters()
-    plant = ArmPlant(settings(integrator="rosenbrock23"),
-                     initial_state((0.6, 0.05, -0.1), (0.4, -0.1, 0.2), (0.1e-3, 0.2e-3, -0.3e-3)))
-    plant.time = 2.3
+    plant = on_the_profile(ArmPlant(settings(integrator="rosenbrock23"), initial_state(
+        (0.6, 0.05, -0.1), (0.4, -0.1, 0.2), (0.1e-3, 0.2e-3, -0.3e-3))), 2.3)
     plant.state[9:12] = (1e-3, -2e-3, 5e-3)
     position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
     omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint

@@ -6,16 +6,22 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
+from components.common.shoulder import AbductionProfile, shoulder_geometry
+from components.motion_profile.paper import PaperMotion
 from orchestrator.instance import FmuInstance
 
 OUTPUTS = ([f"gh_angle_{k}" for k in (1, 2, 3)] + [f"gh_angle_rate_{k}" for k in (1, 2, 3)]
            + [f"{p}_{a}" for p in ("head_position", "head_velocity", "humerus_angular_velocity",
                                    "joint_reaction_force") for a in "xyz"]
-           + ["hht_superior", "hht_anterior", "hht_lateral", "thoracohumeral_elevation",
-              "scapula_upward_rotation"])
+           + ["hht_superior", "hht_anterior", "hht_lateral", "thoracohumeral_elevation"])
+SCAPULA = [f"scapula_upward_rotation{s}" for s in ("", "_rate", "_acceleration", "_jerk",
+                                                   "_snap")]
 INPUTS = ([f"{p}_{a}" for p in ("muscle_force", "muscle_moment", "contact_force",
                                  "contact_moment") for a in "xyz"]
-          + [f"contact_{q}_{i}{j}" for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"])
+          + [f"contact_{q}_{i}{j}" for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"]
+          + SCAPULA)
+# the paper's abduction from t = 0 (MotionProfile's physics), the source of the scapula inputs
+MOTION = PaperMotion(shoulder_geometry(0.032, 0.030), AbductionProfile(), -0.2, 0, True)
 
 
 @pytest.fixture(scope="module")
@@ -44,32 +50,40 @@ def test_validates_and_declares_the_contract(fmu):
     assert set(dependencies["joint_reaction_force_y"].split()) == muscle
 
 
-def drive(instance, steps, start=0):
+def drive(instance, steps, start=0, scapula_moves=True):
     rows = []
     for k in range(start, start + steps):
         t = 0.005 * k
         instance.set({"muscle_force_z": -200.0 * (1 + np.sin(t)), "muscle_moment_x": 3.0 * t})
+        if scapula_moves:
+            instance.set(dict(zip(SCAPULA, MOTION.scapula(t))))
         instance.fmu.doStep(t, 0.005)
         rows.append(instance.get_many(OUTPUTS))
     return np.array(rows)
 
 
 def test_state_round_trip_replays_bit_identically(fmu):
+    """Over 0.25 s of the abduction into the Inman rhythm's corner (HT 0 -> 4 deg at
+    1.4 s): the scapula's Taylor polynomial is part of the state."""
     arm = session(fmu, {"translations_locked": True})
-    drive(arm, 20)
+    drive(arm, 260)
     saved = arm.fmu.getFMUstate()
     blob = arm.fmu.serializeFMUstate(saved)
-    first = drive(arm, 30, 20)
+    first = drive(arm, 30, 260)
     arm.fmu.setFMUstate(saved)
-    assert np.array_equal(drive(arm, 30, 20), first)
+    assert np.array_equal(drive(arm, 30, 260), first)
     arm.fmu.setFMUstate(saved)                  # the in-memory state restores again
-    assert np.array_equal(drive(arm, 30, 20), first)
+    assert np.array_equal(drive(arm, 30, 260), first)
     other = session(fmu, {"translations_locked": True}, name="other")
     other.fmu.setFMUstate(other.fmu.deSerializeFMUstate(blob))
-    assert np.array_equal(drive(other, 30, 20), first)
-    assert 0.0 < first[-1, OUTPUTS.index("scapula_upward_rotation")] < 1e-5   # HT << 30 deg
-    arm.close()
-    other.close()
+    assert np.array_equal(drive(other, 30, 260), first)
+    still = session(fmu, {"translations_locked": True}, name="still")
+    drive(still, 260, scapula_moves=False)      # the scapula inputs left at 0: it rests
+    column = OUTPUTS.index("gh_angle_1")
+    assert not np.array_equal(drive(still, 30, 260, scapula_moves=False)[:, column],
+                              first[:, column])
+    for instance in (arm, other, still):
+        instance.close()
 
 
 def test_abduction_start_raises_the_arm_against_gravity_in_3dof_mode(fmu):
@@ -82,8 +96,8 @@ def test_abduction_start_raises_the_arm_against_gravity_in_3dof_mode(fmu):
 
 
 @pytest.mark.parametrize("name, value", [
-    ("arm_mass", 0.0), ("glenoid_radius", 0.029), ("rhythm", 7),
-    ("relative_tolerance", -1.0), ("motion_duration", float("nan")),
+    ("arm_mass", 0.0), ("glenoid_radius", 0.029), ("integrator", 7),
+    ("relative_tolerance", -1.0), ("center_of_mass_distance", float("nan")),
 ])
 def test_bad_parameters_give_an_error_status_naming_them(fmu, name, value):
     arm = session(fmu, {name: value})

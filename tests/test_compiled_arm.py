@@ -1,5 +1,6 @@
 """Compiled arm kernels (components/arm_dynamics/kernels.py) against the numpy reference
-(`plant.ArmPlant`, `integrator`; paper eqs. 1-4, 6) over states and loads of the paper run.
+(`plant.ArmPlant`, `integrator`; paper eqs. 1-4, 6) over states and loads of the paper run,
+the scapula moving as the paper's motion (MotionProfile's) expanded about each state's time.
 
 Tolerances are 1e-12 of each quantity's scale. q'' is a small difference of large terms
 (gravity, muscle and contact wrenches nearly balance: q'' ~ 1e-3 against terms ~ 1e2), so
@@ -12,17 +13,27 @@ import numpy as np
 import pytest
 
 from components.arm_dynamics import kernels
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
 from components.common.rigid_body import equations_of_motion
+from components.common.shoulder import DEGREE, AbductionProfile
+from components.motion_profile.paper import PaperMotion
 
 STATES = np.load(Path(__file__).parent / "data" / "paper_run_states.npz")
-PARAMETERS = {**{v.name: v.start for v in ARM_MODEL_PARAMETERS}, "final_elevation_deg": 150.0,
-              "motion_duration": 7.2, "motion_start_time": 0.5}
-GEOMETRY, INERTIA, PROFILE = arm_model(PARAMETERS)
-PAPER = PlantSettings(GEOMETRY, INERTIA, PROFILE, True, False, 3e-3, 3e-5, 0.0025,
-                      "rosenbrock23")
+GEOMETRY, INERTIA = arm_model({v.name: v.start for v in ARM_MODEL_PARAMETERS})
+PAPER = PlantSettings(GEOMETRY, INERTIA, False, 3e-3, 3e-5, 0.0025, "rosenbrock23")
+PAPER_MOTION = PaperMotion(GEOMETRY, AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5), -0.2, 0,
+                           True)
 EVERY = 4                                   # of the 309 stored states, to keep it fast
+
+
+def moving_plant(settings, state, time, scapula_moves=True) -> ArmPlant:
+    """A plant at `time`, its scapula the paper's motion expanded about `time` (or at rest)."""
+    plant = ArmPlant(settings, state)
+    plant.time = time
+    plant.scapula = ScapulaMotion(time, PAPER_MOTION.scapula(time) if scapula_moves
+                                  else (0.0,) * 5)
+    return plant
 
 
 def run_samples(coupled=True):
@@ -44,13 +55,16 @@ def acceleration_scale(plant, time, state, loads):
     return np.max(np.abs(np.linalg.inv(mass_matrix))) * terms
 
 
-@pytest.mark.parametrize("settings", [PAPER, replace(PAPER, translations_locked=True,
-                                                     scapula_moves=False)],
-                         ids=["6dof", "3dof-fixed-scapula"])
-def test_right_hand_side_and_linearization_equal_the_reference(settings):
-    reference = ArmPlant(settings, np.zeros(12))
+@pytest.mark.parametrize("settings, scapula_moves", [
+    (PAPER, True), (replace(PAPER, translations_locked=True), False)],
+    ids=["6dof", "3dof-fixed-scapula"])
+def test_right_hand_side_and_linearization_equal_the_reference(settings, scapula_moves):
+    """At the state's time and 4 ms later (inside the step's Taylor polynomial)."""
     model = kernels.pack(settings)
-    for time, state, loads in run_samples():
+    for start, state, loads in run_samples():
+        reference = moving_plant(settings, np.zeros(12), start, scapula_moves)
+        kernels.set_scapula(model, reference.scapula)
+        time = start + 0.004
         packed = kernels.pack_loads(loads)
         tolerance = 1e-12 * acceleration_scale(reference, time, state, loads)
         expected = reference.derivative(loads)(time, state)
@@ -69,10 +83,10 @@ def test_whole_step_equals_the_reference(integrator, coupled):
     rejected), the same state to 1e-12 of its scale."""
     settings = replace(PAPER, integrator=integrator)
     for time, state, loads in run_samples(coupled):
-        plants = [ArmPlant(replace(settings, compiled=compiled), state)
+        plants = [moving_plant(replace(settings, compiled=compiled), state, time)
                   for compiled in (False, True)]
         for plant in plants:
-            plant.time, plant.substep = time, 0.0025
+            plant.substep = 0.0025
             plant.advance(0.005, loads)
         reference, compiled = plants
         assert (compiled.stats.accepted, compiled.stats.rejected) == \
@@ -85,7 +99,7 @@ def test_whole_step_equals_the_reference(integrator, coupled):
 def test_reported_kinematics_and_energies_equal_the_reference():
     """omega_rel in J, R_TH and the energies the FMU reports, from the run's states."""
     for time, state, _ in run_samples():
-        plants = [ArmPlant(replace(PAPER, compiled=compiled), state)
+        plants = [moving_plant(replace(PAPER, compiled=compiled), state, time - 0.003)
                   for compiled in (False, True)]
         for plant in plants:
             plant.time = time

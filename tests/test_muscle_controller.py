@@ -5,10 +5,11 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.common.motion import HANGING_GH_ANGLES
 from components.common.rigid_body import ArmInertia, humerus_orientation
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
+from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
 from components.muscle_controller.muscles import (MUSCLES, BodyPoses, line_path, muscle_geometry,
                                                   muscle_lines, muscle_properties)
@@ -19,6 +20,14 @@ from components.muscle_controller.wrapping import Cylinder, wrap_cylinder, wrap_
 GEOMETRY = shoulder_geometry(0.032, 0.030)
 SEATED = GEOMETRY.seated_head_in_joint
 PCSA, MAX_FORCE, SHARE = muscle_properties()
+ABDUCTION = PaperMotion(GEOMETRY, AbductionProfile(), 0.0, 0, True)   # 150 deg from t = 0
+
+
+def motion_inputs(motion, time):
+    """The controller's motion inputs at `time`: (q_rd, q'_rd, q''_rd), (beta, beta', beta'')."""
+    sample = motion(time)
+    return ((sample.gh_angles, sample.gh_angle_rates, sample.gh_angle_accelerations),
+            sample.scapula[:3])
 
 
 def test_eleven_muscles_from_fifteen_lines():
@@ -168,19 +177,19 @@ def test_abduction_moment_arms_lie_in_published_ranges():
 
 
 def test_desired_axial_rotation_follows_the_elevation_and_its_derivatives():
-    """theta_3d = ratio x HT(t): value, rate and acceleration against central differences."""
+    """theta_3d = ratio x HT(t) of the MotionProfile's paper source: value, rate and
+    acceleration against central differences."""
     profile = AbductionProfile(start_time=0.5)
-    controller = ComputedTorqueController(ControllerSettings(
-        GEOMETRY, ArmInertia(), profile, axial_rotation_per_elevation=-0.2))
+    desired = PaperMotion(GEOMETRY, profile, -0.2, 0, True).desired
     time, h = 3.0, 1e-5
-    angles, rates, accelerations = controller.desired(time)
+    angles, rates, accelerations = desired(time)
     assert angles[2] == pytest.approx(-0.2 * profile.elevation(time)[0], rel=1e-14)
-    before, after = controller.desired(time - h), controller.desired(time + h)
+    before, after = desired(time - h), desired(time + h)
     assert rates == pytest.approx((after[0] - before[0]) / (2 * h), rel=1e-7, abs=1e-12)
     assert accelerations == pytest.approx((after[1] - before[1]) / (2 * h), rel=1e-6,
                                           abs=1e-10)
     # at rest before 0.5 s: the arm hangs vertically
-    assert controller.desired(0.2)[0] == pytest.approx(np.array(HANGING_GH_ANGLES), abs=1e-15)
+    assert desired(0.2)[0] == pytest.approx(np.array(HANGING_GH_ANGLES), abs=1e-15)
 
 
 def test_muscle_tone_is_a_lower_bound_of_every_force():
@@ -242,17 +251,18 @@ def test_an_infeasible_request_falls_back_without_crashing():
 def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
     """pcsa_scale: doubling the middle deltoid's PCSA (its weight in eq. 13 and f_max)
     raises its force and lowers the others' stress sum, for the same joint torque."""
-    inertia, profile = ArmInertia(), AbductionProfile()
+    inertia = ArmInertia()
     q = np.concatenate([[0.6, 0.05, -0.1], SEATED])
     middle, commands = MUSCLES.index("deltoid_middle"), []
     for scale in (1.0, 2.0):
         scales = tuple(scale if m == "deltoid_middle" else 1.0 for m in MUSCLES)
         controller = ComputedTorqueController(ControllerSettings(
-            GEOMETRY, inertia, profile, pcsa_scale=scales))
+            GEOMETRY, inertia, pcsa_scale=scales))
         assert controller.optimization.pcsa[middle] == pytest.approx(scale * PCSA[middle])
         assert controller.optimization.max_force[middle] == pytest.approx(
             scale * MAX_FORCE[middle])
-        commands.append(controller.command(3.0, q, np.zeros(6), np.zeros(3), np.zeros(3)))
+        commands.append(controller.command(3.0, q, np.zeros(6), np.zeros(3), np.zeros(3),
+                                           *motion_inputs(ABDUCTION, 3.0)))
     plain, doubled = commands
     assert plain.status == doubled.status == OPTIMAL
     assert doubled.forces[middle] > 1.1 * plain.forces[middle]      # measured: 1.19x
@@ -263,16 +273,19 @@ def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
 
 
 def closed_loop(stability_constraint, duration=7.2, step=0.005):
-    inertia, profile = ArmInertia(), AbductionProfile()
-    plant = ArmPlant(PlantSettings(GEOMETRY, inertia, profile, translations_locked=True,
+    """The 3-DOF arm under the controller, both following ABDUCTION as the MotionProfile
+    FMU hands it to them (the controller samples it, the arm expands the scapula's)."""
+    inertia = ArmInertia()
+    plant = ArmPlant(PlantSettings(GEOMETRY, inertia, translations_locked=True,
                                    max_substep=step),
                      np.concatenate([HANGING_GH_ANGLES, SEATED, np.zeros(6)]))
     controller = ComputedTorqueController(ControllerSettings(
-        GEOMETRY, inertia, profile, stability_constraint=stability_constraint))
+        GEOMETRY, inertia, stability_constraint=stability_constraint))
     errors, statuses, forces, cone_margins = [], [], [], []
     for k in range(int(round(duration / step))):
         command = controller.command(plant.time, plant.state[:6], plant.state[6:], np.zeros(3),
-                                     np.zeros(3))
+                                     np.zeros(3), *motion_inputs(ABDUCTION, plant.time))
+        plant.scapula = ScapulaMotion(plant.time, ABDUCTION.scapula(plant.time))
         loads = StepLoads(muscle_force=command.force, muscle_moment=command.moment)
         reaction = plant.reaction(loads)
         on_glenoid = -reaction

@@ -1,10 +1,12 @@
 """ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
 
 The sub-steps run through the compiled kernels (`kernels.py`; the numpy `plant` and
-`integrator` are their reference). Inputs: the muscle wrench (held over a step) and the
-contact wrench with its Jacobians
-(DESIGN §3; left unconnected the Jacobians read 0 and the wrench is held). Outputs depend on
-the state only, except the 3-DOF joint reaction, which depends on the muscle force.
+`integrator` are their reference). Inputs: the muscle wrench (held over a step), the
+contact wrench with its Jacobians (DESIGN §3; left unconnected the Jacobians read 0 and the
+wrench is held) and the scapula's upward rotation with its first four derivatives (the
+MotionProfile's; over a step the Taylor polynomial about its start, `plant.ScapulaMotion`;
+left unconnected the scapula rests). Outputs depend on the state only, except the 3-DOF
+joint reaction, which depends on the muscle force.
 """
 from __future__ import annotations
 
@@ -14,11 +16,17 @@ from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from ..common.motion import HANGING_GH_ANGLES, shaft_elevation
 from .integrator import IntegrationError
-from .plant import ArmPlant, PlantSettings, StepLoads
+from .plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 
 AXES = "xyz"
 INTEGRATORS = ("rkf45", "rosenbrock23")
 MUSCLE = tuple(f"muscle_{q}_{a}" for q in ("force", "moment") for a in AXES)
+SCAPULA = (("scapula_upward_rotation", "rad", "Scapula upward rotation beta (rhythm)"),
+           ("scapula_upward_rotation_rate", "rad/s", "Rate of beta"),
+           ("scapula_upward_rotation_acceleration", "rad/s2", "Second derivative of beta"),
+           ("scapula_upward_rotation_jerk", "rad/s3", "Third derivative of beta"),
+           ("scapula_upward_rotation_snap", "rad/s4", "Fourth derivative of beta"))
+SCAPULA_INPUTS = tuple(name for name, _, _ in SCAPULA)
 
 
 def matrix_inputs(prefix, unit, description):
@@ -38,6 +46,7 @@ VARIABLES = (
             start=(0.0, 0.0, -0.002)),
     *vector("contact_head_velocity", "input", "m/s",
             "Head velocity the contact wrench and Jacobians belong to (if connected)"),
+    *(Variable(name, "input", 0.0, unit, description) for name, unit, description in SCAPULA),
     *(Variable(f"gh_angle_{k}", "output", 0.0, "rad", f"GH angle theta_{k} (docs/arm_dynamics.md)",
                depends_on=()) for k in (1, 2, 3)),
     *(Variable(f"gh_angle_rate_{k}", "output", 0.0, "rad/s", f"Rate of theta_{k}",
@@ -55,8 +64,6 @@ VARIABLES = (
     Variable("thoracohumeral_elevation", "output", 0.0, "rad",
              "Angle of the humeral shaft from the downward vertical of the thorax",
              depends_on=()),
-    Variable("scapula_upward_rotation", "output", 0.0, "rad",
-             "Prescribed scapula upward rotation (rhythm)", depends_on=()),
     *vector("joint_reaction_force", "output", "N",
             "Socket reaction on the humerus keeping the head seated (3-DOF mode; 0 in 6-DOF)",
             depends_on=MUSCLE),
@@ -94,9 +101,9 @@ class ArmDynamics(ComponentSlave):
     description = "Arm on the glenoid, 3 rotations + 3 translations (Sarshari et al. 2017)"
 
     def configure(self, p):
-        geometry, inertia, profile = arm_model(
+        geometry, inertia = arm_model(
             p, positive=("relative_tolerance", "absolute_tolerance", "max_substep"))
-        self.settings = PlantSettings(geometry, inertia, profile, bool(p["scapula_moves"]),
+        self.settings = PlantSettings(geometry, inertia,
                                       bool(p["translations_locked"]), p["relative_tolerance"],
                                       p["absolute_tolerance"], p["max_substep"],
                                       INTEGRATORS[p["integrator"]], compiled=True)
@@ -125,8 +132,14 @@ class ArmDynamics(ComponentSlave):
                          vec("contact_moment"), mat("contact_stiffness"),
                          mat("contact_damping"), point, rate)
 
+    def scapula(self, inputs) -> ScapulaMotion:
+        """The scapula's motion from now on, from the inputs (Taylor about the plant's time)."""
+        return ScapulaMotion(self.plant.time, tuple(inputs[name] for name in SCAPULA_INPUTS))
+
     def advance(self, time, step):
-        loads = self.loads(self.input_values())
+        inputs = self.input_values()
+        loads = self.loads(inputs)
+        self.plant.scapula = self.scapula(inputs)
         try:
             self.plant.advance(step, loads)
         except IntegrationError as error:
@@ -134,6 +147,8 @@ class ArmDynamics(ComponentSlave):
 
     def compute_outputs(self, inputs):
         plant = self.plant
+        if not self.stepped:               # at the start time the scapula is the inputs'
+            plant.scapula = self.scapula(inputs)
         state = plant.state
         relative_omega, humerus, kinetic, potential = plant.observables()
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
@@ -143,7 +158,7 @@ class ArmDynamics(ComponentSlave):
             "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
             "hht_lateral": float(offset[2]),
             "thoracohumeral_elevation": shaft_elevation(humerus),
-            "scapula_upward_rotation": plant.scapula_rotation(), "kinetic_energy": float(kinetic),
+            "kinetic_energy": float(kinetic),
             "potential_energy": float(potential),
             "integrator_substeps": int(plant.stats.accepted),
         }
@@ -162,7 +177,8 @@ class ArmDynamics(ComponentSlave):
             return {}
         plant = self.plant
         return {"time": plant.time, "state": plant.state.tolist(), "substep": plant.substep,
-                "accepted": plant.stats.accepted, "rejected": plant.stats.rejected}
+                "accepted": plant.stats.accepted, "rejected": plant.stats.rejected,
+                "scapula": [plant.scapula.start, list(plant.scapula.derivatives)]}
 
     def restore_internal_state(self, state):
         if state:
@@ -170,3 +186,5 @@ class ArmDynamics(ComponentSlave):
             plant.time, plant.state = state["time"], np.array(state["state"])
             plant.substep = state["substep"]
             plant.stats.accepted, plant.stats.rejected = state["accepted"], state["rejected"]
+            start, derivatives = state["scapula"]
+            plant.scapula = ScapulaMotion(start, tuple(derivatives))

@@ -26,8 +26,13 @@ OK, NOT_FINITE, STEP_TOO_SMALL = 0, 1, 2
 
 def pack(settings) -> np.ndarray:
     """The plant's settings (`plant.PlantSettings`) as the kernels' model array."""
-    return arm_equations.pack(settings.geometry, settings.inertia, settings.profile,
-                              settings.scapula_moves, settings.translations_locked)
+    return arm_equations.pack(settings.geometry, settings.inertia,
+                              settings.translations_locked)
+
+
+def set_scapula(model, motion) -> None:
+    """The scapula's motion (`plant.ScapulaMotion`) into the model array."""
+    arm_equations.set_scapula(model, motion.start, motion.derivatives)
 
 
 @njit

@@ -7,7 +7,9 @@ are given (interface-Jacobian coupling, DESIGN §3), follows
     F(r, v) = F0 + K (r - r0) + D (v - v0),     M(r, v) = M0 + r0 x F0 - r x F(r, v),
 
 the moment being that of a force through the glenoid centre (exact for eq. 5's radial
-pressure), with (r0, v0) the head state at the start of the step.
+pressure), with (r0, v0) the head state at the start of the step. The scapula (the moving
+base of eqs. 1-4) follows the Taylor polynomial of its upward rotation about the step's
+start (`ScapulaMotion`, from the inputs beta and its first four derivatives).
 """
 from __future__ import annotations
 
@@ -19,11 +21,35 @@ import numpy as np
 from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
                                  generalized_force, joint_reaction, mechanical_energy, skew,
                                  solve_accelerations)
-from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from ..common.shoulder import ShoulderGeometry
 from ..common.vectors import cross
 from .integrator import IntegrationStats, Rkf45, Rosenbrock23, integrate
 
 ZERO3 = np.zeros(3)
+SCAPULA_ORDER = 4              # beta and its derivatives up to the 4th at the step's start
+
+
+@dataclass(frozen=True)
+class ScapulaMotion:
+    """The scapula's upward rotation over one communication step [t0, t0 + h]: the Taylor
+    polynomial of order 4 about t0 = `start`,
+
+        beta(t0 + s) = sum_k beta^(k)(t0) s^k / k!,   k = 0..4,
+
+    and its first two derivatives for the rate and the acceleration (the FMI 2 idea of
+    input derivatives). `derivatives` = (beta^(0), ..., beta^(4)) at t0; all 0 = the
+    scapula at rest."""
+
+    start: float = 0.0
+    derivatives: tuple = (0.0,) * (SCAPULA_ORDER + 1)
+
+    def at(self, time: float) -> tuple:
+        """(beta, beta', beta'') at `time` (Horner's scheme; exact at the start)."""
+        b0, b1, b2, b3, b4 = self.derivatives
+        s = time - self.start
+        return (b0 + s * (b1 + s * (b2 / 2.0 + s * (b3 / 6.0 + s * (b4 / 24.0)))),
+                b1 + s * (b2 + s * (b3 / 2.0 + s * (b4 / 6.0))),
+                b2 + s * (b3 + s * (b4 / 2.0)))
 
 
 @dataclass
@@ -76,8 +102,6 @@ class StepLoads:
 class PlantSettings:
     geometry: ShoulderGeometry
     inertia: ArmInertia
-    profile: AbductionProfile
-    scapula_moves: bool = True
     translations_locked: bool = False
     relative_tolerance: float = 1e-8
     absolute_tolerance: float = 1e-10
@@ -87,7 +111,10 @@ class PlantSettings:
 
 
 class ArmPlant:
-    """Integrates the arm over communication steps; `state` is (q, q') as 12 floats."""
+    """Integrates the arm over communication steps; `state` is (q, q') as 12 floats. The
+    scapula moves as `scapula`: a `ScapulaMotion`, or any object whose `at(time)` gives
+    beta, beta', beta'' (the monolithic reference's exact motion; the compiled kernels
+    take the polynomial only, so such a motion runs the numpy reference)."""
 
     def __init__(self, settings: PlantSettings, initial_state):
         self.settings = settings
@@ -98,11 +125,21 @@ class ArmPlant:
         if settings.compiled:
             from . import kernels          # numba only where the compiled path is asked for
             self.kernels, self.model = kernels, kernels.pack(settings)
+        self.scapula = ScapulaMotion()
+
+    @property
+    def scapula(self):
+        return self._scapula
+
+    @scapula.setter
+    def scapula(self, motion):
+        self._scapula = motion
+        self.compiled = self.settings.compiled and isinstance(motion, ScapulaMotion)
+        if self.compiled:
+            self.kernels.set_scapula(self.model, motion)
 
     def base(self, time):
-        settings = self.settings
-        beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
-        return base_motion(settings.geometry, *beta)
+        return base_motion(self.settings.geometry, *self.scapula.at(time))
 
     def kinematics(self, time, state):
         settings = self.settings
@@ -168,7 +205,7 @@ class ArmPlant:
     def advance(self, step: float, loads: StepLoads):
         """Integrate over [time, time + step] with adaptive sub-steps."""
         settings = self.settings
-        if settings.compiled:
+        if self.compiled:
             self.state, self.substep = self.kernels.advance(
                 self.model, self.kernels.pack_loads(loads),
                 settings.integrator == "rosenbrock23", self.time, self.state,
@@ -192,12 +229,8 @@ class ArmPlant:
 
     def observables(self):
         """(omega_rel in J, R_TH, kinetic, potential energy) of the current state."""
-        if self.settings.compiled:
+        if self.compiled:
             return self.kernels.arm_equations.outputs(self.model, self.time, self.state)
         kinematics = self.kinematics(self.time, self.state)
         return (kinematics.relative_angular_velocity_in_joint, kinematics.humerus_orientation,
                 *mechanical_energy(self.settings.inertia, kinematics))
-
-    def scapula_rotation(self) -> float:
-        settings = self.settings
-        return settings.profile.scapula(self.time)[0] if settings.scapula_moves else 0.0

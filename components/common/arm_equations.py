@@ -4,8 +4,9 @@ feedforward (numba kernels).
 
 The same arithmetic as the numpy reference (`rigid_body`, `shoulder`, `arm_dynamics.plant`),
 which stays the readable definition and the tests' oracle: results agree to rounding. The
-model is packed once into one float array (`pack`), a step's loads into another
-(`pack_loads`).
+model is packed once into one float array (`pack`), with a slot for the scapula's motion
+over the current step that the plant fills per step (`set_scapula`: the Taylor polynomial
+of `arm_dynamics.plant.ScapulaMotion`), a step's loads into another (`pack_loads`).
 """
 from __future__ import annotations
 
@@ -14,23 +15,21 @@ import math
 import numpy as np
 
 from .jit import njit
-from .shoulder import DE_GROOT_BRAND_SLOPE, INMAN, INMAN_REST, INMAN_ROUNDING, INMAN_START
 
 # packed model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (S), AC (T), upward axis (T),
-# inertia, profile, flags
+# inertia, the scapula's motion over the step (its start t0, then beta^(0..4) at t0), flags
 SCAPULA_REST, HUMERUS_REST, JOINT_AXES, LEVER, PIVOT, UPWARD = 0, 9, 18, 27, 30, 33
 MASS, COM_DISTANCE, INERTIA, GRAVITY = 36, 37, 38, 41
-FINAL_ELEVATION, DURATION, RHYTHM, START_TIME, SCAPULA_MOVES, LOCKED = 42, 43, 44, 45, 46, 47
-MODEL_SIZE = 48
+SCAPULA_START, SCAPULA_DERIVATIVES, LOCKED = 42, 43, 48
+MODEL_SIZE = 49
 # packed loads: muscle F, M, contact F, M, K, D (row-major), r0, v0, coupled
 (MUSCLE_FORCE, MUSCLE_MOMENT, CONTACT_FORCE, CONTACT_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
  COUPLED, LOADS_SIZE) = 0, 3, 6, 9, 12, 21, 30, 33, 36, 37
 
 
-def pack(geometry, inertia, profile, scapula_moves: bool = True,
-         translations_locked: bool = False) -> np.ndarray:
-    """The arm model (`shoulder.ShoulderGeometry`, `rigid_body.ArmInertia`,
-    `shoulder.AbductionProfile`) as the kernels' model array."""
+def pack(geometry, inertia, translations_locked: bool = False) -> np.ndarray:
+    """The arm model (`shoulder.ShoulderGeometry`, `rigid_body.ArmInertia`) as the kernels'
+    model array, the scapula at rest."""
     model = np.zeros(MODEL_SIZE)
     model[SCAPULA_REST:SCAPULA_REST + 9] = geometry.scapula_rest_in_thorax.ravel()
     model[HUMERUS_REST:HUMERUS_REST + 9] = geometry.humerus_rest_in_scapula.ravel()
@@ -40,11 +39,15 @@ def pack(geometry, inertia, profile, scapula_moves: bool = True,
     model[UPWARD:UPWARD + 3] = geometry.upward_axis_in_thorax
     model[MASS], model[COM_DISTANCE] = inertia.mass, inertia.center_of_mass_distance
     model[INERTIA:INERTIA + 3], model[GRAVITY] = inertia.inertia, inertia.gravity
-    model[FINAL_ELEVATION], model[DURATION] = profile.final_elevation, profile.duration
-    model[RHYTHM], model[START_TIME] = profile.rhythm, profile.start_time
-    model[SCAPULA_MOVES] = float(scapula_moves)
     model[LOCKED] = float(translations_locked)
     return model
+
+
+def set_scapula(model, start, derivatives) -> None:
+    """The scapula's motion from `start` on: beta and its first four derivatives there
+    (`arm_dynamics.plant.ScapulaMotion`)."""
+    model[SCAPULA_START] = start
+    model[SCAPULA_DERIVATIVES:SCAPULA_DERIVATIVES + 5] = derivatives
 
 
 def pack_loads(loads) -> np.ndarray:
@@ -105,41 +108,15 @@ def rotation_z(angle):
 
 
 @njit
-def softplus(x):
-    return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
-
-
-@njit
-def elevation(model, time):
-    """`AbductionProfile.elevation`: HT(t), HT', HT''."""
-    duration = model[DURATION]
-    tau = min(max((time - model[START_TIME]) / duration, 0.0), 1.0)
-    shape = math.pow(tau, 3.0) * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
-    rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / duration
-    curvature = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / duration ** 2
-    final = model[FINAL_ELEVATION]
-    return final * shape, final * rate, final * curvature
-
-
-@njit
-def scapula_rotation(model, elevation):
-    """`shoulder.scapula_rotation`: beta(HT) and its first two derivatives."""
-    if model[RHYTHM] == INMAN:
-        x = (elevation - INMAN_START) / INMAN_ROUNDING
-        sigmoid = 1.0 / (1.0 + math.exp(-x)) if x > -700.0 else 0.0
-        return (INMAN_ROUNDING * (softplus(x) - INMAN_REST) / 3.0, sigmoid / 3.0,
-                sigmoid * (1.0 - sigmoid) / (3.0 * INMAN_ROUNDING))
-    return DE_GROOT_BRAND_SLOPE * elevation, DE_GROOT_BRAND_SLOPE, 0.0
-
-
-@njit
 def scapula_motion(model, time):
-    """`AbductionProfile.scapula`: beta(t), beta', beta'' (0 when the scapula is fixed)."""
-    if model[SCAPULA_MOVES] == 0.0:
-        return 0.0, 0.0, 0.0
-    ht, rate, curvature = elevation(model, time)
-    beta, slope, bend = scapula_rotation(model, ht)
-    return beta, slope * rate, bend * rate ** 2 + slope * curvature
+    """`ScapulaMotion.at`: beta(t), beta', beta'' of the step's Taylor polynomial."""
+    b0, b1, b2 = model[SCAPULA_DERIVATIVES], model[SCAPULA_DERIVATIVES + 1], \
+        model[SCAPULA_DERIVATIVES + 2]
+    b3, b4 = model[SCAPULA_DERIVATIVES + 3], model[SCAPULA_DERIVATIVES + 4]
+    s = time - model[SCAPULA_START]
+    return (b0 + s * (b1 + s * (b2 / 2.0 + s * (b3 / 6.0 + s * (b4 / 24.0)))),
+            b1 + s * (b2 + s * (b3 / 2.0 + s * (b4 / 6.0))),
+            b2 + s * (b3 + s * (b4 / 2.0)))
 
 
 @njit

@@ -1,10 +1,11 @@
 """The arm model's parameters, shared by every FMU that carries a copy of it (the plant
-and the controller's feedforward): declared once, validated once."""
+and the controller's feedforward): declared once, validated once. The motion's (profile,
+rhythm) are the MotionProfile FMU's."""
 from __future__ import annotations
 
 from .fmi_adapter import ComponentError, Variable
 from .rigid_body import ArmInertia
-from .shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from .shoulder import shoulder_geometry
 
 INERTIA = ArmInertia()
 AXES = "xyz"
@@ -23,20 +24,13 @@ ARM_MODEL_PARAMETERS = (
     parameter("gravity", INERTIA.gravity, "m/s2", "Gravitational acceleration along -y_T"),
     parameter("humeral_head_radius", 0.030, "m", "Humeral head radius r_h", 0.0),
     parameter("glenoid_radius", 0.032, "m", "Glenoid radius r_g", 0.0),
-    parameter("scapula_moves", True, "1", "Scapula follows the rhythm (else fixed at rest)",
-              type="Boolean"),
-    parameter("rhythm", 0, "1", "Scapulohumeral rhythm: " + ", ".join(
-        f"{k} = {v}" for k, v in RHYTHMS.items()), min(RHYTHMS), max(RHYTHMS), "Integer"),
-    parameter("final_elevation_deg", 150.0, "deg", "Final thoracohumeral elevation"),
-    parameter("motion_duration", 7.2, "s", "Duration of the abduction", 0.0),
-    parameter("motion_start_time", 0.0, "s", "The arm rests until this time, then abducts"),
 )
 POSITIVE = ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy", "inertia_zz",
-            "motion_duration", "humeral_head_radius")
+            "humeral_head_radius")
 
 
 def arm_model(p: dict, positive=()):
-    """(geometry, inertia, profile) from parameter values (already finite and within their
+    """(geometry, inertia) from parameter values (already finite and within their
     declared ranges, `ComponentSlave`); ComponentError naming a bad one. Those in POSITIVE
     and `positive` must be > 0."""
     for name in POSITIVE + tuple(positive):
@@ -48,6 +42,4 @@ def arm_model(p: dict, positive=()):
     geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
     inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
                          (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
-    profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
-                               p["rhythm"], p["motion_start_time"])
-    return geometry, inertia, profile
+    return geometry, inertia

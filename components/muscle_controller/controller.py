@@ -1,8 +1,7 @@
 """Computed-torque muscle controller (paper §2.3, eqs. 9-13, Fig. 3).
 
-The rotations follow the desired trajectory q_rd(t) (`common.motion.DesiredMotion`: 150 deg
-of thoracohumeral elevation HT in the thorax's scapular plane, the scapula on the rhythm,
-axial rotation theta_3 = `axial_rotation_per_elevation` x HT):
+The rotations follow the desired trajectory q_rd(t) and the scapula moves as the inputs
+say (both from the MotionProfile FMU, sampled with the other inputs):
 
     v      = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)            (eq. 12)
     tau_r  = [M(q) (v, 0) + h(q, q') - Q_contact]_r   = M11 v + L_r               (eqs. 9-10)
@@ -22,8 +21,7 @@ import numpy as np
 
 from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equations_of_motion,
                                  generalized_force)
-from ..common.motion import THORAX_SCAPULAR_PLANE, DesiredMotion
-from ..common.shoulder import AbductionProfile, ShoulderGeometry
+from ..common.shoulder import ShoulderGeometry
 from .muscles import DEFAULT_SET, MUSCLES, muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
 
@@ -32,16 +30,12 @@ from .static_optimization import StaticOptimization, stability_cone
 class ControllerSettings:
     geometry: ShoulderGeometry
     inertia: ArmInertia
-    profile: AbductionProfile
     gain_lambda: float = 10.0                 # 1/s, eq. 12
     stability_constraint: bool = False        # 3-DOF comparator
-    scapula_moves: bool = True
     cone_tangent_anterior: float = 0.0119 / 0.030   # rim half axis / head radius
     cone_tangent_superior: float = 0.0156 / 0.030
     rate_filter_time_constant: float = 0.0    # s, first-order low-pass on q'_r in eq. 12
     min_activation: float = 0.0               # f_min / f_max of eq. 13 (muscle tone)
-    axial_rotation_per_elevation: float = 0.0  # desired theta_3 / thoracohumeral elevation
-    elevation_plane: int = THORAX_SCAPULAR_PLANE  # common.motion.ELEVATION_PLANES
     pcsa_scale: tuple = (1.0,) * len(MUSCLES)   # per muscle: PCSA (E of eq. 13) and f_max
     compiled: bool = False                    # muscle paths through kernels.py (same maps)
     muscle_set: int = DEFAULT_SET             # muscles.MUSCLE_SETS
@@ -66,9 +60,6 @@ class ComputedTorqueController:
         scale = np.asarray(settings.pcsa_scale, dtype=float)        # f_max = sigma PCSA
         self.optimization = StaticOptimization(pcsa * scale, max_force * scale,
                                                settings.min_activation)
-        self.desired = DesiredMotion(settings.geometry, settings.profile,
-                                     settings.axial_rotation_per_elevation,
-                                     settings.elevation_plane)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
         self.feedforward = None
@@ -80,7 +71,6 @@ class ComputedTorqueController:
             if settings.muscle_set == DEFAULT_SET:
                 self.muscles = CompiledMuscles(settings.geometry, self.share)
             self.feedforward = CompiledFeedforward(settings)
-            self.desired = self.feedforward.desired
 
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
@@ -95,21 +85,24 @@ class ComputedTorqueController:
         self.filter_time = time
         return self.filtered_rates
 
-    def command(self, time, q, q_rate, contact_force, contact_moment) -> Command:
+    def command(self, time, q, q_rate, contact_force, contact_moment, desired,
+                scapula) -> Command:
+        """The sample at `time`: `desired` = (q_rd, q'_rd, q''_rd) of the rotations (eq. 12),
+        `scapula` = (beta, beta', beta'') of the scapula's upward rotation."""
         settings = self.settings
         q, q_rate = np.asarray(q, dtype=float), np.asarray(q_rate, dtype=float)
-        angles, rates, accelerations = self.desired(time)
+        angles, rates, accelerations = (np.asarray(d, dtype=float) for d in desired)
         gain = settings.gain_lambda
         measured = self.feedback_rates(time, q_rate[:3])
         v = accelerations - 2.0 * gain * (measured - rates) - gain ** 2 * (q[:3] - angles)
 
         if self.feedforward is not None and not settings.stability_constraint:
-            torque, rotation_map, upward_rotation = self.feedforward.torque(
-                time, q, q_rate, contact_force, contact_moment, v)
-            muscles, cone = self.muscles(upward_rotation, q[:3], q[3:6]), None
+            torque, rotation_map = self.feedforward.torque(
+                time, q, q_rate, contact_force, contact_moment, v, scapula)
+            muscles, cone = self.muscles(scapula[0], q[:3], q[3:6]), None
         else:
             torque, rotation_map, muscles, cone = self.reference_feedforward(
-                time, q, q_rate, contact_force, contact_moment, v)
+                q, q_rate, contact_force, contact_moment, v, scapula)
         moment_map = rotation_map @ muscles.moment_map                        # W_g (3 x 11)
         solution = self.optimization.solve(moment_map, torque, cone)
         return Command(solution.forces, muscles.force_map @ solution.forces,
@@ -117,20 +110,19 @@ class ComputedTorqueController:
                        float(np.linalg.norm(q[:3] - angles)), solution.status,
                        solution.torque_residual, solution.solve_time)
 
-    def reference_feedforward(self, time, q, q_rate, contact_force, contact_moment, v):
+    def reference_feedforward(self, q, q_rate, contact_force, contact_moment, v, scapula):
         """Eqs. 9-10 and 7 in numpy: (rotation torque, E_T^T R_TJ, muscle geometry, the
         stability cone of the 3-DOF comparator or None)."""
         settings = self.settings
-        beta = settings.profile.scapula(time) if settings.scapula_moves else (0.0, 0.0, 0.0)
         kinematics = arm_kinematics(settings.geometry, settings.inertia,
-                                    base_motion(settings.geometry, *beta), q, q_rate)
+                                    base_motion(settings.geometry, *scapula), q, q_rate)
         mass_matrix, bias = equations_of_motion(settings.inertia, kinematics)
         acceleration = np.concatenate([v, np.zeros(3)])
         contact = generalized_force(kinematics, np.asarray(contact_force, float),
                                     np.asarray(contact_moment, float))
         torque = (mass_matrix @ acceleration + bias - contact)[:3]
 
-        muscles = self.muscles(beta[0], q[:3], q[3:6])
+        muscles = self.muscles(scapula[0], q[:3], q[3:6])
         joint = kinematics.base.joint_orientation
         rotation_map = kinematics.rotation_jacobian[:, :3].T @ joint      # E_T^T R_TJ
         cone = None

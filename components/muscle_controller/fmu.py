@@ -1,7 +1,8 @@
 """MuscleController FMU: a thin pythonfmu slave over `controller.MuscleController`.
 
-A sampled controller: at the start of each of its steps it reads the arm state and the
-contact wrench, computes the muscle forces (eqs. 9-13) and holds them over the step, so
+A sampled controller: at the start of each of its steps it reads the arm state, the
+contact wrench and the desired motion (the MotionProfile's desired GH angles and the
+scapula's motion), computes the muscle forces (eqs. 9-13) and holds them over the step, so
 its outputs depend on no input directly (no algebraic loop with the arm or the contact).
 """
 from __future__ import annotations
@@ -12,12 +13,15 @@ from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
 from .controller import Command, ComputedTorqueController, ControllerSettings
 from .muscles import DEFAULT_SET, MUSCLE_SETS, MUSCLES
 from .static_optimization import STATUS_NAMES
 
 AXES = "xyz"
+DESIRED = tuple(f"desired_gh_angle{kind}_{k}" for kind in ("", "_rate", "_acceleration")
+                for k in (1, 2, 3))
+SCAPULA = ("scapula_upward_rotation", "scapula_upward_rotation_rate",
+           "scapula_upward_rotation_acceleration")
 
 
 def held(name, start, unit, description, type=None):
@@ -33,12 +37,21 @@ VARIABLES = (
     *vector("head_velocity", "input", "m/s", "Head centre velocity relative to J"),
     *vector("contact_force", "input", "N", "Measured contact force on the humerus"),
     *vector("contact_moment", "input", "N.m", "Measured contact moment about HH"),
+    *(Variable(f"desired_gh_angle_{k}", "input", 0.0, "rad", f"Desired theta_{k} (q_rd, eq. 12)")
+      for k in (1, 2, 3)),
+    *(Variable(f"desired_gh_angle_rate_{k}", "input", 0.0, "rad/s", f"Desired rate of theta_{k}")
+      for k in (1, 2, 3)),
+    *(Variable(f"desired_gh_angle_acceleration_{k}", "input", 0.0, "rad/s2",
+               f"Desired acceleration of theta_{k}") for k in (1, 2, 3)),
+    Variable("scapula_upward_rotation", "input", 0.0, "rad", "Scapula upward rotation beta"),
+    Variable("scapula_upward_rotation_rate", "input", 0.0, "rad/s", "Rate of beta"),
+    Variable("scapula_upward_rotation_acceleration", "input", 0.0, "rad/s2",
+             "Second derivative of beta"),
     *vector("muscle_force", "output", "N", "Resultant muscle force on the humerus (B f)",
             depends_on=()),
     *vector("muscle_moment", "output", "N.m", "Resultant muscle moment about HH (W f)",
             depends_on=()),
     *(held(f"force_{m}", 0.0, "N", f"Force of {m.replace('_', ' ')}") for m in MUSCLES),
-    *(held(f"desired_gh_angle_{k}", 0.0, "rad", f"Desired theta_{k}") for k in (1, 2, 3)),
     held("tracking_error", 0.0, "rad", "|q_r - q_rd| at the last sample"),
     held("qp_status", 0, "1", "; ".join(f"{k} = {v}" for k, v in STATUS_NAMES.items()),
          "Integer"),
@@ -57,11 +70,6 @@ VARIABLES = (
     parameter("max_force_scale", 1.0, "1", "Scales every muscle's maximal force", 0.0),
     parameter("min_activation", 0.0, "1",
               "Lower bound f_min / f_max of every muscle in eq. 13 (resting tone)", 0.0, 1.0),
-    parameter("axial_rotation_per_elevation", 0.0, "1",
-              "Desired GH axial rotation theta_3 per radian of thoracohumeral elevation"),
-    parameter("elevation_plane", THORAX_SCAPULAR_PLANE, "1", "Plane of the abduction: " + ", ".join(
-        f"{k} = {v}" for k, v in ELEVATION_PLANES.items()), min(ELEVATION_PLANES),
-        max(ELEVATION_PLANES), "Integer"),
     parameter("rate_filter_time_constant", 0.0, "s",
               "Low-pass time constant on the rates in the feedback (0 = off)", 0.0),
     parameter("muscle_set", DEFAULT_SET, "1", "Muscle paths and forces: " + ", ".join(
@@ -84,16 +92,15 @@ class MuscleController(ComponentSlave):
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=7.7, step_size=0.005)
 
     def configure(self, p):
-        geometry, inertia, profile = arm_model(
+        geometry, inertia = arm_model(
             p, positive=("gain_lambda", "max_force_scale") + PCSA_SCALES)
         r_h = p["humeral_head_radius"]
         if p["min_activation"] == 1.0:
             raise ComponentError("min_activation", "must be < 1 (f_min = f_max leaves no room)")
         self.controller = ComputedTorqueController(ControllerSettings(
-            geometry, inertia, profile, p["gain_lambda"], bool(p["stability_constraint"]),
-            bool(p["scapula_moves"]), p["rim_half_axis_anterior"] / r_h,
-            p["rim_half_axis_superior"] / r_h, p["rate_filter_time_constant"],
-            p["min_activation"], p["axial_rotation_per_elevation"], p["elevation_plane"],
+            geometry, inertia, p["gain_lambda"], bool(p["stability_constraint"]),
+            p["rim_half_axis_anterior"] / r_h, p["rim_half_axis_superior"] / r_h,
+            p["rate_filter_time_constant"], p["min_activation"],
             tuple(p[name] for name in PCSA_SCALES), compiled=True,
             muscle_set=int(p["muscle_set"])))
         self.controller.optimization.max_force *= p["max_force_scale"]
@@ -109,9 +116,11 @@ class MuscleController(ComponentSlave):
             inputs[f"head_position_{a}"] for a in AXES]
         rate = [inputs[f"gh_angle_rate_{k}"] for k in (1, 2, 3)] + [
             inputs[f"head_velocity_{a}"] for a in AXES]
+        desired = [inputs[name] for name in DESIRED]
         command = self.controller.command(
             time, q, rate, [inputs[f"contact_force_{a}"] for a in AXES],
-            [inputs[f"contact_moment_{a}"] for a in AXES])
+            [inputs[f"contact_moment_{a}"] for a in AXES],
+            (desired[0:3], desired[3:6], desired[6:9]), [inputs[name] for name in SCAPULA])
         if command.status != 0:
             previous = self.command.status if self.command is not None else 0
             self.fallbacks += 1
@@ -133,7 +142,6 @@ class MuscleController(ComponentSlave):
         for k, axis in enumerate(AXES):
             outputs[f"muscle_force_{axis}"] = float(command.force[k])
             outputs[f"muscle_moment_{axis}"] = float(command.moment[k])
-            outputs[f"desired_gh_angle_{k + 1}"] = float(command.desired_angles[k])
         outputs.update(tracking_error=command.tracking_error, qp_status=int(command.status),
                        qp_solve_time=command.solve_time, torque_residual=command.torque_residual,
                        fallback_count=self.fallbacks)

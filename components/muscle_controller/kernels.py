@@ -1,9 +1,10 @@
-"""The controller's sample compiled: desired motion (eq. 12), feedforward torque (eqs. 9-10)
-and the muscle paths (eq. 7: body poses, the 15 lines over their single and double cylinder
-wraps, the lines of action), numba kernels; DAQP stays as it is.
+"""The controller's sample compiled: feedforward torque (eqs. 9-10) and the muscle paths
+(eq. 7: body poses, the 15 lines over their single and double cylinder wraps, the lines of
+action), numba kernels; DAQP stays as it is. The desired motion and the scapula's are
+inputs (the MotionProfile FMU's).
 
-The same arithmetic as the numpy reference (`common.motion.DesiredMotion`,
-`common.rigid_body`, `muscles.BodyPoses`, `muscles.line_path`, `wrapping`), which stays the
+The same arithmetic as the numpy reference (`common.rigid_body`, `muscles.BodyPoses`,
+`muscles.line_path`, `wrapping`), which stays the
 readable definition and the tests' oracle; results agree to rounding. `CompiledMuscles`
 packs the data set's lines once (points and cylinders in their bodies' frames) and returns
 `muscles.MuscleGeometry` without the paths' point lists (the controller needs only the
@@ -16,11 +17,8 @@ import math
 import numpy as np
 
 from ..common import arm_equations
-from ..common.arm_equations import (CONTACT_FORCE, CONTACT_MOMENT, HUMERUS_REST, LOADS_SIZE,
-                                    SCAPULA_REST, dynamics, elevation, matrix3, rotation_x,
-                                    rotation_y, scapula_motion, scapula_rotation)
+from ..common.arm_equations import CONTACT_FORCE, CONTACT_MOMENT, LOADS_SIZE, dynamics
 from ..common.jit import njit
-from ..common.motion import DATA_SCAPULAR_PLANE, STENCIL_STEP, elevation_direction
 from ..common.rigid_body import humerus_orientation
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
 from .muscles import MuscleGeometry, muscle_lines
@@ -301,87 +299,32 @@ class CompiledMuscles:
 
 
 @njit
-def angles_at(model, direction, plane, axial_ratio, ht):
-    """`DesiredMotion.angles_at`: (theta_1, theta_2, theta_3) for an elevation [rad]; NaN
-    when theta_2 cannot reach it."""
-    beta = scapula_rotation(model, ht)[0]
-    if plane == DATA_SCAPULAR_PLANE:
-        return ht - beta, 0.0, axial_ratio * ht
-    # motion.gh_angles_for_elevation
-    up = np.array([0.0, 1.0, 0.0])
-    proximal = math.cos(ht) * up - math.sin(ht) * direction
-    # numpy's products go through BLAS: so do these (the stencil below turns a last-bit
-    # difference of the angles into 1e-11 of the rates)
-    target = (matrix3(model, SCAPULA_REST) @ rotation_y(-beta)).T @ proximal
-    rest = np.array([model[HUMERUS_REST + 2], model[HUMERUS_REST + 5], model[HUMERUS_REST + 8]])
-    radius, phase = math.hypot(rest[1], rest[2]), math.atan2(rest[2], rest[1])
-    if abs(target[1]) > radius:
-        return math.nan, math.nan, math.nan
-    theta_2 = math.acos(target[1] / radius) - phase
-    turned = rotation_x(theta_2) @ rest
-    turned_x, turned_z = turned[0], turned[2]
-    theta_1 = math.atan2(turned_x, turned_z) - math.atan2(target[0], target[2])
-    turns = round(theta_1 / (2.0 * math.pi))         # math.remainder(theta_1, 2 pi): |n| <= 1,
-    return theta_1 - turns * (2.0 * math.pi), theta_2, axial_ratio * ht  # exact (Sterbenz)
-
-
-@njit
-def desired_motion(model, direction, plane, axial_ratio, time):
-    """`DesiredMotion.__call__`: q_rd, q'_rd, q''_rd as (3,) arrays."""
-    ht, rate, curvature = elevation(model, time)
-    centre = np.array(angles_at(model, direction, plane, axial_ratio, ht))
-    if rate == 0.0 and curvature == 0.0:
-        return centre, np.zeros(3), np.zeros(3)
-    h = STENCIL_STEP
-    m2 = angles_at(model, direction, plane, axial_ratio, ht - 2 * h)
-    m1 = angles_at(model, direction, plane, axial_ratio, ht - 1 * h)
-    p1 = angles_at(model, direction, plane, axial_ratio, ht + 1 * h)
-    p2 = angles_at(model, direction, plane, axial_ratio, ht + 2 * h)
-    velocity, acceleration = np.empty(3), np.empty(3)
-    for k in range(3):
-        slope = (m2[k] - 8.0 * m1[k] + 8.0 * p1[k] - p2[k]) / (12.0 * h)
-        bend = (-m2[k] + 16.0 * m1[k] - 30.0 * centre[k] + 16.0 * p1[k] - p2[k]) / (12.0 * h * h)
-        velocity[k] = slope * rate
-        acceleration[k] = bend * rate ** 2 + slope * curvature
-    return centre, velocity, acceleration
-
-
-@njit
 def feedforward(model, loads, time, state, command):
-    """Eqs. 9-10: tau_r = [M (v, 0) + h - Q_contact]_r for the command v, the rotation
-    map E_T^T R_TJ and beta (the contact wrench in `loads`, no muscle load)."""
+    """Eqs. 9-10: tau_r = [M (v, 0) + h - Q_contact]_r for the command v and the rotation
+    map E_T^T R_TJ (the contact wrench in `loads`, no muscle load, the scapula's motion
+    in `model`)."""
     mass_matrix, contact, bias, _, _, rotation_jacobian, joint = dynamics(model, loads, time,
                                                                           state)
     acceleration = np.zeros(6)
     acceleration[:3] = command
     torque = (mass_matrix @ acceleration + bias - contact)[:3]
     rotation_map = np.ascontiguousarray(rotation_jacobian[:, :3]).T @ joint
-    return torque, rotation_map, scapula_motion(model, time)[0]
+    return torque, rotation_map
 
 
 class CompiledFeedforward:
-    """`DesiredMotion` and the feedforward of `ComputedTorqueController.command` for one
-    arm model, through `desired_motion` and `feedforward`."""
+    """The feedforward of `ComputedTorqueController.command` for one arm model, through
+    `feedforward`."""
 
     def __init__(self, settings):
-        self.model = arm_equations.pack(settings.geometry, settings.inertia, settings.profile,
-                                        settings.scapula_moves)
-        self.direction = np.ascontiguousarray(elevation_direction(settings.geometry,
-                                                                  settings.elevation_plane))
-        self.plane, self.axial_ratio = settings.elevation_plane, \
-            settings.axial_rotation_per_elevation
+        self.model = arm_equations.pack(settings.geometry, settings.inertia)
         self.loads = np.zeros(LOADS_SIZE)
 
-    def desired(self, time):
-        angles, rates, accelerations = desired_motion(self.model, self.direction, self.plane,
-                                                      self.axial_ratio, time)
-        if np.isnan(angles[0]):
-            raise ValueError(f"elevation at t = {time} s is out of reach of theta_2")
-        return angles, rates, accelerations
-
-    def torque(self, time, q, q_rate, contact_force, contact_moment, command):
-        """(rotation torque of eqs. 9-10, E_T^T R_TJ, upward rotation beta)."""
+    def torque(self, time, q, q_rate, contact_force, contact_moment, command, scapula):
+        """(rotation torque of eqs. 9-10, E_T^T R_TJ) with the scapula's (beta, beta',
+        beta'') at `time`."""
         self.loads[CONTACT_FORCE:CONTACT_FORCE + 3] = contact_force
         self.loads[CONTACT_MOMENT:CONTACT_MOMENT + 3] = contact_moment
+        arm_equations.set_scapula(self.model, time, (*scapula, 0.0, 0.0))
         return feedforward(self.model, self.loads, time, np.concatenate([q, q_rate]),
                            np.asarray(command, dtype=float))
