@@ -125,8 +125,8 @@ def channel_metric(log, spec) -> tuple[str, float]:
         value = float(np.interp(spec["time"], times, values))
     elif stat == "at_angle":         # at a thoracohumeral elevation of the arm [deg]
         arm = next(c.topic.split("/")[1] for c in log.channels.values()
-                   if c.topic.endswith("/outputs") and "thoracohumeral_elevation" in c.metadata.get(
-                       "variables", ""))
+                   if c.topic.endswith("/outputs") and "thoracohumeral_elevation" in json.loads(
+                       c.metadata.get("variables", "[]")))
         elevation = np.degrees(np.array(log.series(f"/{arm}/outputs")[1][
             "thoracohumeral_elevation"]))
         value = float(values[int(np.argmin(np.abs(elevation - spec["angle"])))])

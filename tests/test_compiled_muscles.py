@@ -11,6 +11,7 @@ import pytest
 
 from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
+from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
 from components.muscle_controller.kernels import CompiledMuscles
 from components.muscle_controller.muscles import muscle_geometry, muscle_properties
@@ -18,6 +19,7 @@ from components.muscle_controller.muscles import muscle_geometry, muscle_propert
 STATES = np.load(Path(__file__).parent / "data" / "paper_run_states.npz")
 GEOMETRY = shoulder_geometry(0.032, 0.030)
 PROFILE = AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5)
+MOTION = PaperMotion(GEOMETRY, PROFILE, -0.2, 0, True)       # the paper run's motion inputs
 SHARE = muscle_properties()[2]
 MAPS = ("lengths", "directions", "moments", "force_map", "moment_map")
 
@@ -49,40 +51,38 @@ def test_compiled_paths_off_the_run(angles):
 def test_compiled_controller_commands_equal_the_reference():
     """Whole samples (feedforward, paths, DAQP) from the run's inputs: the same QP status,
     muscle forces to 1e-12 of the largest (seen: 1.2e-15)."""
-    settings = ControllerSettings(GEOMETRY, ArmInertia(), PROFILE, min_activation=0.01,
-                                  rate_filter_time_constant=0.05,
-                                  axial_rotation_per_elevation=-0.2)
+    settings = ControllerSettings(GEOMETRY, ArmInertia(), min_activation=0.01,
+                                  rate_filter_time_constant=0.05)
     reference = ComputedTorqueController(settings)
     compiled = ComputedTorqueController(ControllerSettings(**{**settings.__dict__,
                                                               "compiled": True}))
     for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::10]:
         q, rates = np.r_[row[0:3], row[6:9]], np.r_[row[3:6], row[9:12]]
-        expected, actual = (controller.command(time, q, rates, row[12:15], row[15:18])
+        sample = MOTION(time)
+        desired = (sample.gh_angles, sample.gh_angle_rates, sample.gh_angle_accelerations)
+        expected, actual = (controller.command(time, q, rates, row[12:15], row[15:18], desired,
+                                               sample.scapula[:3])
                             for controller in (reference, compiled))
         assert actual.status == expected.status
         assert np.max(np.abs(actual.forces - expected.forces)) <= \
             1e-12 * np.max(np.abs(expected.forces))
 
 
-@pytest.mark.parametrize("plane", [0, 1, 2])
-def test_compiled_desired_motion_and_feedforward_equal_the_reference(plane):
-    """q_rd, q'_rd, q''_rd (eq. 12) for each elevation plane over the run's times, and the
-    feedforward torque of eqs. 9-10 from the run's inputs, to 1e-12 of their scale."""
-    settings = ControllerSettings(GEOMETRY, ArmInertia(), PROFILE, elevation_plane=plane,
-                                  axial_rotation_per_elevation=-0.2)
+def test_compiled_feedforward_equals_the_reference():
+    """The feedforward torque of eqs. 9-10 from the run's inputs and the scapula's motion
+    (beta, beta', beta'' from the MotionProfile), to 1e-12 of its scale."""
+    settings = ControllerSettings(GEOMETRY, ArmInertia())
     reference = ComputedTorqueController(settings)
     compiled = ComputedTorqueController(ControllerSettings(**{**settings.__dict__,
                                                               "compiled": True}))
     command = np.array([0.3, -0.1, 0.2])
     for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::3]:
-        for expected, actual in zip(reference.desired(time), compiled.desired(time)):
-            assert np.max(np.abs(actual - expected)) <= 1e-12 * max(np.max(np.abs(expected)),
-                                                                    1e-300)
         q, rates = np.r_[row[0:3], row[6:9]], np.r_[row[3:6], row[9:12]]
+        scapula = MOTION.scapula(time)[:3]
         expected_torque, expected_map, _, _ = reference.reference_feedforward(
-            time, q, rates, row[12:15], row[15:18], command)
-        torque, rotation_map, _ = compiled.feedforward.torque(time, q, rates, row[12:15],
-                                                              row[15:18], command)
+            q, rates, row[12:15], row[15:18], command, scapula)
+        torque, rotation_map = compiled.feedforward.torque(time, q, rates, row[12:15],
+                                                           row[15:18], command, scapula)
         assert np.max(np.abs(torque - expected_torque)) <= 1e-12 * np.max(np.abs(row[12:15]))
         assert np.max(np.abs(rotation_map - expected_map)) <= 1e-15
 

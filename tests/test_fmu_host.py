@@ -77,10 +77,12 @@ INPUTS = {
                                    "head_velocity_z": -1e-3, "humerus_angular_velocity_y": 0.3},
     "MuscleController": lambda k: {"gh_angle_1": 0.01 * k, "gh_angle_rate_1": 0.3,
                                    "head_position_z": -0.0021, "contact_force_z": 100.0 + k,
-                                   "contact_moment_x": 300.0 * (k % 3)},
+                                   "contact_moment_x": 300.0 * (k % 3),
+                                   "desired_gh_angle_1": 0.012 * k, "desired_gh_angle_rate_1": 0.36,
+                                   "scapula_upward_rotation": 0.004 * k,
+                                   "scapula_upward_rotation_rate": 0.1},
 }
-PARAMETERS = {"MuscleController": {"rate_filter_time_constant": 0.05, "min_activation": 0.01,
-                                   "motion_start_time": 0.0},
+PARAMETERS = {"MuscleController": {"rate_filter_time_constant": 0.05, "min_activation": 0.01},
               "ArmDynamics": {"integrator": 1}, "CartilageContact": {}}
 WALL_CLOCK = {"qp_solve_time"}
 

@@ -10,6 +10,7 @@ import pytest
 from components.common.motion import DesiredMotion
 from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, scapula_rotation, shoulder_geometry
+from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
 from components.muscle_controller.imported_muscles import joint_coordinates, model_body_poses
 from components.muscle_controller.muscles import (MUSCLES, SETH_2019, BodyPoses, muscle_geometry,
@@ -78,15 +79,18 @@ def test_elevation_coordinate_of_the_model_joint():
 def test_controller_tracks_with_the_imported_set():
     """Eq. 13 on the imported set: W_g f = tau to round-off, no fallback, at rest and at 60
     and 120 deg of the desired abduction (the arm on the desired state)."""
-    profile = AbductionProfile(start_time=0.5)
-    settings = ControllerSettings(GEOMETRY, ArmInertia(), profile, min_activation=0.01,
-                                  axial_rotation_per_elevation=-0.2, muscle_set=SETH_2019)
+    motion = PaperMotion(GEOMETRY, AbductionProfile(start_time=0.5), -0.2, 0, True)
+    settings = ControllerSettings(GEOMETRY, ArmInertia(), min_activation=0.01,
+                                  muscle_set=SETH_2019)
     controller = ComputedTorqueController(settings)
     for time in (0.2, 2.75, 4.7):
-        angles, rates, _ = controller.desired(time)
+        sample = motion(time)
+        angles, rates = sample.gh_angles, sample.gh_angle_rates
         q = np.concatenate([angles, GEOMETRY.seated_head_in_joint])
         command = controller.command(time, q, np.concatenate([rates, np.zeros(3)]),
-                                     np.zeros(3), np.zeros(3))
+                                     np.zeros(3), np.zeros(3),
+                                     (angles, rates, sample.gh_angle_accelerations),
+                                     sample.scapula[:3])
         assert command.status == 0 and command.torque_residual < 1e-8
         assert np.all(command.forces >= 0.01 * controller.optimization.max_force * (1 - 1e-9))
 

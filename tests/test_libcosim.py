@@ -138,18 +138,27 @@ def libcosim_series(scenario, instance, outputs, steps):
     return np.array(rows)
 
 
-@pytest.mark.parametrize("component, parameters, outputs", [
+# the controller's motion: the MotionProfile's paper abduction from t = 0
+MOTION = """
+          - {name: motion, fmu: MotionProfile, parameters: {motion_start_time: 0.0}}
+        connections:
+          - motion.desired_gh_angle{,_rate,_acceleration}_{1,2,3} -> unit.desired_gh_angle{,_rate,_acceleration}_{1,2,3}
+          - motion.scapula_upward_rotation{,_rate,_acceleration} -> unit.scapula_upward_rotation{,_rate,_acceleration}"""
+
+
+@pytest.mark.parametrize("component, parameters, outputs, source", [
     ("ArmDynamics", "{translations_locked: true, initial_gh_angle_1: 0.4}",
-     ["gh_angle_1", "gh_angle_rate_1", "joint_reaction_force_y"]),
+     ["gh_angle_1", "gh_angle_rate_1", "joint_reaction_force_y"], ""),
     ("MuscleController", "{stability_constraint: true}",
-     ["force_deltoid_middle", "muscle_force_z", "desired_gh_angle_1"]),
+     ["force_deltoid_middle", "muscle_force_z", "tracking_error"], MOTION),
 ])
 def test_each_fmu_alone_in_libcosim_matches_our_master(tmp_path, built_fmus, component,
-                                                       parameters, outputs):
+                                                       parameters, outputs, source):
+    """Each FMU alone (the controller with the motion it follows)."""
     from orchestrator.scenario import load_scenario
     path = write_scenario(tmp_path, "alone", f"""
         components:
-          - {{name: unit, fmu: {component}, parameters: {parameters}}}
+          - {{name: unit, fmu: {component}, parameters: {parameters}}}{source}
         experiment: {{stop_time: 0.5, step: 0.005, coupling: jacobi}}
         logging: {{output: {tmp_path / 'alone.mcap'}}}
         """)

@@ -42,11 +42,14 @@ def test_every_declared_bound_is_enforced_by_the_fmu(built_fmus, component):
 
 
 def test_the_bounds_are_in_the_model_description(built_fmus):
-    variables = {v.name: v for v in read_model_description(
-        str(built_fmus / "MuscleController.fmu")).modelVariables}
-    assert (variables["min_activation"].min, variables["min_activation"].max) == ("0.0", "1.0")
-    assert (variables["elevation_plane"].min, variables["elevation_plane"].max) == ("0", "2")
-    assert (variables["rhythm"].min, variables["rhythm"].max) == ("0", "1")
+    def variables(component):
+        return {v.name: v for v in read_model_description(
+            str(built_fmus / f"{component}.fmu")).modelVariables}
+    controller, motion = variables("MuscleController"), variables("MotionProfile")
+    assert (controller["min_activation"].min, controller["min_activation"].max) == ("0.0", "1.0")
+    assert (controller["muscle_set"].min, controller["muscle_set"].max) == ("0", "1")
+    assert (motion["elevation_plane"].min, motion["elevation_plane"].max) == ("0", "2")
+    assert (motion["rhythm"].min, motion["rhythm"].max) == ("0", "1")
 
 
 SCENARIO = """\
@@ -62,8 +65,8 @@ logging: {{output: {out}/never.mcap}}
 @pytest.mark.parametrize("parameter, expected", [
     ("min_activation: 1.5", "above its maximum 1.0"),
     ("glenoid_radius: -0.032", "below its minimum 0.0"),
-    ("elevation_plane: 3", "above its maximum 2"),
-    ("elevation_plane: 1.5", "Integer parameter, got 1.5"),
+    ("muscle_set: 3", "above its maximum 1"),
+    ("muscle_set: 1.5", "Integer parameter, got 1.5"),
     ("stability_constraint: 1", "Boolean parameter, got 1"),
     ("gain_lambda: fast", "Real parameter, got 'fast'"),
 ])

@@ -118,8 +118,8 @@ def test_a_complete_log_says_how_its_run_ended(corpus_log):
 
 # ----- FMU messages during initialisation -----------------------------------------------
 @pytest.mark.parametrize("override, instance, text", [
-    ("parameters.glenoid_radius=0.028", "controller",
-     "controller: glenoid_radius: must exceed humeral_head_radius, got 0.028 <= 0.03"),
+    ("parameters.glenoid_radius=0.028", "motion",        # the first instance to initialise
+     "motion: glenoid_radius: must exceed humeral_head_radius, got 0.028 <= 0.03"),
     ("contact.max_strain=0", "contact", "contact: max_strain: must be > 0, got 0.0"),
 ])
 def test_a_parameter_an_fmu_refuses_at_initialisation_is_one_line(tmp_path, built_fmus,
@@ -236,20 +236,23 @@ def test_compare_gives_the_analytic_difference_of_two_runs(tmp_path, corpus):
 def test_a_shared_quantity_set_on_one_instance_only_is_refused(built_fmus):
     result = hht("run", SHOULDER, "--set", "arm.glenoid_radius=0.033", "--quiet")
     assert_user_error(result, "--set arm.glenoid_radius=0.033: glenoid_radius is one quantity "
-                              "for 3 instances (shared_parameters) and they disagree "
-                              "(controller 0.032 (default), arm 0.033, contact 0.032 (default))")
-    result = hht("run", SHOULDER, "--set", "controller.final_elevation_deg=90", "--quiet")
-    assert_user_error(result, "controller.final_elevation_deg = 90 contradicts the "
+                              "for 4 instances (shared_parameters) and they disagree "
+                              "(motion 0.032 (default), controller 0.032 (default), arm 0.033, "
+                              "contact 0.032 (default))")
+    result = hht("run", SHOULDER, "--set", "motion.final_elevation_deg=90", "--quiet")
+    assert_user_error(result, "motion.final_elevation_deg = 90 contradicts the "
                               "scenario-level parameters.final_elevation_deg = 150.0 (set that "
                               "one instead)")
 
 
 def test_a_scenario_level_parameter_reaches_every_instance_that_has_it(built_fmus):
+    """The motion's parameters are the motion instance's alone (the controller and the arm
+    read the motion from it)."""
     from orchestrator.scenario import load_scenario
     scenario = load_scenario(SHOULDER, ["parameters.final_elevation_deg=90"])
-    assert scenario.component("controller").parameters["final_elevation_deg"] == 90
-    assert scenario.component("arm").parameters["final_elevation_deg"] == 90
-    assert "final_elevation_deg" not in scenario.component("contact").parameters
+    assert scenario.component("motion").parameters["final_elevation_deg"] == 90
+    for other in ("controller", "arm", "contact"):
+        assert "final_elevation_deg" not in scenario.component(other).parameters
 
 
 def test_a_misspelt_parameter_gets_the_closest_names(built_fmus):

@@ -95,9 +95,9 @@ def test_value_at_angle_metric(tmp_path, built_fmus):
     result = run("scenarios/abduction_3dof.yaml", ["experiment.stop_time=4.1"],
                  tmp_path / "short.mcap")
     log = read_log(result.log_path)
-    name, value = channel_metric(log, {"channel": "arm.scapula_upward_rotation",
+    name, value = channel_metric(log, {"channel": "motion.scapula_upward_rotation",
                                        "stat": "at_angle", "angle": 75.0})
-    assert name == "arm.scapula_upward_rotation:at_angle_deg"      # rad -> deg at the edge
+    assert name == "motion.scapula_upward_rotation:at_angle_deg"   # rad -> deg at the edge
     assert value == pytest.approx(15.0, abs=0.2)                   # (75 - 30) / 3, Inman
 
 
