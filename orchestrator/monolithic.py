@@ -1,11 +1,13 @@
 """The monolithic reference (`hht run SCENARIO --monolithic`): the same physics as one ODE.
 
-The scenario's ArmDynamics, CartilageContact and MuscleController instances are built
-in-process from the same Python classes the FMUs wrap (no FMI); the arm's equations of
-motion are integrated by scipy (DOP853, tight tolerances) with the contact evaluated
-exactly at every right-hand side (no interface linearisation, no hold), and the
-controller sampled and held exactly as in the co-simulation (every step x step_multiple).
-The same channels are written to MCAP at every base step.
+The scenario's MotionProfile, ArmDynamics, CartilageContact and MuscleController instances
+are built in-process from the same Python classes the FMUs wrap (no FMI); the arm's
+equations of motion are integrated by scipy (DOP853, tight tolerances) with the contact
+evaluated exactly and the scapula moving as the motion's physics says at every right-hand
+side (no interface linearisation, no hold, no Taylor polynomial of the scapula), and the
+controller sampled and held exactly as in the co-simulation (every step x step_multiple),
+reading the motion at its sample instants. The same channels are written to MCAP at every
+base step.
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from components.arm_dynamics.fmu import ArmDynamics
 from components.arm_dynamics.plant import StepLoads
 from components.cartilage_contact.contact import evaluate_contact
 from components.cartilage_contact.fmu import CartilageContact
+from components.motion_profile.fmu import MotionProfile
 from components.muscle_controller.fmu import MuscleController
 
 from .graph import analyse
@@ -24,7 +27,7 @@ from .master import NS, RunSummary, StepRecord, notify, to_ns
 from .scenario import ScenarioError
 
 CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
-           "MuscleController": MuscleController}
+           "MuscleController": MuscleController, "MotionProfile": MotionProfile}
 RELATIVE_TOLERANCE, ABSOLUTE_TOLERANCE = 1e-9, 1e-12
 
 
@@ -39,6 +42,17 @@ class ExactContactLoads(StepLoads):
         state = evaluate_contact(self.parameters, position, velocity,
                                  kinematics.relative_angular_velocity_in_joint)
         return state.force, state.moment
+
+
+class ExactScapula:
+    """The scapula's beta, beta', beta'' of the motion's physics at any time (what
+    `plant.ArmPlant.scapula` needs)."""
+
+    def __init__(self, motion):
+        self.motion = motion
+
+    def at(self, time):
+        return self.motion(time).scapula[:3]
 
 
 class MonolithicRun:
@@ -97,12 +111,13 @@ class MonolithicRun:
         experiment = self.scenario.experiment
         arm, controller = self.slaves["ArmDynamics"], self.slaves["MuscleController"]
         contact = self.slaves["CartilageContact"].contact
+        motion = self.slaves["MotionProfile"]
         plant = arm.plant
         self.time_ns, self.stop_ns = to_ns(experiment["start_time"]), to_ns(experiment["stop_time"])
         step_ns = to_ns(experiment["step"])
         sample_ns = step_ns * self.specs["MuscleController"].step_multiple
         plant.time = self.time_ns / NS
-        controller.time = plant.time
+        controller.time = motion.time = plant.time
         for _ in self.slaves:             # initial values through every chain, as the master
             self.exchange()
         self.summary.initialized = True
@@ -119,6 +134,7 @@ class MonolithicRun:
                 self.summary.component_time[self.specs["MuscleController"].name] += (
                     clock.perf_counter() - start)
                 loads = ExactContactLoads(contact, command.force, command.moment)
+                plant.scapula = ExactScapula(motion.motion)
                 derivative = plant.derivative(loads)
                 start = clock.perf_counter()
                 solution = solve_ivp(derivative, (self.time_ns / NS, end_ns / NS), plant.state,
@@ -134,6 +150,8 @@ class MonolithicRun:
                 for point in points:
                     plant.time = point / NS
                     plant.state = solution.y[:, -1] if point == end_ns else solution.sol(point / NS)
+                    if not motion.do_step(previous / NS, (point - previous) / NS):
+                        raise RuntimeError(motion.failure)
                     self.exchange()
                     self.summary.accepted_steps += 1
                     self.time_ns = point
