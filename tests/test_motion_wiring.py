@@ -8,7 +8,10 @@
   against the samples it took when it computed the desired motion itself (the paper run at
   commit dba74c0, tests/data/controller_samples.npz);
 * a source (an instance that reads nothing) steps after its readers, so that they step
-  from its values at the step's start.
+  from its values at the step's start;
+* the shipped motion tables: reproducible from scenarios/motions/make_motions.py, starting
+  from the hanging arm, and the paper's own profile from its table driving the run as the
+  analytic profile does.
 """
 from pathlib import Path
 
@@ -109,3 +112,70 @@ def test_a_source_steps_after_the_instances_that_read_it():
     scenario = load_scenario(Path("scenarios/abduction_6dof.yaml"))
     order = stepping_order(scenario.components, scenario.connections)
     assert order.index("motion") > max(order.index("controller"), order.index("arm"))
+
+
+
+def test_the_papers_profile_from_its_table_drives_the_run_as_the_profile_does(tmp_path,
+                                                                              built_fmus):
+    """The paper scenario's first 3 s (0.5 s of rest, then the abduction to 40 deg through
+    the rhythm's corner) from the MotionProfile's analytic source and from the shipped table
+    of the same profile (scenarios/motions/paper_abduction_100hz.sto, 100 Hz): HHT and
+    contact force at every logged instant (fixed 2.5-ms steps, so that the instants are
+    the same). Tolerances: the spline alone 1e-4 mm and 1e-4 of the force, the default
+    6-Hz low-pass 0.01 mm and 0.2 %. Measured: 4.9e-5 mm, 5.5e-5 and 3.9e-3 mm, 8.0e-4
+    (the largest differences sit at the motion's start, where the jerk jumps; the whole
+    7.7-s run under the scenario's step control: 4.9e-5 mm, 4.3e-5 and 3.9e-3 mm, 8.0e-4;
+    docs/results.md)."""
+    from orchestrator.mcap_log import read_log
+    from orchestrator.run import run
+    table = Path("scenarios/motions/paper_abduction_100hz.sto").resolve()
+
+    def hht_and_force(name, overrides):
+        result = run("scenarios/abduction_6dof.yaml", ["experiment.stop_time=3.0",
+                                                       "experiment.algorithm=fixed",
+                                                       *overrides], tmp_path / f"{name}.mcap")
+        assert result.summary.status == "finished"
+        log = read_log(result.log_path)
+        _, arm = log.series("/arm/outputs")
+        _, contact = log.series("/contact/outputs")
+        return (np.array([arm[f"hht_{d}"] for d in ("superior", "anterior", "lateral")]),
+                np.sqrt(sum(np.array(contact[f"contact_force_{a}"]) ** 2 for a in "xyz")))
+
+    hht, force = hht_and_force("analytic", [])
+    assert force.max() > 200.0
+    for cutoff, hht_limit, force_limit in ((0.0, 1e-7, 1e-4), (6.0, 1e-5, 2e-3)):
+        table_hht, table_force = hht_and_force(f"table_{cutoff:g}", [
+            "motion.source=1", f"motion.table_file={table}",
+            f"motion.table_cutoff_frequency={cutoff}"])
+        assert np.abs(table_hht - hht).max() < hht_limit                   # m
+        assert np.max(np.abs(table_force - force) / force) < force_limit
+
+
+def test_the_motion_tables_are_reproducible_and_start_from_the_hanging_arm(tmp_path):
+    """make_motions.py writes the shipped tables byte for byte; each motion starts at the
+    arm's initial pose (HANGING_GH_ANGLES, also theta_3 = 0 for the external-rotation
+    reach, whose axial column starts at the hanging arm's own ISB axial rotation) and ends
+    at its elevation in its plane (flexion: the shaft in the sagittal plane)."""
+    import importlib.util
+
+    from components.common.motion import HANGING_GH_ANGLES
+    from components.motion_profile.table_file import read_table
+    from components.motion_profile.table_motion import TableMotion
+    from components.motion_profile.thoracohumeral import shaft_in_thorax
+    folder = Path("scenarios/motions")
+    spec = importlib.util.spec_from_file_location("make_motions", folder / "make_motions.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    written = module.write_motions(tmp_path)
+    for path in written:
+        assert path.read_bytes() == (folder / path.name).read_bytes(), path.name
+    ends = {"flexion_sagittal_100hz": (120.0, 90.0), "abduction_frontal_100hz": (120.0, 0.0),
+            "abduction_external_rotation_100hz": (90.0, 0.0)}
+    for name, (elevation, plane) in ends.items():
+        motion = TableMotion(GEOMETRY, read_table(folder / f"{name}.sto", 0), 0.0, 0, True,
+                             -0.2 if "rotation" not in name else 0.0, 0)
+        start, end = motion(0.0), motion(5.0)
+        np.testing.assert_allclose(start.gh_angles, HANGING_GH_ANGLES, atol=1e-9)
+        assert np.degrees(end.elevation) == pytest.approx(elevation, abs=1e-9)
+        shaft = shaft_in_thorax(GEOMETRY, *end.gh_angles[:2], end.scapula[0])
+        assert np.degrees(np.arctan2(-shaft[0], -shaft[2])) == pytest.approx(plane, abs=1e-6)
