@@ -6,7 +6,7 @@ import numpy as np
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
 from components.cartilage_contact.contact import ContactParameters, evaluate_contact
 from components.common.rigid_body import ArmInertia
-from components.common.shoulder import AbductionProfile, shoulder_geometry
+from components.common.shoulder import shoulder_geometry
 from orchestrator.build import ensure_built
 from orchestrator.instance import FmuInstance
 
@@ -23,9 +23,8 @@ def pressed_head_exchanges(integrator, steps=40):
     geometry = shoulder_geometry(0.032, 0.030)
     state = np.zeros(12)
     state[3:6] = geometry.seated_head_in_joint + (0.0, 0.0, -0.81e-3)   # near its rest
-    plant = ArmPlant(PlantSettings(geometry, ArmInertia(gravity=0.0), AbductionProfile(),
-                                   scapula_moves=False, integrator=integrator, **TOLERANCES),
-                     state)
+    plant = ArmPlant(PlantSettings(geometry, ArmInertia(gravity=0.0), integrator=integrator,
+                                   **TOLERANCES), state)
     contact = ContactParameters()
 
     def exchange():
@@ -51,7 +50,8 @@ def main():
     geometry = shoulder_geometry(0.032, 0.030)
     state = np.zeros(12)
     state[3:6] = geometry.seated_head_in_joint
-    plant = ArmPlant(PlantSettings(geometry, ArmInertia(), AbductionProfile()), state)
+    plant = ArmPlant(PlantSettings(geometry, ArmInertia()), state)      # scapula at rest, as
+    #                                                     the FMU's with its inputs unconnected
     plant.time = 3.0
     loads = StepLoads(muscle_force=np.array([0.0, 20.0, -300.0]),
                       contact_force=np.array([0.0, 0.0, 300.0]))

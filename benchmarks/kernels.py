@@ -7,12 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, StepLoads
+from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.cartilage_contact.contact import ContactParameters, PressureGrid, evaluate_contact
 from components.cartilage_contact.kernels import CompiledContact
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
 from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile
+from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
 
 from .common import microseconds_per_call
@@ -36,11 +37,9 @@ def main():
     rows.append(("pressure grid (81 points)", lambda: grid(position, velocity, omega),
                  lambda: compiled.grid(position, velocity, omega)))
 
-    parameters = {**{v.name: v.start for v in ARM_MODEL_PARAMETERS},
-                  "final_elevation_deg": 150.0, "motion_duration": 7.2, "motion_start_time": 0.5}
-    geometry, inertia, profile = arm_model(parameters)
-    settings = PlantSettings(geometry, inertia, profile, True, False, 3e-3, 3e-5, 0.0025,
-                             "rosenbrock23")
+    geometry, inertia = arm_model({v.name: v.start for v in ARM_MODEL_PARAMETERS})
+    motion = PaperMotion(geometry, AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5), -0.2, 0, True)
+    settings = PlantSettings(geometry, inertia, False, 3e-3, 3e-5, 0.0025, "rosenbrock23")
     out, row = data["arm_outputs"][ROW], data["arm_inputs"][ROW]
     state = np.concatenate([out[0:3], out[6:9], out[3:6], out[9:12]])
     loads = StepLoads(row[0:3], row[3:6], row[6:9], row[9:12], row[12:21].reshape(3, 3),
@@ -48,16 +47,19 @@ def main():
 
     def arm_step(compiled_path):
         plant = ArmPlant(replace(settings, compiled=compiled_path), state)
+        scapula = ScapulaMotion(time, motion.scapula(time))
 
         def step():                                    # always from the logged state
             plant.time, plant.state, plant.substep = time, state, 0.0025
+            plant.scapula = scapula
             plant.advance(0.005, loads)
         return step
     rows.append(("arm: one 5-ms step (W-method)", arm_step(False), arm_step(True)))
 
-    controller_settings = ControllerSettings(
-        geometry, ArmInertia(), AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5),
-        min_activation=0.01, rate_filter_time_constant=0.05, axial_rotation_per_elevation=-0.2)
+    controller_settings = ControllerSettings(geometry, ArmInertia(), min_activation=0.01,
+                                             rate_filter_time_constant=0.05)
+    sample_at = motion(time)
+    desired = (sample_at.gh_angles, sample_at.gh_angle_rates, sample_at.gh_angle_accelerations)
     controller_in = data["controller_inputs"][ROW]
     q, rates = np.r_[controller_in[0:3], controller_in[6:9]], np.r_[controller_in[3:6],
                                                                      controller_in[9:12]]
@@ -66,7 +68,7 @@ def main():
         controller = ComputedTorqueController(replace(controller_settings,
                                                       compiled=compiled_path))
         return lambda: controller.command(time, q, rates, controller_in[12:15],
-                                          controller_in[15:18])
+                                          controller_in[15:18], desired, sample_at.scapula[:3])
     rows.append(("controller sample (with DAQP)", sample(False), sample(True)))
 
     print(f"{'per call':32s} {'numpy us':>9s} {'compiled us':>12s} {'ratio':>6s}")
