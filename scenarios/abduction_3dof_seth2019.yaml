@@ -10,18 +10,21 @@ shared_parameters: [humeral_head_radius, glenoid_radius, arm_mass, center_of_mas
 components:
   - name: motion
     fmu: MotionProfile
+    role: motion
     parameters: {axial_rotation_per_elevation: -0.2}
   - name: controller
     fmu: MuscleController
+    role: controller
     parameters: {gain_lambda: 10.0, min_activation: 0.01, rate_filter_time_constant: 0.05,
                  stability_constraint: true, muscle_set: 1}
     step_multiple: 5
   - name: arm
     fmu: ArmDynamics
+    role: arm
     parameters: {translations_locked: true, max_substep: 0.005}
 connections:
-  - controller.muscle_force_{x,y,z} -> arm.muscle_force_{x,y,z}
-  - controller.muscle_moment_{x,y,z} -> arm.muscle_moment_{x,y,z}
+  - controller.muscle_force_{x,y,z} -> arm.load_1_force_{x,y,z}
+  - controller.muscle_moment_{x,y,z} -> arm.load_1_moment_{x,y,z}
   - arm.gh_angle_{1,2,3} -> controller.gh_angle_{1,2,3}
   - arm.gh_angle_rate_{1,2,3} -> controller.gh_angle_rate_{1,2,3}
   - arm.head_position_{x,y,z} -> controller.head_position_{x,y,z}

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ..common import arm_equations
-from ..common.arm_equations import CONTACT_FORCE, CONTACT_MOMENT, LOADS_SIZE, dynamics
+from ..common.arm_equations import LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, dynamics
 from ..common.jit import njit
 from ..common.rigid_body import humerus_orientation
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
@@ -323,8 +323,8 @@ class CompiledFeedforward:
     def torque(self, time, q, q_rate, contact_force, contact_moment, command, scapula):
         """(rotation torque of eqs. 9-10, E_T^T R_TJ) with the scapula's (beta, beta',
         beta'') at `time`."""
-        self.loads[CONTACT_FORCE:CONTACT_FORCE + 3] = contact_force
-        self.loads[CONTACT_MOMENT:CONTACT_MOMENT + 3] = contact_moment
+        self.loads[LINEAR_FORCE:LINEAR_FORCE + 3] = contact_force
+        self.loads[LINEAR_MOMENT:LINEAR_MOMENT + 3] = contact_moment
         arm_equations.set_scapula(self.model, time, (*scapula, 0.0, 0.0))
         return feedforward(self.model, self.loads, time, np.concatenate([q, q_rate]),
                            np.asarray(command, dtype=float))

@@ -22,9 +22,9 @@ from components.cartilage_contact.fmu import CartilageContact
 from components.motion_profile.fmu import MotionProfile
 from components.muscle_controller.fmu import MuscleController
 
-from .graph import analyse
-from .master import NS, RunSummary, StepRecord, notify, to_ns
-from .scenario import ScenarioError
+from orchestrator.graph import analyse
+from orchestrator.master import NS, RunSummary, StepRecord, notify, to_ns
+from orchestrator.scenario import ScenarioError
 
 CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
            "MuscleController": MuscleController, "MotionProfile": MotionProfile}
@@ -35,10 +35,10 @@ class ExactContactLoads(StepLoads):
     """Muscle wrench held; contact wrench of eq. 5 at the current state."""
 
     def __init__(self, contact, muscle_force, muscle_moment):
-        super().__init__(muscle_force=muscle_force, muscle_moment=muscle_moment)
+        super().__init__(held_force=muscle_force, held_moment=muscle_moment)
         self.parameters = contact
 
-    def contact(self, position, velocity, kinematics=None):
+    def linear_wrench(self, position, velocity, kinematics=None):
         state = evaluate_contact(self.parameters, position, velocity,
                                  kinematics.relative_angular_velocity_in_joint)
         return state.force, state.moment
