@@ -121,7 +121,7 @@ connections:
   - contact.contact_moment_{x,y,z} -> controller.contact_moment_{x,y,z}
   - motion.desired_gh_angle{,_rate,_acceleration}_{1,2,3} -> controller.desired_gh_angle{,_rate,_acceleration}_{1,2,3}
   - motion.scapula_upward_rotation{,_rate,_acceleration} -> controller.scapula_upward_rotation{,_rate,_acceleration}
-  - motion.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap} -> arm.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap}
+  - motion.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap,_crackle,_pop} -> arm.scapula_upward_rotation{,_rate,_acceleration,_jerk,_snap,_crackle,_pop}
 experiment:
   stop_time: 7.7
   algorithm: variable

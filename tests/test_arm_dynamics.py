@@ -29,7 +29,7 @@ def settings(**changes):
 
 def on_the_profile(plant, time):
     """The plant at `time`, its scapula on PROFILE's rhythm there (exact at `time`)."""
-    plant.time, plant.scapula = time, ScapulaMotion(time, (*PROFILE.scapula(time), 0.0, 0.0))
+    plant.time, plant.scapula = time, ScapulaMotion(time, (*PROFILE.scapula(time), 0.0, 0.0, 0.0, 0.0))
     return plant
 
 

@@ -15,7 +15,7 @@ OUTPUTS = ([f"gh_angle_{k}" for k in (1, 2, 3)] + [f"gh_angle_rate_{k}" for k in
                                    "joint_reaction_force") for a in "xyz"]
            + ["hht_superior", "hht_anterior", "hht_lateral", "thoracohumeral_elevation"])
 SCAPULA = [f"scapula_upward_rotation{s}" for s in ("", "_rate", "_acceleration", "_jerk",
-                                                   "_snap")]
+                                                   "_snap", "_crackle", "_pop")]
 INPUTS = [f"load_{k}_{q}_{a}" for k in (1, 2, 3, 4) for q in ("force", "moment")
           for a in "xyz"] + [f"load_{k}_{q}_{i}{j}" for k in (1, 2, 3, 4)
                              for q in ("stiffness", "damping") for i in "xyz" for j in "xyz"] \

@@ -32,7 +32,7 @@ def moving_plant(settings, state, time, scapula_moves=True) -> ArmPlant:
     plant = ArmPlant(settings, state)
     plant.time = time
     plant.scapula = ScapulaMotion(time, PAPER_MOTION.scapula(time) if scapula_moves
-                                  else (0.0,) * 5)
+                                  else (0.0,) * 7)
     return plant
 
 

@@ -62,14 +62,17 @@ def test_rhythm_jerk_and_snap_are_the_derivatives_of_its_lower_orders():
         scale = 1.0 / (3.0 * INMAN_ROUNDING ** 3)                      # |beta''''| <= ~scale/8
         assert abs((up[2] - down[2]) / (2 * h) - d[3]) < 1e-6 * scale
         assert abs((up[3] - down[3]) / (2 * h) - d[4]) < 1e-6 * scale / INMAN_ROUNDING
+        for order in (5, 6):                                          # the Taylor orders 5, 6
+            assert abs((up[order - 1] - down[order - 1]) / (2 * h) - d[order]) < \
+                1e-5 * scale / INMAN_ROUNDING ** (order - 3)
     centre = rhythm_derivatives(INMAN_START, INMAN)
     assert abs(centre[3]) < 1e-15
     assert centre[4] == pytest.approx(-1.0 / (24.0 * INMAN_ROUNDING ** 3), rel=1e-14)
     x = (150.0 * DEGREE - INMAN_START) / INMAN_ROUNDING            # sigma (1 - sigma) ~ e^-x
-    assert rhythm_derivatives(150.0 * DEGREE, INMAN)[3:] == pytest.approx(
+    assert rhythm_derivatives(150.0 * DEGREE, INMAN)[3:5] == pytest.approx(
         (-math.exp(-x) / (3 * INMAN_ROUNDING ** 2), math.exp(-x) / (3 * INMAN_ROUNDING ** 3)),
         rel=1e-9)
-    assert rhythm_derivatives(1.0, DE_GROOT_BRAND)[3:] == (0.0, 0.0)
+    assert rhythm_derivatives(1.0, DE_GROOT_BRAND)[3:] == (0.0,) * 4
 
 
 def test_quintic_jerk_and_snap_closed_form_and_finite_differences():
@@ -77,12 +80,12 @@ def test_quintic_jerk_and_snap_closed_form_and_finite_differences():
     closed-form values at tau = 0 and 1/2, central differences of the lower orders
     (h = 1e-5 s: error < 1e-8 rel.), zero at rest, right-continuous at both ends."""
     final, duration, start = PAPER.final_elevation, PAPER.duration, PAPER.start_time
-    assert elevation_derivatives(PAPER, start)[3:] == pytest.approx(
+    assert elevation_derivatives(PAPER, start)[3:5] == pytest.approx(
         (60.0 * final / duration ** 3, -360.0 * final / duration ** 4), rel=1e-15)
-    assert elevation_derivatives(PAPER, start + duration / 2)[3:] == pytest.approx(
+    assert elevation_derivatives(PAPER, start + duration / 2)[3:5] == pytest.approx(
         (-30.0 * final / duration ** 3, 0.0), rel=1e-15, abs=1e-15)
     for t in (0.0, 0.4999, start + duration, 9.0):
-        assert elevation_derivatives(PAPER, t)[3:] == (0.0, 0.0)
+        assert elevation_derivatives(PAPER, t)[3:] == (0.0,) * 4
     h = 1e-5
     for t in np.linspace(start + 0.01, start + duration - 0.01, 40):
         up, down = elevation_derivatives(PAPER, t + h), elevation_derivatives(PAPER, t - h)
@@ -90,6 +93,7 @@ def test_quintic_jerk_and_snap_closed_form_and_finite_differences():
         assert d[:3] == PAPER.elevation(t)
         assert abs((up[2] - down[2]) / (2 * h) - d[3]) < 1e-8 * 60.0 * final / duration ** 3
         assert abs((up[3] - down[3]) / (2 * h) - d[4]) < 1e-8 * 360.0 * final / duration ** 4
+        assert d[5:] == pytest.approx((720.0 * final / duration ** 5, 0.0), rel=1e-14)
 
 
 @pytest.mark.parametrize("rhythm", [INMAN, DE_GROOT_BRAND])
@@ -126,7 +130,7 @@ def test_the_paper_source_is_bit_identical_to_the_controller_and_the_arm(plane, 
             assert np.array_equal(got, want)
         assert sample.scapula[:3] == profile.scapula(t)
         assert sample.elevation == profile.elevation(t)[0]
-        assert fixed(t).scapula == (0.0,) * 5
+        assert fixed(t).scapula == (0.0,) * 7
         assert np.array_equal(fixed(t).gh_angles, sample.gh_angles)
 
 
@@ -285,7 +289,7 @@ def test_outside_the_table_the_first_and_last_samples_are_held_at_rest(tmp_path)
         sample = motion(t)
         assert sample.elevation == pytest.approx(elevation * DEGREE, abs=1e-14)
         assert not np.any(sample.gh_angle_rates) and not np.any(sample.gh_angle_accelerations)
-        assert sample.scapula[1:] == (0.0, 0.0, 0.0, 0.0)
+        assert sample.scapula[1:] == (0.0,) * 6
 
 
 # ----- wrong tables: one error naming the file and the column ---------------------------------
@@ -370,7 +374,7 @@ def test_a_csv_with_units_in_its_column_names(tmp_path):
 OUTPUTS = ([f"desired_gh_angle{q}_{k}" for q in ("", "_rate", "_acceleration") for k in (1, 2, 3)]
            + ["desired_thoracohumeral_elevation"]
            + [f"scapula_upward_rotation{s}" for s in ("", "_rate", "_acceleration", "_jerk",
-                                                        "_snap")])
+                                                        "_snap", "_crackle", "_pop")])
 
 
 def expected_outputs(motion, time):
@@ -386,7 +390,9 @@ def motion_fmu():
 
 def test_the_fmu_gives_the_paper_source_and_a_table_to_1e_12(motion_fmu, tmp_path):
     """fmpy.simulate_fmu of MotionProfile against PaperMotion and TableMotion at the
-    recorded times: |difference| <= 1e-12 in every output."""
+    recorded times, which the FMU keeps in whole nanoseconds as the engine does (fmpy's
+    accumulated 1.8900000000000001 s is its 1.89 s): |difference| <= 1e-12 of each output's
+    largest value."""
     paper = PaperMotion(GEOMETRY, PAPER, RATIO, THORAX_SCAPULAR_PLANE, True)
     path = paper_table(tmp_path / "paper.sto", stop=2.0)
     table = TableMotion(GEOMETRY, read_table(path, THORACOHUMERAL), 6.0, INMAN, True, RATIO,
@@ -397,8 +403,10 @@ def test_the_fmu_gives_the_paper_source_and_a_table_to_1e_12(motion_fmu, tmp_pat
                                    output_interval=0.01, output=OUTPUTS,
                                    start_values={**common, **start_values})
         got = np.array([[row[name] for name in OUTPUTS] for row in result])
-        want = np.array([expected_outputs(motion, t) for t in result["time"]])
-        assert len(result) == 201 and np.max(np.abs(got - want)) <= 1e-12
+        want = np.array([expected_outputs(motion, round(t * 1e9) / 1_000_000_000)
+                         for t in result["time"]])
+        scale = np.maximum(np.abs(want).max(axis=0), 1.0)
+        assert len(result) == 201 and np.max(np.abs(got - want) / scale) <= 1e-12
 
 
 def test_a_restored_state_gives_the_same_outputs_without_reading_the_table_again(

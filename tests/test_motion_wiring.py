@@ -1,8 +1,8 @@
 """The arm and the controller following the MotionProfile's outputs (issue 19).
 
-* the arm's scapula over a communication step: the Taylor polynomial of order 4 of the
-  inputs beta, beta', ..., beta'''' about the step's start (`plant.ScapulaMotion`), against
-  the exact profile: exact at the start, errors of order h^5, h^4, h^3 in beta, beta',
+* the arm's scapula over a communication step: the Taylor polynomial of order 6 of the
+  inputs beta, beta', ..., beta^(6) about the step's start (`plant.ScapulaMotion`), against
+  the exact profile: exact at the start, errors of order h^7, h^6, h^5 in beta, beta',
   beta'' (Lagrange remainder), below 1e-12 rad in beta over the paper's 5-ms step;
 * the controller's compiled sample fed by the MotionProfile (desired GH angles, scapula)
   against the samples it took when it computed the desired motion itself (the paper run at
@@ -53,27 +53,27 @@ def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
 
     full, half = errors(STEP), errors(STEP / 2)
     assert full[0] <= 1e-12                                               # rad
-    above_rounding = full > 1e-13
-    assert above_rounding[2]
+    above_rounding = full > np.array([1e-15, 1e-14, 1e-14])      # rad, rad/s, rad/s2
+    assert above_rounding[2] or start in (0.6, 7.0)     # near the ends: rounding only
     np.testing.assert_allclose((full / half)[above_rounding],       # the remainder's orders
-                               np.array([32.0, 16.0, 8.0])[above_rounding], rtol=0.25)
+                               np.array([128.0, 64.0, 32.0])[above_rounding], rtol=0.25)
     # the pose, velocity and acceleration of the glenoid that the arm's equations see
     held, exact = plant.base(start + STEP), base_motion(GEOMETRY, *PAPER.scapula(start + STEP)[:3])
     assert np.abs(held.joint_orientation - exact.joint_orientation).max() <= 1e-12
     assert np.abs(held.joint_origin_velocity - exact.joint_origin_velocity).max() <= \
-        2.0 * full[1] * np.linalg.norm(GEOMETRY.joint_origin_from_pivot)
+        2.0 * full[1] * np.linalg.norm(GEOMETRY.joint_origin_from_pivot) + 1e-18   # m/s
 
 
 def test_the_taylor_error_peaks_at_the_rhythms_corner():
     """What the acceptance comparison of issue 19 measured (docs/results.md): over 5-ms
-    steps the held beta'' is off by at most 7.5e-7 rad/s2 (2.4e-6 of its range), at the
-    corner; 1e-9 rad/s2 on the straight parts of the rhythm."""
+    steps the order-6 polynomial's beta'' is off by at most 1.2e-10 rad/s2 at the corner
+    (order 4: 7.5e-7); 1e-12 rad/s2 on the straight parts of the rhythm."""
     def worst(start):
         plant = plant_at(start)
         return max(abs(plant.scapula.at(start + s)[2] - PAPER.scapula(start + s)[2])
                    for s in np.linspace(0.0, STEP, 6))
-    assert 5e-7 < worst(CORNER) < 1e-6
-    assert worst(6.0) < 1e-9
+    assert 2e-11 < worst(CORNER) < 2e-10
+    assert worst(6.0) < 1e-12
 
 
 def test_the_compiled_controller_fed_by_the_motion_repeats_its_own_samples():

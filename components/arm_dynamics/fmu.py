@@ -29,7 +29,9 @@ SCAPULA = (("scapula_upward_rotation", "rad", "Scapula upward rotation beta (rhy
            ("scapula_upward_rotation_rate", "rad/s", "Rate of beta"),
            ("scapula_upward_rotation_acceleration", "rad/s2", "Second derivative of beta"),
            ("scapula_upward_rotation_jerk", "rad/s3", "Third derivative of beta"),
-           ("scapula_upward_rotation_snap", "rad/s4", "Fourth derivative of beta"))
+           ("scapula_upward_rotation_snap", "rad/s4", "Fourth derivative of beta"),
+           ("scapula_upward_rotation_crackle", "rad/s5", "Fifth derivative of beta"),
+           ("scapula_upward_rotation_pop", "rad/s6", "Sixth derivative of beta"))
 SCAPULA_INPUTS = tuple(name for name, _, _ in SCAPULA)
 
 

@@ -17,11 +17,13 @@ import numpy as np
 from .jit import njit
 
 # packed model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (S), AC (T), upward axis (T),
-# inertia, the scapula's motion over the step (its start t0, then beta^(0..4) at t0), flags
+# inertia, the scapula's motion over the step (its start t0, then beta^(0..6) at t0), flags
 SCAPULA_REST, HUMERUS_REST, JOINT_AXES, LEVER, PIVOT, UPWARD = 0, 9, 18, 27, 30, 33
 MASS, COM_DISTANCE, INERTIA, GRAVITY = 36, 37, 38, 41
-SCAPULA_START, SCAPULA_DERIVATIVES, LOCKED = 42, 43, 48
-MODEL_SIZE = 49
+SCAPULA_ORDER = 6                       # arm_dynamics.plant.SCAPULA_ORDER
+SCAPULA_START, SCAPULA_DERIVATIVES, LOCKED = 42, 43, 43 + SCAPULA_ORDER + 1
+MODEL_SIZE = LOCKED + 1
+FACTORIALS = (1.0, 1.0, 2.0, 6.0, 24.0, 120.0, 720.0)
 # packed loads: muscle F, M, contact F, M, K, D (row-major), r0, v0, coupled
 (HELD_FORCE, HELD_MOMENT, LINEAR_FORCE, LINEAR_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
  COUPLED, LOADS_SIZE) = 0, 3, 6, 9, 12, 21, 30, 33, 36, 37
@@ -44,10 +46,10 @@ def pack(geometry, inertia, translations_locked: bool = False) -> np.ndarray:
 
 
 def set_scapula(model, start, derivatives) -> None:
-    """The scapula's motion from `start` on: beta and its first four derivatives there
+    """The scapula's motion from `start` on: beta and its derivatives 1..SCAPULA_ORDER there
     (`arm_dynamics.plant.ScapulaMotion`)."""
     model[SCAPULA_START] = start
-    model[SCAPULA_DERIVATIVES:SCAPULA_DERIVATIVES + 5] = derivatives
+    model[SCAPULA_DERIVATIVES:SCAPULA_DERIVATIVES + SCAPULA_ORDER + 1] = derivatives
 
 
 def pack_loads(loads) -> np.ndarray:
@@ -110,13 +112,15 @@ def rotation_z(angle):
 @njit
 def scapula_motion(model, time):
     """`ScapulaMotion.at`: beta(t), beta', beta'' of the step's Taylor polynomial."""
-    b0, b1, b2 = model[SCAPULA_DERIVATIVES], model[SCAPULA_DERIVATIVES + 1], \
-        model[SCAPULA_DERIVATIVES + 2]
-    b3, b4 = model[SCAPULA_DERIVATIVES + 3], model[SCAPULA_DERIVATIVES + 4]
     s = time - model[SCAPULA_START]
-    return (b0 + s * (b1 + s * (b2 / 2.0 + s * (b3 / 6.0 + s * (b4 / 24.0)))),
-            b1 + s * (b2 + s * (b3 / 2.0 + s * (b4 / 6.0))),
-            b2 + s * (b3 + s * (b4 / 2.0)))
+    beta = rate = acceleration = 0.0
+    for k in range(SCAPULA_ORDER, -1, -1):
+        beta = beta * s + model[SCAPULA_DERIVATIVES + k] / FACTORIALS[k]
+    for k in range(SCAPULA_ORDER - 1, -1, -1):
+        rate = rate * s + model[SCAPULA_DERIVATIVES + k + 1] / FACTORIALS[k]
+    for k in range(SCAPULA_ORDER - 2, -1, -1):
+        acceleration = acceleration * s + model[SCAPULA_DERIVATIVES + k + 2] / FACTORIALS[k]
+    return beta, rate, acceleration
 
 
 @njit

@@ -53,7 +53,8 @@ MAX_PICKERS = 256          # lists of value references a component keeps a picke
 UNITS = {
     "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "m/s2": {"m": 1, "s": -2},
     "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1}, "rad/s2": {"rad": 1, "s": -2},
-    "rad/s3": {"rad": 1, "s": -3}, "rad/s4": {"rad": 1, "s": -4}, "Hz": {"s": -1},
+    "rad/s3": {"rad": 1, "s": -3}, "rad/s4": {"rad": 1, "s": -4}, "rad/s5": {"rad": 1, "s": -5},
+    "rad/s6": {"rad": 1, "s": -6}, "Hz": {"s": -1},
     "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
     "N/m": {"kg": 1, "s": -2}, "N.s/m": {"kg": 1, "s": -1},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s/m": {"kg": 1, "m": -2, "s": -1},

@@ -3,7 +3,7 @@
 
 Its outputs are functions of time only (no inputs): the desired GH angles q_rd with their
 rates and accelerations (eq. 12), the thoracohumeral elevation, and the scapula's upward
-rotation from the rhythm with its derivatives up to the 4th order (docs/motion_profile.md).
+rotation from the rhythm with its derivatives up to the 6th order (docs/motion_profile.md).
 """
 from __future__ import annotations
 
@@ -20,8 +20,9 @@ from .table_motion import TableMotion
 
 PAPER, TABLE = 0, 1
 SOURCES = {PAPER: "the paper's profile", TABLE: "table_file"}
-SCAPULA_UNITS = ("rad", "rad/s", "rad/s2", "rad/s3", "rad/s4")
-SCAPULA_WORDS = ("", " rate", " acceleration", " jerk", " snap")
+SCAPULA_UNITS = ("rad", "rad/s", "rad/s2", "rad/s3", "rad/s4", "rad/s5", "rad/s6")
+SCAPULA_WORDS = ("", " rate", " acceleration", " jerk", " snap", " crackle (5th derivative)",
+                 " pop (6th derivative)")
 
 
 def output(name, unit, description):
@@ -131,7 +132,9 @@ class MotionProfile(ComponentSlave):
         return self.motion(self.time).outputs()
 
     def advance(self, time, step):
-        self.time = time + step
+        # the next communication point in integer nanoseconds, as the engine counts time
+        # (orchestrator/master.py): t + h in floating point may miss it by an ulp
+        self.time = round((time + step) * 1e9) / 1_000_000_000
 
     def internal_state(self):
         return {"time": self.time} if self.configured else {}

@@ -11,7 +11,7 @@ from .sample import SCAPULA_AT_REST, MotionSample
 
 
 class PaperMotion:
-    """q_rd(t) (eq. 12) and beta(t) with its derivatives up to the 4th order."""
+    """q_rd(t) (eq. 12) and beta(t) with its derivatives up to SCAPULA_ORDER."""
 
     def __init__(self, geometry: ShoulderGeometry, profile: AbductionProfile,
                  axial_rotation_per_elevation: float, plane: int, scapula_moves: bool):
@@ -19,12 +19,12 @@ class PaperMotion:
         self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
 
     def scapula(self, time: float) -> tuple:
-        """beta(t), beta', ..., beta'''' (0 when the scapula does not move)."""
+        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move)."""
         if not self.scapula_moves:
             return SCAPULA_AT_REST
         elevation = elevation_derivatives(self.profile, time)
         higher = compose(rhythm_derivatives(elevation[0], self.profile.rhythm), elevation)
-        return (*self.profile.scapula(time), higher[3], higher[4])
+        return (*self.profile.scapula(time), *higher[3:])
 
     def __call__(self, time: float) -> MotionSample:
         angles, rates, accelerations = self.desired(time)

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SCAPULA_AT_REST = (0.0, 0.0, 0.0, 0.0, 0.0)
-SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap")     # orders 0-4
+SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap", "_crackle", "_pop")  # 0-6
+SCAPULA_AT_REST = (0.0,) * len(SCAPULA_SUFFIXES)
 
 
 @dataclass(frozen=True)
@@ -15,7 +15,7 @@ class MotionSample:
     gh_angle_rates: np.ndarray       # q'_rd [rad/s]
     gh_angle_accelerations: np.ndarray   # q''_rd [rad/s2]
     elevation: float                 # thoracohumeral elevation HT [rad]
-    scapula: tuple                   # beta and its time derivatives 1-4 [rad, rad/s, ...]
+    scapula: tuple                   # beta and its time derivatives 1-6 [rad, rad/s, ...]
 
     def outputs(self) -> dict:
         """The FMU's output values by name (components/motion_profile/fmu.py)."""

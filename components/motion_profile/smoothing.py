@@ -7,7 +7,8 @@
    kinematics is 6 Hz; 0 turns the filter off. It needs evenly spaced samples.
 2. A quintic interpolating spline through the filtered samples (scipy make_interp_spline,
    k = 5, not-a-knot ends): C4, so its analytic derivatives give the rates, accelerations,
-   jerk and snap.
+   jerk and snap (and the 5th and 6th derivatives the arm's Taylor polynomial takes:
+   piecewise constant and zero).
 Outside the sampled time range every value is held at the first or last sample and every
 derivative is 0.
 """
@@ -22,7 +23,7 @@ from scipy.signal import butter, filtfilt
 BUTTERWORTH_ORDER = 2                          # per pass
 DOUBLE_PASS_CORRECTION = (math.sqrt(2.0) - 1.0) ** (1.0 / (2 * BUTTERWORTH_ORDER))  # 0.802
 SPLINE_DEGREE = 5
-DERIVATIVES = 4                                # orders 1..4 are given
+DERIVATIVES = 6                                # orders 1..6 are given (6: zero)
 EVEN_SPACING = 1e-3                            # largest relative deviation of a time step
 
 
@@ -53,18 +54,20 @@ def low_pass(values, rate: float, cutoff: float) -> np.ndarray:
 
 
 class QuinticSpline:
-    """Interpolating quintic spline of (time, values[:, j]) with its derivatives 1-4."""
+    """Interpolating quintic spline of (time, values[:, j]) with its derivatives 1-6 (the
+    5th piecewise constant, the 6th zero)."""
 
     def __init__(self, time, values):
         self.start, self.end = float(time[0]), float(time[-1])
         spline = make_interp_spline(np.asarray(time, float), np.asarray(values, float),
                                     k=SPLINE_DEGREE)
-        self.splines = [spline] + [spline.derivative(n) for n in range(1, DERIVATIVES + 1)]
+        self.splines = [spline] + [spline.derivative(n) for n in range(1, SPLINE_DEGREE + 1)]
         self.first, self.last = np.asarray(values[0], float), np.asarray(values[-1], float)
 
     def __call__(self, time: float) -> list:
-        """[values, rates, accelerations, jerks, snaps] at `time` (held outside)."""
+        """[values, rates, accelerations, ..., 6th derivatives] at `time` (held outside)."""
         if time < self.start or time > self.end:
             held = self.first if time < self.start else self.last
             return [held.copy()] + [np.zeros_like(held) for _ in range(DERIVATIVES)]
-        return [spline(time) for spline in self.splines]
+        values = [spline(time) for spline in self.splines]
+        return values + [np.zeros_like(values[0])] * (DERIVATIVES - SPLINE_DEGREE)

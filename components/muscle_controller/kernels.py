@@ -325,6 +325,7 @@ class CompiledFeedforward:
         beta'') at `time`."""
         self.loads[LINEAR_FORCE:LINEAR_FORCE + 3] = contact_force
         self.loads[LINEAR_MOMENT:LINEAR_MOMENT + 3] = contact_moment
-        arm_equations.set_scapula(self.model, time, (*scapula, 0.0, 0.0))
+        arm_equations.set_scapula(self.model, time, (*scapula, *(0.0,) * (
+            arm_equations.SCAPULA_ORDER - 2)))
         return feedforward(self.model, self.loads, time, np.concatenate([q, q_rate]),
                            np.asarray(command, dtype=float))
