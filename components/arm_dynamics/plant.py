@@ -9,7 +9,7 @@ its Jacobians are given (interface-Jacobian coupling, DESIGN §3), follows
 the moment being that of a force through the glenoid centre (exact for eq. 5's radial
 pressure), with (r0, v0) the head state at the start of the step. The scapula (the moving
 base of eqs. 1-4) follows the Taylor polynomial of its upward rotation about the step's
-start (`ScapulaMotion`, from the inputs beta and its first four derivatives).
+start (`ScapulaMotion`, from the inputs beta and its first six derivatives).
 """
 from __future__ import annotations
 

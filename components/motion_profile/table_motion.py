@@ -6,7 +6,7 @@ sample's plane of elevation, the scapula rotated by the rhythm of that elevation
 from the ISB axial rotation, `thoracohumeral.gh_axial_rotation`; GH tables: their elevation
 is the fixed point of the rhythm, `thoracohumeral.elevation_for_gh_angles`),
 and a quintic spline through the GH angles and the elevation gives their derivatives
-(`smoothing.QuinticSpline`); beta and its four derivatives follow from the spline's
+(`smoothing.QuinticSpline`); beta and its six derivatives follow from the spline's
 elevation by the rhythm and Faa di Bruno, as for the paper's profile. Columns a
 thoracohumeral table leaves out: the plane is the `elevation_plane` of the paper's motion
 (an axial rotation then needs a vertical one) and theta_3 = axial_rotation_per_elevation x
