@@ -1,7 +1,8 @@
 """The monolithic reference (`hht run SCENARIO --monolithic`): the same physics as one ODE.
 
-The scenario's MotionProfile, ArmDynamics, CartilageContact and MuscleController instances
-are built in-process from the same Python classes the FMUs wrap (no FMI); the arm's
+The scenario's instances of role motion, arm, contact and controller are built in-process
+from the same Python classes their FMUs wrap (MotionProfile, ArmDynamics, CartilageContact,
+MuscleController; no FMI), set and read through their public `write`/`read`; the arm's
 equations of motion are integrated by scipy (DOP853, tight tolerances) with the contact
 evaluated exactly and the scapula moving as the motion's physics says at every right-hand
 side (no interface linearisation, no hold, no Taylor polynomial of the scapula), and the
@@ -26,8 +27,11 @@ from orchestrator.graph import analyse
 from orchestrator.master import NS, RunSummary, StepRecord, notify, to_ns
 from orchestrator.scenario import ScenarioError
 
-CLASSES = {"ArmDynamics": ArmDynamics, "CartilageContact": CartilageContact,
-           "MuscleController": MuscleController, "MotionProfile": MotionProfile}
+from .roles import ARM, CONTACT, CONTROLLER, MOTION, require
+
+# the in-process class of each role's FMU (the classes the FMUs wrap)
+CLASSES = {MOTION: MotionProfile, ARM: ArmDynamics, CONTACT: CartilageContact,
+           CONTROLLER: MuscleController}
 RELATIVE_TOLERANCE, ABSOLUTE_TOLERANCE = 1e-9, 1e-12
 
 
@@ -61,26 +65,32 @@ class MonolithicRun:
     def __init__(self, scenario, observers=()):
         self.scenario = scenario
         self.observers = list(observers)
-        roles = {}
-        for spec in scenario.components:
-            identifier = spec.description.coSimulation.modelIdentifier
-            if identifier not in CLASSES or identifier in roles:
-                raise ScenarioError(f"{scenario.path}: --monolithic needs exactly one each of "
-                                    f"{', '.join(CLASSES)} (found {identifier} as {spec.name})")
-            roles[identifier] = spec
-        if set(roles) != set(CLASSES):
-            raise ScenarioError(f"{scenario.path}: --monolithic needs instances of "
-                                + ", ".join(sorted(CLASSES)))
-        self.specs = roles
+        roles = scenario.roles()
+        try:
+            require(roles, CLASSES, f"{scenario.path}: --monolithic")
+        except ValueError as error:
+            raise ScenarioError(str(error)) from None
+        self.specs = {role: scenario.component(roles[role]) for role in CLASSES}
+        others = [c.name for c in scenario.components if c.role not in CLASSES]
+        if others:
+            raise ScenarioError(f"{scenario.path}: --monolithic has the physics of the roles "
+                                f"{', '.join(CLASSES)} only, not of {', '.join(others)}")
         self.slaves = {}
-        for identifier, spec in roles.items():
-            slave = CLASSES[identifier](instance_name=spec.name)
+        for role, spec in self.specs.items():
+            cls = CLASSES[role]
+            identifier = spec.description.coSimulation.modelIdentifier
+            if identifier != cls.__name__:
+                raise ScenarioError(f"{scenario.path}: --monolithic builds {cls.__name__} "
+                                    f"in-process for role {role}, but {spec.name} is "
+                                    f"{identifier}")
+            slave = cls(instance_name=spec.name)
+            slave.enter_initialization_mode()
             for name, value in spec.parameters.items():
-                slave._write(name, value)
+                slave.write(name, value)
             slave.exit_initialization_mode()
             if slave.failure:
                 raise ScenarioError(slave.failure)
-            self.slaves[identifier] = slave
+            self.slaves[role] = slave
         self.logged = scenario.logged_variables()
         self.summary = RunSummary(component_time={s.name: 0.0 for s in scenario.components})
         levels, _ = analyse(scenario.components, scenario.connections)
@@ -94,28 +104,28 @@ class MonolithicRun:
     def exchange(self):
         """Inputs of every slave from the others' outputs, in the master's dependency
         order (graph.analyse), so every direct-feedthrough output is current."""
-        self.slaves["ArmDynamics"].outputs_stale = True     # its state was set directly
+        self.slaves[ARM].state_changed()                    # its state was set directly
         for connection, source, target in self.transfers:
-            target._write(connection.input, source._read(connection.output))
+            target.write(connection.input, source.read(connection.output))
 
     def snapshot(self):
         values = {}
-        for identifier, slave in self.slaves.items():
-            name = self.specs[identifier].name
-            values[name] = {kind: [slave._read(v) for v in self.logged[name][kind]]
+        for role, slave in self.slaves.items():
+            name = self.specs[role].name
+            values[name] = {kind: [slave.read(v) for v in self.logged[name][kind]]
                             for kind in ("inputs", "outputs")}
         return values
 
     def run(self) -> RunSummary:
         wall = clock.perf_counter()
         experiment = self.scenario.experiment
-        arm, controller = self.slaves["ArmDynamics"], self.slaves["MuscleController"]
-        contact = self.slaves["CartilageContact"].contact
-        motion = self.slaves["MotionProfile"]
+        arm, controller = self.slaves[ARM], self.slaves[CONTROLLER]
+        contact = self.slaves[CONTACT].contact
+        motion = self.slaves[MOTION]
         plant = arm.plant
         self.time_ns, self.stop_ns = to_ns(experiment["start_time"]), to_ns(experiment["stop_time"])
         step_ns = to_ns(experiment["step"])
-        sample_ns = step_ns * self.specs["MuscleController"].step_multiple
+        sample_ns = step_ns * self.specs[CONTROLLER].step_multiple
         plant.time = self.time_ns / NS
         controller.time = motion.time = plant.time
         for _ in self.slaves:             # initial values through every chain, as the master
@@ -131,7 +141,7 @@ class MonolithicRun:
                 if not controller.do_step(self.time_ns / NS, (end_ns - self.time_ns) / NS):
                     raise RuntimeError(controller.failure)
                 command = controller.command
-                self.summary.component_time[self.specs["MuscleController"].name] += (
+                self.summary.component_time[self.specs[CONTROLLER].name] += (
                     clock.perf_counter() - start)
                 loads = ExactContactLoads(contact, command.force, command.moment)
                 plant.scapula = ExactScapula(motion.motion)
@@ -142,7 +152,7 @@ class MonolithicRun:
                                      atol=ABSOLUTE_TOLERANCE, dense_output=True)
                 if not solution.success:
                     raise RuntimeError(f"monolithic integration failed: {solution.message}")
-                self.summary.component_time[self.specs["ArmDynamics"].name] += (
+                self.summary.component_time[self.specs[ARM].name] += (
                     clock.perf_counter() - start)
                 plant.stats.accepted += int(solution.t.size - 1)
                 points = list(range(self.time_ns + step_ns, end_ns, step_ns)) + [end_ns]

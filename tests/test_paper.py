@@ -194,3 +194,24 @@ def test_fig4a_shape_superior_until_90_then_inferior(full_run):
 
 def test_head_at_rest_is_still(full_run):
     assert full_run["head_speed_max_settling_mm_s"] < 20.0
+
+
+@pytest.mark.parametrize("changes, message", [
+    ([("    role: contact\n", "")], "no instance with role contact"),
+    ([("    role: arm\n", "    role: swapped\n"), ("    role: contact\n", "    role: arm\n"),
+      ("    role: swapped\n", "    role: contact\n")],
+     "builds ArmDynamics in-process for role arm, but contact is CartilageContact")])
+def test_the_monolithic_reference_finds_its_instances_by_role(tmp_path, built_fmus, capsys,
+                                                             changes, message):
+    """A scenario whose roles the reference cannot fill is one line, exit 2 (before any
+    integration)."""
+    from shoulder.cli import main
+    text = open("scenarios/abduction_6dof.yaml").read()
+    for old, new in changes:
+        assert old in text
+        text = text.replace(old, new, 1)
+    path = tmp_path / "roles.yaml"
+    path.write_text(text.replace("../logs/abduction_6dof.mcap", str(tmp_path / "roles.mcap")))
+    assert main(["run", str(path), "--monolithic", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err

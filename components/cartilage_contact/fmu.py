@@ -203,10 +203,10 @@ class CartilageContact(ComponentSlave):
             self._read_grid()
         return super().get_real(vrs)
 
-    def _read(self, name):
+    def read(self, name):
         if name in GRID_SET:
             self._read_grid()
-        return super()._read(name)
+        return super().read(name)
 
     def advance(self, time, step):
         self.check_faults(time + step)

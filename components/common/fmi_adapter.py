@@ -234,8 +234,8 @@ class ComponentSlave(Fmi2Slave):
             variability = Fmi2Variability.discrete
         options = dict(causality=causality, variability=variability,
                        description=variable.description,
-                       getter=lambda name=variable.name: self._read(name),
-                       setter=lambda value, name=variable.name: self._write(name, value))
+                       getter=lambda name=variable.name: self.read(name),
+                       setter=lambda value, name=variable.name: self.write(name, value))
         if variable.causality == "output":
             options["initial"] = Fmi2Initial.calculated
         return variable.kind(variable.name, **options)
@@ -268,9 +268,14 @@ class ComponentSlave(Fmi2Slave):
         names = self.real_names
         try:
             for vr, value in zip(vrs, values):
-                self._write(names[vr], value)
+                self.write(names[vr], value)
         except KeyError as error:
             raise not_real(error) from None
+
+    def state_changed(self):
+        """The physics' state was set in process (not by a step): recompute the outputs
+        when they are next read."""
+        self.outputs_stale = True
 
     def _refresh_if_stale(self):
         if not self.outputs_stale or self.failure is not None:
@@ -282,11 +287,15 @@ class ComponentSlave(Fmi2Slave):
             # a master can propagate initial values through the connections
             self._guarded("initialisation", self._setup)
 
-    def _read(self, name):
+    # ----- in process (the monolithic reference: the FMI calls go through these) ---------
+    def read(self, name):
+        """A variable's current value by name (outputs recomputed first if stale)."""
         self._refresh_if_stale()
         return self.values[name]
 
-    def _write(self, name, value):
+    def write(self, name, value):
+        """Set a variable by name, as fmi2Set* does (a fixed parameter only before
+        initialisation ends)."""
         # A master re-setting an unchanged input (every exchange does) costs no recompute.
         if self.values.get(name) != value:
             if name in self.parameter_set and self.configured and not self.initializing:
