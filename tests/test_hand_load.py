@@ -56,3 +56,54 @@ def test_the_fmu_gives_its_physics(built_fmus):
     got = hand.get_many([f"force_{a}" for a in "xyz"] + [f"moment_{a}" for a in "xyz"])
     assert np.allclose(got, np.concatenate([force, moment]), rtol=0.0, atol=1e-12 * WEIGHT)
     hand.close()
+
+
+def test_the_controller_takes_a_known_external_load_as_it_takes_the_contact(built_fmus):
+    """eqs. 9-10: the feedforward's external wrench is the contact's plus the external_*
+    inputs', so splitting a wrench between the two gives the same muscle forces."""
+    force, moment = np.array([3.0, -40.0, 120.0]), np.array([1.5, -0.8, 0.3])
+    extra_force, extra_moment = np.array([0.0, -9.0, 2.0]), np.array([-2.0, 0.5, 1.0])
+
+    def muscle_forces(contact, external):
+        controller = FmuInstance(built_fmus / "MuscleController.fmu", "controller")
+        controller.fmu.setupExperiment(startTime=0.0)
+        controller.fmu.enterInitializationMode()
+        angles, beta = pose_at(math.radians(60.0))
+        values = {**{f"gh_angle_{k}": float(a) for k, a in zip((1, 2, 3), angles)},
+                  **{f"desired_gh_angle_{k}": float(a) for k, a in zip((1, 2, 3), angles)},
+                  "scapula_upward_rotation": float(beta)}
+        for prefix, (f, m) in (("contact", contact), ("external", external)):
+            values.update({f"{prefix}_force_{a}": float(v) for a, v in zip("xyz", f)})
+            values.update({f"{prefix}_moment_{a}": float(v) for a, v in zip("xyz", m)})
+        controller.set(values)
+        forces = controller.get_many([f"muscle_force_{a}" for a in "xyz"]
+                                     + [f"muscle_moment_{a}" for a in "xyz"])
+        controller.close()
+        return np.array(forces)
+
+    together = muscle_forces((force + extra_force, moment + extra_moment),
+                             (np.zeros(3), np.zeros(3)))
+    split = muscle_forces((force, moment), (extra_force, extra_moment))
+    alone = muscle_forces((force, moment), (np.zeros(3), np.zeros(3)))
+    assert np.allclose(split, together, rtol=1e-9, atol=1e-9 * np.abs(together).max())
+    assert np.abs(alone - together).max() > 1.0                   # the inputs are used
+
+
+def test_a_weight_in_the_hand_is_a_scenario_of_five_fmus(tmp_path, built_fmus):
+    """scenarios/abduction_6dof_hand_load.yaml on a short motion (60 deg in 1 s): the arm
+    tracks as without the weight and the joint carries more."""
+    from orchestrator.mcap_log import read_log
+    from orchestrator.run import run
+    short = ["parameters.final_elevation_deg=60", "parameters.motion_duration=1.0",
+             "experiment.stop_time=1.6", "logging.scene=false"]
+    peaks, tracking = [], []
+    for scenario in ("abduction_6dof", "abduction_6dof_hand_load"):
+        result = run(f"scenarios/{scenario}.yaml", short, tmp_path / f"{scenario}.mcap")
+        assert result.summary.status == "finished", result.summary.message
+        log = read_log(result.log_path)
+        contact = log.series("/contact/outputs")[1]
+        peaks.append(max(np.sqrt(sum(np.array(contact[f"contact_force_{a}"]) ** 2
+                                     for a in "xyz"))))
+        tracking.append(max(log.series("/controller/outputs")[1]["tracking_error"]))
+    assert tracking[1] <= 1.05 * tracking[0]          # the feedforward knows the weight
+    assert peaks[1] > 1.2 * peaks[0]

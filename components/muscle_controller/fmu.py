@@ -37,6 +37,9 @@ VARIABLES = (
     *vector("head_velocity", "input", "m/s", "Head centre velocity relative to J"),
     *vector("contact_force", "input", "N", "Measured contact force on the humerus"),
     *vector("contact_moment", "input", "N.m", "Measured contact moment about HH"),
+    *vector("external_force", "input", "N", "Other known loads on the humerus (e.g. a weight "
+            "in the hand): force, added to the contact's in the feedforward"),
+    *vector("external_moment", "input", "N.m", "Other known loads: moment about HH"),
     *(Variable(f"desired_gh_angle_{k}", "input", 0.0, "rad", f"Desired theta_{k} (q_rd, eq. 12)")
       for k in (1, 2, 3)),
     *(Variable(f"desired_gh_angle_rate_{k}", "input", 0.0, "rad/s", f"Desired rate of theta_{k}")
@@ -117,9 +120,11 @@ class MuscleController(ComponentSlave):
         rate = [inputs[f"gh_angle_rate_{k}"] for k in (1, 2, 3)] + [
             inputs[f"head_velocity_{a}"] for a in AXES]
         desired = [inputs[name] for name in DESIRED]
+        # the external wrench of eqs. 9-10: the contact's and any other known load's
         command = self.controller.command(
-            time, q, rate, [inputs[f"contact_force_{a}"] for a in AXES],
-            [inputs[f"contact_moment_{a}"] for a in AXES],
+            time, q, rate, [inputs[f"contact_force_{a}"] + inputs[f"external_force_{a}"]
+                            for a in AXES],
+            [inputs[f"contact_moment_{a}"] + inputs[f"external_moment_{a}"] for a in AXES],
             (desired[0:3], desired[3:6], desired[6:9]), [inputs[name] for name in SCAPULA])
         if command.status != 0:
             previous = self.command.status if self.command is not None else 0
