@@ -55,7 +55,7 @@ def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
     assert full[0] <= 1e-12                                               # rad
     above_rounding = full > np.array([1e-15, 1e-14, 1e-14])      # rad, rad/s, rad/s2
     assert above_rounding[2] or start in (0.6, 7.0)     # near the ends: rounding only
-    np.testing.assert_allclose((full / half)[above_rounding],       # the remainder's orders
+    np.testing.assert_allclose(full[above_rounding] / half[above_rounding],   # the orders
                                np.array([128.0, 64.0, 32.0])[above_rounding], rtol=0.25)
     # the pose, velocity and acceleration of the glenoid that the arm's equations see
     held, exact = plant.base(start + STEP), base_motion(GEOMETRY, *PAPER.scapula(start + STEP)[:3])

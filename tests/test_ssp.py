@@ -200,7 +200,7 @@ def test_libcosim_loads_the_trio_ssp_with_every_connection(tmp_path, built_fmus)
 
     def value(instance, variable):
         return observer.last_real_values(index[instance], [refs[instance][variable]])[0]
-    assert len(scenario.connections) == 80          # 63 + the motion's 9 + 3 + 5
+    assert len(scenario.connections) == 82          # 63 + the motion's 9 + 3 + 7
     execution.step(4)
     sources = {c: value(c.source, c.output) for c in scenario.connections}
     execution.step(1)
