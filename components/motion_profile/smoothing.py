@@ -17,8 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.signal import butter, filtfilt
 
 BUTTERWORTH_ORDER = 2                          # per pass
 DOUBLE_PASS_CORRECTION = (math.sqrt(2.0) - 1.0) ** (1.0 / (2 * BUTTERWORTH_ORDER))  # 0.802
@@ -48,6 +46,7 @@ def low_pass(values, rate: float, cutoff: float) -> np.ndarray:
     if not 0.0 < cutoff < 0.5 * rate:
         raise CutoffError(f"the cutoff {cutoff:g} Hz must lie between 0 and the table's "
                          f"Nyquist frequency {0.5 * rate:g} Hz")
+    from scipy.signal import butter, filtfilt     # imported for a table only (0.3 s)
     warped = math.tan(math.pi * cutoff / rate) / DOUBLE_PASS_CORRECTION
     b, a = butter(BUTTERWORTH_ORDER, 2.0 / math.pi * math.atan(warped))
     return filtfilt(b, a, np.asarray(values, dtype=float), axis=0)
@@ -58,6 +57,7 @@ class QuinticSpline:
     5th piecewise constant, the 6th zero)."""
 
     def __init__(self, time, values):
+        from scipy.interpolate import make_interp_spline   # for a table only (0.3 s)
         self.start, self.end = float(time[0]), float(time[-1])
         spline = make_interp_spline(np.asarray(time, float), np.asarray(values, float),
                                     k=SPLINE_DEGREE)
