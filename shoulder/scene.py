@@ -2,8 +2,9 @@
 shoulder`): /tf (foxglove.FrameTransform) and /scene (foxglove.SceneUpdate): glenoid and
 humeral head spheres, the contact force arrow, and the muscle lines (recomputed from the
 arm's pose when the scenario has an instance of role controller, by the controller's
-compiled kernels); the geometry is the arm's parameters in the run. Written every `scene_interval` of simulated
-time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
+compiled kernels); the geometry is the arm's parameters in the run. Written every
+`scene_interval` of simulated time. Frames: thorax (T) -> joint (J, moves with the
+scapula) -> humerus (H).
 
 The messages are built and encoded (protobuf) by the foxglove-sdk's own classes and are
 registered with the SDK's schemas (binary FileDescriptorSets), so the log carries

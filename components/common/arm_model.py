@@ -29,6 +29,17 @@ POSITIVE = ("arm_mass", "center_of_mass_distance", "inertia_xx", "inertia_yy", "
             "humeral_head_radius")
 
 
+def joint_geometry(p: dict):
+    """The shoulder geometry of the radii `glenoid_radius` > `humeral_head_radius` > 0 in
+    `p`; ComponentError naming the bad one."""
+    if not p["humeral_head_radius"] > 0.0:
+        raise ComponentError("humeral_head_radius", f"must be > 0, got {p['humeral_head_radius']}")
+    if not p["glenoid_radius"] > p["humeral_head_radius"]:
+        raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
+                             f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
+    return shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+
+
 def arm_model(p: dict, positive=()):
     """(geometry, inertia) from parameter values (already finite and within their
     declared ranges, `ComponentSlave`); ComponentError naming a bad one. Those in POSITIVE
@@ -36,10 +47,7 @@ def arm_model(p: dict, positive=()):
     for name in POSITIVE + tuple(positive):
         if not p[name] > 0.0:
             raise ComponentError(name, f"must be > 0, got {p[name]}")
-    if not p["glenoid_radius"] > p["humeral_head_radius"]:
-        raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
-                             f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
-    geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+    geometry = joint_geometry(p)
     inertia = ArmInertia(p["arm_mass"], p["center_of_mass_distance"],
                          (p["inertia_xx"], p["inertia_yy"], p["inertia_zz"]), p["gravity"])
     return geometry, inertia

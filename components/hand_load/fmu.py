@@ -6,10 +6,9 @@ Jacobians; docs/adding_a_load.md). No state: the outputs follow the inputs direc
 """
 from __future__ import annotations
 
-from ..common.arm_model import INERTIA
-from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
+from ..common.arm_model import INERTIA, joint_geometry
+from ..common.fmi_adapter import ComponentSlave, Variable, vector
 from ..common.motion import HANGING_GH_ANGLES
-from ..common.shoulder import shoulder_geometry
 from .weight import HAND_DISTANCE, hand_load
 
 AXES = "xyz"
@@ -43,10 +42,7 @@ class HandLoad(ComponentSlave):
     description = "A weight held in the hand: force and moment on the humerus (in J)"
 
     def configure(self, p):
-        if not p["glenoid_radius"] > p["humeral_head_radius"] > 0.0:
-            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius > 0, got "
-                                 f"{p['glenoid_radius']} and {p['humeral_head_radius']}")
-        self.geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+        self.geometry = joint_geometry(p)
         self.mass, self.distance = p["hand_mass"], p["hand_distance"]
         self.gravity = p["gravity"]
 

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..common.arm_model import joint_geometry
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable
 from ..common.motion import ELEVATION_PLANES, THORAX_SCAPULAR_PLANE
-from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile, shoulder_geometry
+from ..common.shoulder import DEGREE, RHYTHMS, AbductionProfile
 from .paper import PaperMotion
 from .sample import SCAPULA_SUFFIXES
 from .smoothing import CutoffError
@@ -99,13 +100,9 @@ class MotionProfile(ComponentSlave):
     @staticmethod
     def motion_of(p):
         """The motion source the parameter values describe; ComponentError naming a bad one."""
-        for name in ("motion_duration", "humeral_head_radius"):
-            if not p[name] > 0.0:
-                raise ComponentError(name, f"must be > 0, got {p[name]}")
-        if not p["glenoid_radius"] > p["humeral_head_radius"]:
-            raise ComponentError("glenoid_radius", "must exceed humeral_head_radius, got "
-                                 f"{p['glenoid_radius']} <= {p['humeral_head_radius']}")
-        geometry = shoulder_geometry(p["glenoid_radius"], p["humeral_head_radius"])
+        if not p["motion_duration"] > 0.0:
+            raise ComponentError("motion_duration", f"must be > 0, got {p['motion_duration']}")
+        geometry = joint_geometry(p)
         profile = AbductionProfile(p["final_elevation_deg"] * DEGREE, p["motion_duration"],
                                    p["rhythm"], p["motion_start_time"])
         if p["source"] == PAPER:
