@@ -33,6 +33,7 @@ import math
 import operator
 import traceback
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any, Optional
 from xml.etree.ElementTree import Element, SubElement
 
@@ -194,8 +195,10 @@ class ComponentSlave(Fmi2Slave):
         self.feedthrough_inputs = frozenset(
             name for v in self.VARIABLES if v.causality == "output"
             for name in (self.input_names if v.depends_on is None else v.depends_on))
+        self.input_set = frozenset(self.input_names)
         self.outputs_stale = True
-        self.inputs_unchecked = True         # inputs changed since they were last checked
+        # inputs changed since they were last checked (ordered: the first bad one is named)
+        self.unchecked_inputs = dict.fromkeys(self.input_names)
         self.stepped = False
         self.configured = False
         self.initializing = False
@@ -304,27 +307,32 @@ class ComponentSlave(Fmi2Slave):
                            "after initialization")
                 return
             self.values[name] = value
-            self.inputs_unchecked = True
+            if name in self.input_set:
+                self.unchecked_inputs[name] = None
             if name in self.feedthrough_inputs or self.initializing or not self.stepped:
                 self.outputs_stale = True
             if self.initializing and name in self.parameter_set:
                 self.configured = False          # rebuilt from the new value when next read
 
-    def input_values(self) -> dict:
-        """{input name: its current value}."""
-        return {name: self.values[name] for name in self.input_names}
+    def input_values(self) -> MappingProxyType:
+        """Every variable's current value by name, read-only: the hooks read their inputs
+        from it (no copy per call: the arm has 127 inputs)."""
+        return MappingProxyType(self.values)
 
-    def _check_inputs(self) -> dict:
-        inputs = self.input_values()
-        for name, value in inputs.items():
+    def _check_inputs(self) -> None:
+        """ComponentError naming the first input set to a non-finite value since the last
+        check (only those changed are looked at)."""
+        values = self.values
+        for name in self.unchecked_inputs:
+            value = values[name]
             if isinstance(value, float) and not math.isfinite(value):
                 raise ComponentError(name, f"input is not finite ({value})")
-        self.inputs_unchecked = False
-        return inputs
+        self.unchecked_inputs.clear()
 
     def _refresh_outputs(self):
-        inputs = self._check_inputs() if self.inputs_unchecked else self.input_values()
-        self.values.update(self.compute_outputs(inputs))
+        if self.unchecked_inputs:
+            self._check_inputs()
+        self.values.update(self.compute_outputs(self.input_values()))
         self.outputs_stale = False
 
     def _fail(self, message: str):
@@ -373,7 +381,7 @@ class ComponentSlave(Fmi2Slave):
     def _step(self, current_time, step_size):
         if self.ADVANCE_READS_OUTPUTS and self.outputs_stale:
             self._refresh_outputs()
-        elif self.inputs_unchecked:
+        elif self.unchecked_inputs:
             self._check_inputs()
         self.advance(current_time, step_size)
         self.stepped = True
@@ -397,7 +405,7 @@ class ComponentSlave(Fmi2Slave):
             self.configured = state["configured"]
             self.failure = state["failure"]
             self.outputs_stale, self.stepped = state["stale"], state["stepped"]
-            self.inputs_unchecked = True
+            self.unchecked_inputs = dict.fromkeys(self.input_names)
             if self.configured:      # physics objects derive from the parameters
                 self._configure_from_parameters()
             self.restore_internal_state(state["internal"])
