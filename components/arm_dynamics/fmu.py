@@ -11,6 +11,8 @@ the state only, except the 3-DOF joint reaction, which depends on the held force
 """
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
@@ -56,6 +58,7 @@ def load_inputs(k):
 
 # per slot: force, moment, stiffness (row-major), damping, head position, head velocity
 LOAD_INPUT_NAMES = tuple(port.name for k in LOADS for port in load_inputs(k))
+LOAD_INPUTS = operator.itemgetter(*LOAD_INPUT_NAMES)
 
 VARIABLES = (
     *(port for k in LOADS for port in load_inputs(k)),
@@ -137,7 +140,7 @@ class ArmDynamics(ComponentSlave):
     def loads(self, inputs) -> StepLoads:
         """The step's loads from the load slots; a slot whose wrench and Jacobians are all
         zero (unconnected) is left out."""
-        rows = np.array([inputs[name] for name in LOAD_INPUT_NAMES]).reshape(LOAD_SLOTS, -1)
+        rows = np.array(LOAD_INPUTS(inputs)).reshape(LOAD_SLOTS, -1)
         state = self.plant.state
         wrenches = []
         for k, row in zip(LOADS, rows):
