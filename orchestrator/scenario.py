@@ -146,7 +146,7 @@ class ComponentSpec:
     def parameter_values(self) -> dict:
         """{name: value} of every parameter in the run: the scenario's over the start values
         of the modelDescription."""
-        values = {v.name: typed_start(v) for v in self.description.modelVariables
+        values = {v.name: start_value(v) for v in self.description.modelVariables
                   if v.causality == "parameter" and v.start is not None}
         return {**values, **self.parameters}
 
@@ -315,18 +315,6 @@ def schema_message(error) -> str:
     if kind == "minItems":
         return f"needs at least {value} item(s)"
     return cut(error.message, 160)
-
-
-def typed_start(variable):
-    """A modelDescription start value as its FMI type's Python value."""
-    start = variable.start
-    if variable.type == "Boolean":
-        return start if isinstance(start, bool) else str(start).lower() in ("true", "1")
-    if variable.type == "Real":
-        return float(start)
-    if variable.type in ("Integer", "Enumeration"):
-        return int(start)
-    return start
 
 
 def check_scene(scene, located):
