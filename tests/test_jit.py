@@ -11,8 +11,6 @@ import sys
 import textwrap
 from pathlib import Path
 
-import pytest
-
 from components.common import jit
 
 KERNEL = textwrap.dedent('''

@@ -19,7 +19,6 @@ import math
 
 import numpy as np
 
-from ..common.motion import UP
 from ..common.shoulder import ShoulderGeometry, rotation_x, rotation_y, scapula_rotation
 
 ANTERIOR, LATERAL = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])    # x_T, z_T
