@@ -141,9 +141,11 @@ def test_log_is_complete_and_readable_by_the_mcap_reader(tmp_path, fmus):
 
 def test_a_log_cut_short_by_sigkill_is_read_up_to_its_last_chunk(tmp_path, fmus):
     scenario = two_mass_scenario(tmp_path, fmus, "step: 0.00002", name="killed", stop=100.0)
+    # a killed process cannot remove its FMU extraction folders: they go to tmp_path
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(scenario),
                                 "--quiet"], cwd=os.getcwd(), stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
+                               stderr=subprocess.DEVNULL,
+                               env={**os.environ, "TMPDIR": str(tmp_path)})
     log_path = tmp_path / "killed.mcap"
     deadline = time.time() + 60
     while time.time() < deadline and (not log_path.exists() or log_path.stat().st_size < 600_000):

@@ -59,9 +59,11 @@ def test_local_pool_dask_and_single_runs_give_the_same_table(tmp_path, fmus):
 def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
     path = sweep_file(tmp_path, fmus, tmp_path / "resumed", stop=4.0, step=0.0002)
     results = tmp_path / "resumed" / "results.csv"
+    # killed processes cannot remove their FMU extraction folders: they go to tmp_path
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                               start_new_session=True)
+                               start_new_session=True,
+                               env={**os.environ, "TMPDIR": str(tmp_path)})
     deadline = time.time() + 120
     while time.time() < deadline and (not results.exists() or len(table(results)) < 2):
         time.sleep(0.2)
