@@ -65,6 +65,10 @@ class Run:
             require(self.roles, (ARM,), path)
         except ValueError as error:
             raise ValueError(f"{error}; a log of an older version has no roles: run it again")
+        for role in (ARM, CONTACT):          # the instances whose outputs the report reads
+            if role in self.roles and self.roles[role] not in self.instances:
+                raise ValueError(f"{path}: no outputs of the {role} ({self.roles[role]}) in "
+                                 f"the log ({contents.state()})")
         times, arm = self.instances[self.roles[ARM]]
         elevation = np.degrees(np.array(arm["thoracohumeral_elevation"]))
         moving = np.flatnonzero(elevation > elevation[0] + 0.5)
@@ -126,8 +130,9 @@ def metrics(run: Run, other: Run | None) -> dict:
     settled = run.elevation >= SETTLED_ELEVATION_DEG
     if not settled.any():
         reached = float(run.elevation.max()) if run.elevation.size else 0.0
+        cut = f" (the log is {run.state})" if run.truncated else ""
         raise ValueError(f"{run.path}: the arm reaches {reached:.1f} deg only; the paper's "
-                         f"numbers are taken over elevations >= {SETTLED_ELEVATION_DEG:g} deg")
+                         f"numbers are taken over elevations >= {SETTLED_ELEVATION_DEG:g} deg{cut}")
     elevation = run.elevation[settled]
     superior = 1e3 * run.arm("hht_superior")[settled]
     anterior = 1e3 * run.arm("hht_anterior")[settled]

@@ -152,7 +152,15 @@ def test_report_of_a_log_without_the_motion_says_so(tmp_path, built_fmus):
     result = subprocess.run([sys.executable, "-m", "shoulder.cli", "report", str(log)],
                             capture_output=True, text=True)
     assert result.returncode == 2 and "Traceback" not in result.stderr
-    assert "reaches 0.0 deg only" in result.stderr
+    assert "reaches 0.0 deg only" in result.stderr and "TRUNCATED" not in result.stderr
+    cut = tmp_path / "cut.mcap"                      # the same log cut short says so too
+    cut.write_bytes(log.read_bytes()[:len(log.read_bytes()) * 2 // 3])
+    with pytest.raises(ValueError, match=r"no outputs of the arm \(arm\).*TRUNCATED"):
+        write_report(cut)
+    result = subprocess.run([sys.executable, "-m", "shoulder.cli", "report", str(cut)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "TRUNCATED" in result.stderr
 
 
 def test_report_writes_figures_metrics_and_table(short_runs):
