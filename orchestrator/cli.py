@@ -61,11 +61,12 @@ def command_validate(args) -> int:
 def command_run(args) -> int:
     from .progress import summary_lines
     from .run import run
-    try:
-        result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
-                     simulator=args.simulator)
-    except LookupError as error:
-        raise UserError(f"--simulator: {error}") from None
+    from . import plugins
+    problem = args.simulator and plugins.unknown("simulator", args.simulator)
+    if problem:
+        raise UserError(f"--simulator: {problem}")
+    result = run(args.scenario, args.set or (), args.out, progress=not args.quiet,
+                 simulator=args.simulator)
     summary = result.summary
     if summary.status == "failed" and not summary.initialized:
         # a parameter an FMU refused, or an FMU its host cannot load: the user's to mend

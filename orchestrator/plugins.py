@@ -12,6 +12,8 @@ from __future__ import annotations
 from functools import lru_cache
 from importlib.metadata import entry_points
 
+from .yaml_input import shorten
+
 GROUPS = {"scene": "hht_cosim.scenes", "metrics": "hht_cosim.metrics",
           "simulator": "hht_cosim.simulators"}
 
@@ -25,10 +27,16 @@ def names(kind: str) -> list[str]:
     return sorted(_found(kind))
 
 
+def unknown(kind: str, name) -> str | None:
+    """None if a plug-in `name` of `kind` is installed, else the one line saying which are."""
+    if name in _found(kind):
+        return None
+    return f"no {kind} named {shorten(name)} ({', '.join(names(kind)) or 'none installed'})"
+
+
 def load(kind: str, name: str):
-    """The object registered as `name`; LookupError naming the installed ones if none."""
-    point = _found(kind).get(name)
-    if point is None:
-        installed = ", ".join(names(kind)) or "none installed"
-        raise LookupError(f"no {kind} named {name!r} ({installed})")
-    return point.load()
+    """The object registered as `name`; LookupError (`unknown`'s line) if none."""
+    problem = unknown(kind, name)
+    if problem:
+        raise LookupError(problem)
+    return _found(kind)[name].load()

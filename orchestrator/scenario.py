@@ -324,9 +324,9 @@ def check_scene(scene, located):
     if scene is True:
         raise located.error(["logging", "scene"], "name the scene plug-in, or false for none ("
                             + (", ".join(plugins.names("scene")) or "none installed") + ")")
-    if scene not in plugins.names("scene"):
-        raise located.error(["logging", "scene"], f"no scene named {shorten(scene)} ("
-                            + (", ".join(plugins.names("scene")) or "none installed") + ")")
+    problem = plugins.unknown("scene", scene)
+    if problem:
+        raise located.error(["logging", "scene"], problem)
 
 
 def resolve_fmu(reference: str, base: Path) -> Path:

@@ -110,9 +110,9 @@ def metric_specs(path, specs) -> list:
         raise error(path, "metrics", "a list of metric-set names or {channel, stat} mappings")
     for index, spec in enumerate(specs):
         if isinstance(spec, str):
-            if spec not in plugins.names("metrics"):
-                raise error(path, f"metrics[{index}]", f"no metric set named {spec!r} ("
-                            + (", ".join(plugins.names("metrics")) or "none installed") + ")")
+            problem = plugins.unknown("metrics", spec)
+            if problem:
+                raise error(path, f"metrics[{index}]", problem)
             continue
         if not isinstance(spec, dict) or "channel" not in spec or "." not in str(spec["channel"]):
             raise error(path, f"metrics[{index}]", "needs channel: INSTANCE.VARIABLE")
