@@ -102,10 +102,11 @@ class StepLoads:
         sum_k F0_k + K_k (r - r0_k) + D_k (v - v0_k) = F0 + K (r - r0) + D (v - v0) about the
         first one's (r0, v0), with M0 + r0 x F0 = sum_k M0_k + r0_k x F0_k (a single one is
         taken as it is)."""
-        loads = cls()
-        linear = [w for w in wrenches if w.linearised]
+        loads, linear = cls(), []
         for wrench in wrenches:
-            if not wrench.linearised:
+            if wrench.linearised:
+                linear.append(wrench)
+            else:
                 loads.held_force = loads.held_force + wrench.force
                 loads.held_moment = loads.held_moment + wrench.moment
         if len(linear) == 1:

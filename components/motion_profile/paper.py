@@ -18,15 +18,21 @@ class PaperMotion:
         self.profile, self.scapula_moves = profile, scapula_moves
         self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
 
-    def scapula(self, time: float) -> tuple:
-        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move)."""
+    def scapula(self, time: float, elevation=None) -> tuple:
+        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move);
+        `elevation`: `elevation_derivatives` at `time`, if already at hand. Orders 0-2 with
+        `AbductionProfile.scapula`'s arithmetic (the same bits)."""
         if not self.scapula_moves:
             return SCAPULA_AT_REST
-        elevation = elevation_derivatives(self.profile, time)
-        higher = compose(rhythm_derivatives(elevation[0], self.profile.rhythm), elevation)
-        return (*self.profile.scapula(time), *higher[3:])
+        if elevation is None:
+            elevation = elevation_derivatives(self.profile, time)
+        rhythm = rhythm_derivatives(elevation[0], self.profile.rhythm)
+        (beta, slope, bend), (_, rate, curvature) = rhythm[:3], elevation[:3]
+        higher = compose(rhythm, elevation)
+        return (beta, slope * rate, bend * rate ** 2 + slope * curvature, *higher[3:])
 
     def __call__(self, time: float) -> MotionSample:
         angles, rates, accelerations = self.desired(time)
-        return MotionSample(angles, rates, accelerations, self.profile.elevation(time)[0],
-                            self.scapula(time))
+        elevation = elevation_derivatives(self.profile, time)
+        return MotionSample(angles, rates, accelerations, elevation[0],
+                            self.scapula(time, elevation))
