@@ -134,7 +134,8 @@ class VariableStep(StepControl):
             except BaseException:
                 m.free_states(states or {})
                 raise
-            actual = m.coupling_values() if ok else None
+            values = m.snapshot() if ok else None
+            actual = m.coupling_values(values) if ok else None
             error = error_indicator(held, actual, m.nominals, atol, rtol) if ok else math.inf
             at_minimum = taken <= to_ns(experiment["min_step"])
             budget_left = rejections < experiment["max_rejections"]
@@ -142,7 +143,6 @@ class VariableStep(StepControl):
                 record = StepRecord(m.time_ns, taken, error, False,
                                     clock.perf_counter() - start,
                                     "rejected" if ok else "discarded")
-                values = m.snapshot() if ok else None
                 m.restore_states(states)
                 m.free_states(states)
                 m.summary.rejected_steps += 1
@@ -161,7 +161,8 @@ class VariableStep(StepControl):
             self.track_tolerance(error, "no rollback" if not rollback else "at min_step"
                                  if at_minimum else "max_rejections exhausted")
             next_sample = sample_times
-            m.accept(StepRecord(m.time_ns, taken, error, True, clock.perf_counter() - start))
+            m.accept(StepRecord(m.time_ns, taken, error, True, clock.perf_counter() - start),
+                     values)
             held = actual
             rejections = 0
             # a step cut short by a sample instant does not shrink the next one

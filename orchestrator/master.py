@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 
 from fmpy.fmi1 import FMICallException
 
-from .graph import analyse
+from .graph import analyse, feedthrough
 from .instance import FmuInstance
 
 NS = 1_000_000_000
@@ -150,16 +150,20 @@ class Observer:
 
 
 class Transfer:
-    """Outputs of `source` read and set as inputs of `target`; skipped while `source` is
-    unchanged since this transfer last read it (neither stepped, nor given a new input, nor
-    restored: its outputs, a function of its state and inputs, are the values the target
-    already holds). `forget` after a target's state is restored (its inputs with it)."""
+    """Outputs of `source` read and set as inputs of `target`; skipped while those outputs
+    are unchanged since this transfer last read them: `source` neither stepped nor
+    restored (its entry in `versions`) and none of the inputs they depend on set since
+    (FMI 2.0 ModelStructure: the transfers setting such an input are told to `forget`,
+    `invalidates` lists them). `forget` also after a target's state is restored (its
+    inputs with it)."""
 
-    __slots__ = ("source", "target", "read", "write", "versions", "seen")
+    __slots__ = ("source", "target", "read", "write", "versions", "seen", "invalidates",
+                 "outputs", "inputs")
 
     def __init__(self, source, target, read, write, versions):
         self.source, self.target, self.read, self.write = source, target, read, write
         self.versions, self.seen = versions, None
+        self.invalidates = ()
 
     def __call__(self):
         versions = self.versions
@@ -167,7 +171,8 @@ class Transfer:
             return
         self.seen = versions[self.source]
         self.write(self.read())
-        versions[self.target] += 1
+        for reader in self.invalidates:
+            reader.seen = None
 
     def forget(self):
         self.seen = None
@@ -250,20 +255,39 @@ class Master:
     def compile_transfers(self, connections) -> list:
         """[Transfer] per (source, target) pair of `connections`."""
         pairs = group(connections, lambda c: (c.source, c.target))
-        transfers = [Transfer(source, target, self.reader(source, [c.output for c in items]),
-                              self.timed(target, self.instances[target].writer(
-                                  [c.input for c in items])), self.versions)
-                     for (source, target), items in pairs.items()]
+        transfers = []
+        for (source, target), items in pairs.items():
+            transfer = Transfer(source, target, self.reader(source, [c.output for c in items]),
+                                self.timed(target, self.instances[target].writer(
+                                    [c.input for c in items])), self.versions)
+            transfer.outputs, transfer.inputs = [c.output for c in items], {c.input for c in items}
+            transfers.append(transfer)
         self.transfers += transfers
         return transfers
+
+    def link_transfers(self):
+        """Each transfer's `invalidates`: the transfers reading outputs of its target that
+        depend directly on an input it sets (graph.feedthrough)."""
+        direct = {spec.name: feedthrough(spec.description) for spec in self.scenario.components}
+        depends = {reader: set().union(*(direct[reader.source][output]
+                                         for output in reader.outputs))
+                   for reader in self.transfers}
+        for writer in self.transfers:
+            writer.invalidates = tuple(reader for reader in self.transfers
+                                       if reader.source == writer.target
+                                       and not writer.inputs.isdisjoint(depends[reader]))
 
     def compile(self):
         """Precompute every transfer and read the loop needs (no lookups per step)."""
         self.steppers = {name: instance.stepper() for name, instance in self.instances.items()}
+        # one Transfer per level and (source, target) pair, shared by the exchange of every
+        # level and the inbound exchange before an instance steps (Gauss-Seidel): a value
+        # read for one is not read again for the other
         self.level_transfers = [self.compile_transfers(group) for group in self.exchange_plan]
-        self.inbound_transfers = {
-            name: self.compile_transfers([c for c in self.scenario.connections
-                                          if c.target == name]) for name in self.order}
+        self.inbound_transfers = {name: [transfer for level in self.level_transfers
+                                         for transfer in level if transfer.target == name]
+                                  for name in self.order}
+        self.link_transfers()
         # what the error indicator watches: the connections `experiment.watch` names, but
         # not those of sampled instances (piecewise constant by design, their jumps are
         # not coupling errors)
@@ -275,6 +299,11 @@ class Master:
         self.coupling_readers = [
             (self.reader(source, [c.output for c in items]), items)
             for source, items in group(watched, lambda c: c.source).items()]
+        # ... or their values in a snapshot, when every one is logged
+        logged_outputs = {name: self.logged[name]["outputs"] for name in self.instances}
+        self.coupling_in_snapshot = (
+            [(c, c.source, logged_outputs[c.source].index(c.output)) for c in watched]
+            if all(c.output in logged_outputs[c.source] for c in watched) else None)
         self.snapshot_readers = {
             name: (self.reader(name, self.logged[name]["inputs"] + self.logged[name]["outputs"]),
                    len(self.logged[name]["inputs"])) for name in self.instances}
@@ -285,8 +314,12 @@ class Master:
             for transfer in group:
                 transfer()
 
-    def coupling_values(self) -> dict:
-        """{connection: value} of the connections the error indicator watches."""
+    def coupling_values(self, snapshot=None) -> dict:
+        """{connection: value} of the connections the error indicator watches (taken from
+        `snapshot`, one of the same time, when it has them all)."""
+        if snapshot is not None and self.coupling_in_snapshot is not None:
+            return {connection: snapshot[source]["outputs"][index]
+                    for connection, source, index in self.coupling_in_snapshot}
         values = {}
         for read, connections in self.coupling_readers:
             values.update(zip(connections, read()))
@@ -388,7 +421,12 @@ class Master:
                                                   f"({error})")
             self.fail_if_errors(self.time_ns, None)
         self.compile()
-        for _ in self.instances:          # initial values through every chain of connections
+        # initial values through every chain of connections; in initialization mode an
+        # output may depend on more inputs than its step-mode dependencies (InitialUnknowns),
+        # so every pass reads every output again
+        for _ in self.instances:
+            for transfer in self.transfers:
+                transfer.forget()
             self.exchange()
         self.fail_if_errors(self.time_ns, None)
         self.summary.initialized = True

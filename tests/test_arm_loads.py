@@ -57,6 +57,40 @@ def test_a_single_linearised_load_is_taken_as_it_is():
     assert np.array_equal(combined.held_force, muscles.force)
 
 
+def slot_row(wrench) -> np.ndarray:
+    """One load slot's inputs as the FMU reads them: F, M, K, D (row-major), r0, v0."""
+    return np.concatenate([wrench.force, wrench.moment, wrench.stiffness.ravel(),
+                           wrench.damping.ravel(), wrench.head_position, wrench.head_velocity])
+
+
+@pytest.mark.parametrize("kinds", ["H...", ".L..", "HL..", "L.H.", "LL..", "LHLH", "LLL.",
+                                   "...."])
+@pytest.mark.parametrize("from_inputs", [True, False])
+def test_the_compiled_slots_combine_as_the_reference(kinds, from_inputs):
+    """kernels.step_loads (the FMU's path) against StepLoads.combine + pack_loads: the same
+    bits with at most one linearised load (the paper's), 1e-12 relative with more (the
+    kernel's 3 x 3 products go through BLAS). H held, L linearised, . unconnected."""
+    from components.arm_dynamics import kernels
+    state = RNG.normal(0.0, 1e-2, 12)
+    rows = np.zeros((LOAD_SLOTS, 30))
+    wrenches = []
+    for k, kind in enumerate(kinds):
+        if kind == ".":
+            continue
+        wrench = random_wrench(kind == "L")
+        rows[k] = slot_row(wrench)
+        if not from_inputs:          # the reference's Wrench at the arm's own state
+            wrench.head_position, wrench.head_velocity = state[3:6].copy(), state[9:12].copy()
+        wrenches.append(wrench)
+    compiled = kernels.step_loads(rows, state, np.full(LOAD_SLOTS, from_inputs))
+    reference = kernels.pack_loads(StepLoads.combine(wrenches))
+    if kinds.count("L") <= 1:
+        assert np.array_equal(compiled, reference)
+    else:
+        scale = np.abs(reference).max()
+        assert np.allclose(compiled, reference, rtol=1e-12, atol=1e-12 * scale)
+
+
 def slot_inputs(slot, force, moment, stiffness, damping):
     values = {f"load_{slot}_force_{a}": float(f) for a, f in zip(AXES, force)}
     values.update({f"load_{slot}_moment_{a}": float(m) for a, m in zip(AXES, moment)})

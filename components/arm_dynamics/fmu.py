@@ -56,6 +56,15 @@ def load_inputs(k):
                 "wrench and Jacobians belong to (if connected)"))
 
 
+# the outputs in the order of the state (q, q'), of the head's offset from its seat, of
+# omega_rel and of the 3-DOF reaction
+STATE_OUTPUTS = (*(f"gh_angle_{k}" for k in (1, 2, 3)), *(f"head_position_{a}" for a in AXES),
+                 *(f"gh_angle_rate_{k}" for k in (1, 2, 3)),
+                 *(f"head_velocity_{a}" for a in AXES))
+OFFSET_OUTPUTS = ("hht_anterior", "hht_superior", "hht_lateral")
+OMEGA_OUTPUTS = tuple(f"humerus_angular_velocity_{a}" for a in AXES)
+REACTION_OUTPUTS = tuple(f"joint_reaction_force_{a}" for a in AXES)
+ZERO3 = np.zeros(3)
 # per slot: force, moment, stiffness (row-major), damping, head position, head velocity
 LOAD_INPUT_NAMES = tuple(port.name for k in LOADS for port in load_inputs(k))
 LOAD_INPUTS = operator.itemgetter(*LOAD_INPUT_NAMES)
@@ -136,6 +145,8 @@ class ArmDynamics(ComponentSlave):
         if not self.settings.translations_locked:
             state[3:6] += [p[f"initial_hht_{a}"] for a in AXES]
         self.plant = ArmPlant(self.settings, state)
+        self.point_from_inputs = np.array([bool(p[f"load_{k}_point_from_inputs"])
+                                           for k in LOADS])
 
     def loads(self, inputs) -> StepLoads:
         """The step's loads from the load slots; a slot whose wrench and Jacobians are all
@@ -146,7 +157,7 @@ class ArmDynamics(ComponentSlave):
         for k, row in zip(LOADS, rows):
             if not row[:24].any():
                 continue
-            if self.values[f"load_{k}_point_from_inputs"]:
+            if self.point_from_inputs[k - 1]:
                 point, rate = row[24:27], row[27:30]
             else:
                 point, rate = state[3:6].copy(), state[9:12].copy()
@@ -160,10 +171,15 @@ class ArmDynamics(ComponentSlave):
 
     def advance(self, time, step):
         inputs = self.input_values()
-        loads = self.loads(inputs)
-        self.plant.scapula = self.scapula(inputs)
+        plant = self.plant
+        plant.scapula = self.scapula(inputs)
+        if plant.compiled:                    # the slots combined by a kernel (the same sums)
+            loads = plant.kernels.step_loads(np.array(LOAD_INPUTS(inputs)).reshape(
+                LOAD_SLOTS, -1), plant.state, self.point_from_inputs)
+        else:
+            loads = self.loads(inputs)
         try:
-            self.plant.advance(step, loads)
+            plant.advance(step, loads)
         except IntegrationError as error:
             raise ComponentError("state", str(error)) from None
 
@@ -174,24 +190,14 @@ class ArmDynamics(ComponentSlave):
         state = plant.state
         relative_omega, humerus, kinetic, potential = plant.observables()
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
-                    else np.zeros(3))
-        offset = state[3:6] - self.seated
-        outputs = {
-            "hht_anterior": float(offset[0]), "hht_superior": float(offset[1]),
-            "hht_lateral": float(offset[2]),
-            "thoracohumeral_elevation": shaft_elevation(humerus),
-            "kinetic_energy": float(kinetic),
-            "potential_energy": float(potential),
-            "integrator_substeps": int(plant.stats.accepted),
-        }
-        for k in range(3):
-            outputs[f"gh_angle_{k + 1}"] = float(state[k])
-            outputs[f"gh_angle_rate_{k + 1}"] = float(state[6 + k])
-            axis = AXES[k]
-            outputs[f"head_position_{axis}"] = float(state[3 + k])
-            outputs[f"head_velocity_{axis}"] = float(state[9 + k])
-            outputs[f"humerus_angular_velocity_{axis}"] = float(relative_omega[k])
-            outputs[f"joint_reaction_force_{axis}"] = float(reaction[k])
+                    else ZERO3)
+        outputs = dict(zip(STATE_OUTPUTS, state.tolist()))
+        outputs.update(zip(OFFSET_OUTPUTS, (state[3:6] - self.seated).tolist()))
+        outputs.update(zip(OMEGA_OUTPUTS, relative_omega.tolist()))
+        outputs.update(zip(REACTION_OUTPUTS, reaction.tolist()))
+        outputs.update(thoracohumeral_elevation=shaft_elevation(humerus),
+                       kinetic_energy=float(kinetic), potential_energy=float(potential),
+                       integrator_substeps=int(plant.stats.accepted))
         return outputs
 
     def internal_state(self):

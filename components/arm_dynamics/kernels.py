@@ -12,8 +12,9 @@ import math
 import numpy as np
 
 from ..common import arm_equations
-from ..common.arm_equations import (COUPLED, DAMPING, LOCKED, STIFFNESS, equations, matrix3,
-                                    skew, vector3)
+from ..common.arm_equations import (COUPLED, DAMPING, HELD_FORCE, HELD_MOMENT, LINEAR_FORCE,
+                                    LINEAR_MOMENT, LOADS_SIZE, LOCKED, POINT, RATE, STIFFNESS,
+                                    cross, equations, matrix3, skew, vector3)
 from ..common.arm_equations import pack_loads  # noqa: F401 - the plant's and tests' entry
 from ..common.jit import njit
 from .integrator import (A, B4, B5, C, MAX_FACTOR, MIN_FACTOR, ROSENBROCK_D, ROSENBROCK_E32,
@@ -33,6 +34,50 @@ def pack(settings) -> np.ndarray:
 def set_scapula(model, motion) -> None:
     """The scapula's motion (`plant.ScapulaMotion`) into the model array."""
     arm_equations.set_scapula(model, motion.start, motion.derivatives)
+
+
+@njit
+def step_loads(rows, state, point_from_inputs):
+    """`fmu.ArmDynamics.loads`, `plant.StepLoads.combine` and `pack_loads` in one: the loads
+    array of a step from the load slots' inputs (`rows`, one per slot: F, M, K, D row-major,
+    r0, v0); a slot all zero is unconnected, one with K or D nonzero is linearised about
+    its r0, v0 (`point_from_inputs`) or the arm's state at the step's start."""
+    packed = np.zeros(LOADS_SIZE)
+    linear = 0
+    for k in range(rows.shape[0]):
+        row = rows[k]
+        if not row[:24].any():
+            continue
+        if not row[6:24].any():                                     # held
+            for a in range(3):
+                packed[HELD_FORCE + a] += row[a]
+                packed[HELD_MOMENT + a] += row[3 + a]
+            continue
+        point = row[24:27] if point_from_inputs[k] else state[3:6]
+        rate = row[27:30] if point_from_inputs[k] else state[9:12]
+        if linear == 0:                        # the first linearised load, as it is
+            packed[LINEAR_FORCE:LINEAR_FORCE + 3] = row[0:3]
+            packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] = row[3:6]
+            packed[STIFFNESS:STIFFNESS + 18] = row[6:24]
+            packed[POINT:POINT + 3], packed[RATE:RATE + 3] = point, rate
+        else:       # moved to the first one's (r0, v0), as a force through the glenoid centre
+            if linear == 1:            # M0 + r0 x F0 of the first, in `combine`'s order
+                first_moment = vector3(packed, LINEAR_MOMENT) + cross(
+                    vector3(packed, POINT), vector3(packed, LINEAR_FORCE))
+                packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] = first_moment
+            reference_point, reference_rate = vector3(packed, POINT), vector3(packed, RATE)
+            force = row[0:3] + matrix3(row, 6) @ (reference_point - point) + \
+                matrix3(row, 15) @ (reference_rate - rate)
+            for a in range(3):
+                packed[LINEAR_FORCE + a] += force[a]
+            packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] += row[3:6] + cross(point, row[0:3])
+            packed[STIFFNESS:STIFFNESS + 18] += row[6:24]
+        linear += 1
+    if linear > 1:
+        packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] -= cross(vector3(packed, POINT),
+                                                          vector3(packed, LINEAR_FORCE))
+    packed[COUPLED] = 1.0 if packed[STIFFNESS:STIFFNESS + 18].any() else 0.0
+    return packed
 
 
 @njit

@@ -264,12 +264,14 @@ class ArmPlant:
             return Rosenbrock23(self.derivative(loads), self.linearization(loads))
         return Rkf45(self.derivative(loads))
 
-    def advance(self, step: float, loads: StepLoads):
-        """Integrate over [time, time + step] with adaptive sub-steps."""
+    def advance(self, step: float, loads):
+        """Integrate over [time, time + step] with adaptive sub-steps; `loads`: StepLoads, or
+        on the compiled path already packed (`kernels.step_loads`)."""
         settings = self.settings
         if self.compiled:
             self.state, self.substep = self.kernels.advance(
-                self.model, self.kernels.pack_loads(loads),
+                self.model, loads if isinstance(loads, np.ndarray)
+                else self.kernels.pack_loads(loads),
                 settings.integrator == "rosenbrock23", self.time, self.state,
                 self.time + step, self.substep, settings.relative_tolerance,
                 settings.absolute_tolerance, settings.max_substep, self.stats)

@@ -13,12 +13,14 @@ A user relaxes them on purpose with `fault_on_leaving_fossa` / `fault_on_overcom
 """
 from __future__ import annotations
 
+import operator
 from dataclasses import fields
 
 from pythonfmu.enums import Fmi2Status
 
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from .contact import ContactParameterError, ContactParameters
+from . import kernels
 from .kernels import CompiledContact
 
 AXES = "xyz"
@@ -37,8 +39,17 @@ def grid_name(row: int, column: int) -> str:
 GRID_NAMES = tuple(grid_name(i, j) for i in range(GRID_SIZE) for j in range(GRID_SIZE))
 GRID_SET = frozenset(GRID_NAMES)
 GRID_INPUTS = POSITION + VELOCITY + ANGULAR_VELOCITY
+GRID_INPUT_VALUES = operator.itemgetter(*GRID_INPUTS)
 STIFFNESS = tuple(f"contact_stiffness_{a}{b}" for a in AXES for b in AXES)
 DAMPING = tuple(f"contact_damping_{a}{b}" for a in AXES for b in AXES)
+HEAD_POSITION, HEAD_VELOCITY, OMEGA = (operator.itemgetter(*names) for names in (
+    POSITION, VELOCITY, ANGULAR_VELOCITY))
+LINEARIZATION_POSITION = tuple(f"linearization_head_position_{a}" for a in AXES)
+LINEARIZATION_VELOCITY = tuple(f"linearization_head_velocity_{a}" for a in AXES)
+# the Real outputs in the kernels' packed order (kernels.FORCE ... CENTRE_OF_PRESSURE)
+PACKED_OUTPUTS = (*(f"contact_force_{a}" for a in AXES), *(f"contact_moment_{a}" for a in AXES),
+                  *STIFFNESS, *DAMPING, "contact_area", "peak_pressure", "peak_strain",
+                  *(f"center_of_pressure_{a}" for a in AXES))
 
 
 def parameter(name, unit, description, minimum=None, maximum=None):
@@ -141,23 +152,15 @@ class CartilageContact(ComponentSlave):
         self.warned_overcompressed = False
 
     def compute_outputs(self, inputs):
-        position = [inputs[n] for n in POSITION]
-        velocity = [inputs[n] for n in VELOCITY]
-        omega = [inputs[n] for n in ANGULAR_VELOCITY]
-        state = self.compiled(position, velocity, omega)
-        outputs = {
-            "contact_area": state.contact_area, "peak_pressure": state.peak_pressure,
-            "peak_strain": state.peak_strain, "contact_point_count": state.contact_point_count,
-            "overcompressed": state.overcompressed, "outside_fossa": state.outside_fossa,
-        }
-        for k, axis in enumerate(AXES):
-            outputs[f"linearization_head_position_{axis}"] = float(position[k])
-            outputs[f"linearization_head_velocity_{axis}"] = float(velocity[k])
-            outputs[f"contact_force_{axis}"] = float(state.force[k])
-            outputs[f"contact_moment_{axis}"] = float(state.moment[k])
-            outputs[f"center_of_pressure_{axis}"] = float(state.center_of_pressure[k])
-        outputs.update(zip(STIFFNESS, state.stiffness.ravel().tolist()))
-        outputs.update(zip(DAMPING, state.damping.ravel().tolist()))
+        position, velocity = HEAD_POSITION(inputs), HEAD_VELOCITY(inputs)
+        out = self.compiled.packed_outputs(position, velocity,
+                                           OMEGA(inputs)).tolist()       # kernels' layout
+        outputs = dict(zip(PACKED_OUTPUTS, out))
+        outputs.update(zip(LINEARIZATION_POSITION, map(float, position)))
+        outputs.update(zip(LINEARIZATION_VELOCITY, map(float, velocity)))
+        outputs.update(contact_point_count=int(out[kernels.POINT_COUNT]),
+                       overcompressed=bool(out[kernels.OVERCOMPRESSED]),
+                       outside_fossa=bool(out[kernels.OUTSIDE]))
         return outputs
 
     def check_faults(self, time):
@@ -186,7 +189,7 @@ class CartilageContact(ComponentSlave):
 
     def _update_grid(self):
         """The pressure grid outputs for the current inputs, if not computed for them yet."""
-        inputs = tuple(self.values[name] for name in GRID_INPUTS)
+        inputs = GRID_INPUT_VALUES(self.values)
         if inputs != self.grid_inputs:
             grid = self.compiled.grid(inputs[0:3], inputs[3:6], inputs[6:9])
             self.values.update(zip(GRID_NAMES, grid.ravel().tolist()))
