@@ -383,9 +383,9 @@ def console_main(extensions=(), **texts):
         sys.stderr.flush()
     except BrokenPipeError:
         pass
-    instance = sys.modules.get("orchestrator.instance")
-    if instance is not None:             # os._exit runs no atexit handler
-        instance.remove_extractions()
+    extractions = sys.modules.get("orchestrator.extractions")
+    if extractions is not None:          # os._exit runs no atexit handler
+        extractions.remove_extractions()
     os._exit(code)
 
 

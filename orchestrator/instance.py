@@ -8,31 +8,26 @@ Log messages: fmpy's logger proxy (which formats the variadic message) keeps one
 process-wide Python logger, so every instance hands the same function to its FMU, and
 each message is routed by the fmi2ComponentEnvironment the instance gave its FMU.
 
-Extraction: each FMU file is extracted once per process into a temporary folder that
-every instance of it shares, removed when the process ends (`remove_extractions`, run at
-exit, by multiprocessing workers and by `hht` itself). An FMU's folder must outlive its
-instances: pythonfmu FMUs import their Python packages into the host's interpreter once,
-and a later instance imports further modules from the same folder.
+Extraction: every instance of an FMU file loads it from the one folder it is unpacked in
+(`extractions.py`: once per FMU content, in a cache that outlives the process).
 """
 from __future__ import annotations
 
-import atexit
 import itertools
 import operator
 import os
-import shutil
-import tempfile
 import weakref
-from multiprocessing import util as multiprocessing_util
 from ctypes import POINTER, byref, c_int, c_size_t, c_void_p
 
-from fmpy import calloc, extract, free, read_model_description
+from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
                        fmi2Integer, fmi2LastSuccessfulTime, fmi2Real, fmi2Terminated, fmi2True,
                        fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
+
+from .extractions import extraction_folder
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 C_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer,
@@ -49,35 +44,6 @@ SIGNATURES = {
 
 _environments = itertools.count(1)
 _routes: "weakref.WeakValueDictionary[int, FmuInstance]" = weakref.WeakValueDictionary()
-
-
-_extractions: dict[tuple, str] = {}      # (path, size, mtime) -> its extraction folder
-
-
-def extraction_folder(path: str) -> str:
-    """The folder this process extracted the FMU at `path` to (extracting it first)."""
-    status = os.stat(path)
-    key = (os.path.abspath(path), status.st_size, status.st_mtime_ns)
-    folder = _extractions.get(key)
-    if folder is None or not os.path.isdir(folder):
-        folder = tempfile.mkdtemp(prefix="hht_fmu_")
-        try:
-            extract(path, unzipdir=folder)
-        except BaseException:
-            shutil.rmtree(folder, ignore_errors=True)
-            raise
-        _extractions[key] = folder
-    return folder
-
-
-def remove_extractions():
-    """Remove every extraction folder of this process (at its end)."""
-    while _extractions:
-        shutil.rmtree(_extractions.popitem()[1], ignore_errors=True)
-
-
-atexit.register(remove_extractions)
-multiprocessing_util.Finalize(None, remove_extractions, exitpriority=10)
 
 
 @fmi2CallbackLoggerTYPE

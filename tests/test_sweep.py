@@ -107,31 +107,42 @@ def test_value_at_a_channel_value_metric(tmp_path, built_fmus):
 WORKER = """
 import json, sys, tempfile
 from pathlib import Path
-from orchestrator import instance
+from orchestrator import extractions
 from orchestrator.sweep import load_sweep, point_hash, run_point
 sweep = load_sweep(sys.argv[1])
 seen = []
 for point in sweep.points[:3]:
     row = run_point((sweep, point, point_hash(sweep, point)))
     assert row["status"] == "finished", row
-    seen.append([sorted(instance._extractions.values()),
+    seen.append([sorted(extractions._extractions.values()),
                  sorted(p.name for p in Path(tempfile.gettempdir()).iterdir())])
 print(json.dumps(seen))
 """
 
 
-def test_a_worker_extracts_each_fmu_once_and_leaves_no_folder(tmp_path, fmus):
-    """Points in one worker process: each FMU extracted once, then a fresh instance from
-    that folder per point (no re-extraction); nothing left in the temporary folder after
-    the process ends (its own TMPDIR here)."""
+@pytest.mark.parametrize("cache_writable", [True, False])
+def test_a_worker_extracts_each_fmu_once_and_leaves_no_folder(tmp_path, fmus, cache_writable):
+    """Points in one worker process: each FMU unpacked once (into the FMU cache, or when
+    that cannot be written into temporary folders of the worker's own), then a fresh
+    instance from that folder per point (no re-extraction); nothing left in the temporary
+    folder after the process ends (its own TMPDIR here)."""
     path = sweep_file(tmp_path, fmus, tmp_path / "worker")
-    temporary = tmp_path / "tmp"
+    temporary, cache = tmp_path / "tmp", tmp_path / "cache"
     temporary.mkdir()
+    if not cache_writable:
+        cache.write_text("a file where the cache folder would be")
     completed = subprocess.run([sys.executable, "-c", WORKER, str(path)], capture_output=True,
-                               text=True, env={**os.environ, "TMPDIR": str(temporary)})
+                               text=True, env={**os.environ, "TMPDIR": str(temporary),
+                                               "HHT_FMU_CACHE_DIR": str(cache)})
     assert completed.returncode == 0, completed.stderr[-2000:]
     seen = json.loads(completed.stdout.splitlines()[-1])
     extractions = [folders for folders, _ in seen]
     assert len(extractions[0]) == 2 and extractions == [extractions[0]] * 3   # m1, m2 FMUs
-    assert all(listing == sorted(Path(f).name for f in extractions[0]) for _, listing in seen)
+    if cache_writable:
+        assert all(Path(f).parent == cache for f in extractions[0])
+        assert all(listing == [] for _, listing in seen)
+        assert sorted(p.name for p in cache.iterdir()) == sorted(
+            Path(f).name for f in extractions[0])
+    else:
+        assert all(listing == sorted(Path(f).name for f in extractions[0]) for _, listing in seen)
     assert list(temporary.iterdir()) == []

@@ -207,6 +207,7 @@ class ComponentSlave(Fmi2Slave):
             self.register_variable(self._fmi_variable(variable))
         self.real_names = {vr: var.name for vr, var in self.vars.items() if isinstance(var, Real)}
         self.real_pickers: dict[tuple, Any] = {}        # value references -> `_real_picker`
+        self.real_input_lists: dict[tuple, tuple] = {}  # value references -> their input names
 
     # ----- hooks for subclasses --------------------------------------------------------
     def configure(self, parameters: dict) -> None:
@@ -268,12 +269,40 @@ class ComponentSlave(Fmi2Slave):
         return operator.itemgetter(*names) if names else lambda values: ()
 
     def set_real(self, vrs, values):
-        names = self.real_names
+        """fmi2SetReal as `write` does it per variable; a host sets the same lists of
+        inputs again and again, so in step mode those are set without the checks a
+        parameter needs (each list's names are looked up once)."""
+        key = tuple(vrs)
+        inputs = self.real_input_lists.get(key)
+        if inputs is None:
+            inputs = self.real_input_lists[key] = self._real_input_list(key)
+        if not inputs or self.initializing or not self.stepped:
+            names = self.real_names
+            try:
+                for vr, value in zip(vrs, values):
+                    self.write(names[vr], value)
+            except KeyError as error:
+                raise not_real(error) from None
+            return
+        current, unchecked, feedthrough = self.values, self.unchecked_inputs, \
+            self.feedthrough_inputs
+        for name, value in zip(inputs, values):
+            if current[name] != value:
+                current[name] = value
+                unchecked[name] = None
+                if name in feedthrough:
+                    self.outputs_stale = True
+
+    def _real_input_list(self, vrs: tuple):
+        """The names of the Reals `vrs` if every one is an input, else () (not_real if one
+        is not a Real)."""
         try:
-            for vr, value in zip(vrs, values):
-                self.write(names[vr], value)
+            names = tuple(self.real_names[vr] for vr in vrs)
         except KeyError as error:
             raise not_real(error) from None
+        if len(self.real_input_lists) >= MAX_PICKERS:
+            self.real_input_lists.clear()
+        return names if self.input_set.issuperset(names) else ()
 
     def state_changed(self):
         """The physics' state was set in process (not by a step): recompute the outputs
