@@ -7,6 +7,11 @@ import numpy as np
 
 SCAPULA_SUFFIXES = ("", "_rate", "_acceleration", "_jerk", "_snap", "_crackle", "_pop")  # 0-6
 SCAPULA_AT_REST = (0.0,) * len(SCAPULA_SUFFIXES)
+# the FMU's outputs in the order of its variables (q_rd, q'_rd, q''_rd, HT, beta^(0..6))
+OUTPUT_NAMES = (*(f"desired_gh_angle{kind}_{k}" for kind in ("", "_rate", "_acceleration")
+                  for k in (1, 2, 3)),
+                "desired_thoracohumeral_elevation",
+                *(f"scapula_upward_rotation{suffix}" for suffix in SCAPULA_SUFFIXES))
 
 
 @dataclass(frozen=True)
