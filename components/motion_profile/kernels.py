@@ -4,13 +4,13 @@ of `common.motion.DesiredMotion` over `gh_angles_for_elevation`), HT, and beta w
 derivatives 1..6 (`derivatives`: the quintic, the rhythm, Faa di Bruno).
 
 `paper.PaperMotion` stays the readable definition and the tests' oracle. The kernel repeats
-its arithmetic operation for operation, so that the outputs are the reference's bits where
-the reference runs (tests/test_compiled_motion.py checks <= 1e-12 of each output's scale
-and counts the bits that differ):
+its arithmetic operation for operation, so that its outputs are the reference's bits
+(tests/test_compiled_motion.py): the stencil (h = 1e-3 rad) multiplies a rounding of the
+angles by ~1/h^2 in q''_rd, so that agreeing "to rounding" would be ~4e-9 there, not 1e-12.
 * numpy's 3 x 3 products go to OpenBLAS, whose x86-64 kernels sum the three products by
   fused multiply-adds in a fixed order; `blas_dot` and `gemv_dot` repeat those orders with
-  `fused_multiply_add` (LLVM's llvm.fma). Another BLAS kernel rounds otherwise: the
-  outputs then agree to rounding, not to the bit;
+  `fused_multiply_add` (LLVM's llvm.fma). Where numpy's BLAS sums otherwise, the outputs
+  differ by that rounding;
 * x ** n is libm's pow with n read from the model array: LLVM turns pow(x, 2.0) with a
   constant 2.0 into x * x, which differs from glibc's pow in ~1e-3 of the cases;
 * math.remainder (not in numba) is CPython's own algorithm (`remainder`).
