@@ -25,7 +25,8 @@ class Layout:
         self.types = list(types)
         self.has_strings = "String" in self.types
         if not self.has_strings:
-            self.struct = struct.Struct("<4s" + fixed_format(self.types))
+            self.data_format = fixed_format(self.types)     # after the header
+            self.struct = struct.Struct("<4s" + self.data_format)
 
     def encode(self, values) -> bytes:
         if not self.has_strings:

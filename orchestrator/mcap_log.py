@@ -31,13 +31,13 @@ from pathlib import Path
 
 from mcap.stream_reader import StreamReader
 from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
-from mcap.writer import CompressionType, Writer
 
 from foxglove import messages as fox
 
-from .cdr import ROS2_TYPES, Layout
+from .cdr import HEADER, ROS2_TYPES, Layout
 from .outputs import LIBRARY, MCAP_MAGIC
 from .master import NS, Observer
+from .mcap_writer import Writer
 
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
 STEP_UNITS = ("s", "s", "1", "1", "s")
@@ -140,7 +140,6 @@ class McapLogger(Observer):
         self.scene = scene
         self.steps_seen = 0
         self.last_ns = 0               # log time of the latest accepted step
-        self.counts = {}
         self.writer = None             # until start(); None again if the file broke
         self.skipped = None            # the latest accepted step, if decimated away
         self.stream = None
@@ -148,10 +147,10 @@ class McapLogger(Observer):
     def start(self, master):
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream = FlushingFile(self.path)
-        self.writer = Writer(self.stream, chunk_size=256 * 1024,
-                             compression=CompressionType.ZSTD)
+        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd")
         self.writer.start(profile=PROFILE, library=LIBRARY)
-        self.channels, self.packers = {}, {}
+        self.channels, self.adders = {}, {}   # topic -> channel id, add(time_ns, values)
+        self.value_adders = {}         # (instance, "inputs" or "outputs") -> its adder
         self.logged = master.logged
         for spec in self.scenario.components:
             variables = {v.name: v for v in spec.description.modelVariables}
@@ -170,7 +169,8 @@ class McapLogger(Observer):
                     topic, "cdr", schema, metadata={"variables": json.dumps(names),
                                                     "units": json.dumps(units),
                                                     "types": json.dumps(types)})
-                self.packers[topic] = Layout(types)
+                self.add_layout(topic, Layout(types))
+                self.value_adders[spec.name, kind] = self.adders[topic]
         step_schema = self.writer.register_schema(
             "hht_cosim/msg/MasterStep", "ros2msg",
             ros2_schema("master step", STEP_FIELDS, STEP_UNITS, STEP_FIELDS))
@@ -178,7 +178,7 @@ class McapLogger(Observer):
             self.channels[topic] = self.writer.register_channel(
                 topic, "cdr", step_schema, metadata={"variables": json.dumps(STEP_FIELDS),
                                                      "units": json.dumps(STEP_UNITS)})
-            self.packers[topic] = Layout(["Real"] * len(STEP_FIELDS))
+            self.add_layout(topic, Layout(["Real"] * len(STEP_FIELDS)))
         self.register_foxglove("/log", fox.Log)
         schema_id = self.writer.register_schema("hht.Event", "jsonschema",
                                                 json.dumps(EVENT_SCHEMA).encode())
@@ -194,6 +194,18 @@ class McapLogger(Observer):
             + ", ".join(spec.name for spec in self.scenario.components)
             + f"), {experiment['algorithm']} steps from {experiment['start_time']:g} to "
             f"{experiment['stop_time']:g} s"))
+
+    def add_layout(self, topic, layout):
+        """A typed channel's `adders` entry for its CDR layout: the writer's fast path
+        for a fixed-size layout (`mcap_writer.FixedMessages`, the layout's struct format),
+        else the layout's encoder."""
+        if layout.has_strings:
+            channel, add_message = self.channels[topic], self.writer.add_message
+            self.adders[topic] = lambda time_ns, values: add_message(
+                channel, time_ns, layout.encode(values), time_ns)
+        else:
+            self.adders[topic] = self.writer.fixed_messages(
+                self.channels[topic], layout.data_format, HEADER).add
 
     def register_foxglove(self, topic, message):
         """A protobuf channel of a foxglove-sdk message class, with the SDK's schema."""
@@ -230,8 +242,11 @@ class McapLogger(Observer):
         return self.logged[instance]["outputs"]
 
     def write(self, topic, time_ns, values):
-        data = self.packers[topic].encode(values)
-        self.add_message(topic, time_ns, data)
+        try:
+            self.adders[topic](time_ns, values)
+        except OSError:
+            self.abandon()
+            raise
 
     def write_json(self, topic, time_ns, payload):
         self.add_message(topic, time_ns, json.dumps(payload).encode())
@@ -242,7 +257,6 @@ class McapLogger(Observer):
         except OSError:
             self.abandon()
             raise
-        self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def abandon(self):
         """The file cannot be written (disk full, removed): stop writing, keep what the
@@ -255,11 +269,16 @@ class McapLogger(Observer):
                 pass
 
     def write_values(self, time_ns, values):
-        for instance, kinds in values.items():
-            for kind, items in kinds.items():
-                topic = f"/{instance}/{kind}"
-                if topic in self.channels:
-                    self.write(topic, time_ns, items)
+        adders = self.value_adders
+        try:
+            for instance, kinds in values.items():
+                for kind, items in kinds.items():
+                    add = adders.get((instance, kind))
+                    if add is not None:
+                        add(time_ns, items)
+        except OSError:
+            self.abandon()
+            raise
 
     def step_row(self, record):
         return (record.time_ns / NS, record.step_ns / NS, record.error,

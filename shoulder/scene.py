@@ -32,37 +32,43 @@ IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 
 def quaternion(rotation) -> tuple:
-    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method)."""
-    m = np.asarray(rotation)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method), in Python
+    floats (the arithmetic numpy's scalars would do, without their overhead)."""
+    m = rotation.tolist() if isinstance(rotation, np.ndarray) else rotation
+    trace = m[0][0] + m[1][1] + m[2][2]
     if trace > 0:
         s = 2.0 * math.sqrt(1.0 + trace)
-        q = ((m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4)
-    else:
-        i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
-        q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
-        q[i], q[j], q[k] = s / 4, (m[j, i] + m[i, j]) / s, (m[k, i] + m[i, k]) / s
-    return tuple(map(float, q))
+        return ((m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s,
+                s / 4)
+    i = int(np.argmax([m[0][0], m[1][1], m[2][2]]))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2.0 * math.sqrt(1.0 + m[i][i] - m[j][j] - m[k][k])
+    q = [0.0, 0.0, 0.0, (m[k][j] - m[j][k]) / s]
+    q[i], q[j], q[k] = s / 4, (m[j][i] + m[i][j]) / s, (m[k][i] + m[i][k]) / s
+    return tuple(q)
 
 
-def cross(a, b) -> np.ndarray:
+def cross(a, b) -> tuple:
     """a x b of two 3-vectors, as numpy.cross computes it (the same products and
     differences) without its general-shape overhead."""
-    a0, a1, a2 = map(float, a)
-    b0, b1, b2 = map(float, b)
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+
+def unit(v) -> list:
+    """v / |v| as numpy.linalg.norm scales it (|v| = sqrt(v . v))."""
+    v = np.asarray(v, float)
+    return (v / math.sqrt(v.dot(v))).tolist()
 
 
 def along_x(direction) -> tuple:
     """Quaternion turning +x onto `direction`."""
-    d = np.asarray(direction, float)
-    d = d / np.linalg.norm(d)
-    helper = np.array([0.0, 0.0, 1.0]) if abs(d[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    y = cross(helper, d)
-    y /= np.linalg.norm(y)
-    return quaternion(np.column_stack([d, y, cross(d, y)]))
+    d = unit(direction)
+    helper = (0.0, 0.0, 1.0) if abs(d[2]) < 0.9 else (0.0, 1.0, 0.0)
+    y = unit(cross(helper, d))
+    z = cross(d, y)
+    return quaternion([[d[0], y[0], z[0]], [d[1], y[1], z[1]], [d[2], y[2], z[2]]])
 
 
 def vector(v) -> fox.Vector3:
@@ -96,6 +102,19 @@ def stamp(time_ns) -> fox.Timestamp:
 AT_ORIGIN = pose([0, 0, 0])
 GLENOID_COLOR, HEAD_COLOR = color(0.3, 0.5, 0.9, 0.25), color(0.9, 0.8, 0.6, 0.6)
 FORCE_COLOR, MUSCLE_COLOR = color(0.9, 0.1, 0.1, 1.0), color(0.8, 0.2, 0.2, 0.8)
+NO_LIFETIME = fox.Duration(0, 0)
+
+
+def output_reader(logger, instance, names):
+    """A function of a step's values: the outputs `names` of `instance` (0.0 for a name
+    it does not have), positions looked up once."""
+    outputs = logger.output_names(instance)
+    positions = [outputs.index(name) if name in outputs else None for name in names]
+
+    def read(values) -> list:
+        row = values[instance]["outputs"]
+        return [0.0 if k is None else row[k] for k in positions]
+    return read
 
 
 class ShoulderScene:
@@ -108,12 +127,19 @@ class ShoulderScene:
         # the scapula's rotation: an output of the motion instance (else of the arm)
         self.motion = roles.get(MOTION, self.arm)
         params = scenario.component(self.arm).parameter_values()
-        self.geometry = shoulder_geometry(params["glenoid_radius"], params["humeral_head_radius"])
+        self.geometry = geometry = shoulder_geometry(params["glenoid_radius"],
+                                                     params["humeral_head_radius"])
+        self.joint_origin = geometry.joint_origin_in_scapula
         self.interval = int(scenario.logging["scene_interval"] * NS)
         self.next_ns = 0
         self.muscle_set = (int(scenario.component(self.controller).parameter_values().get(
             "muscle_set", 0)) if self.controller is not None else 0)
         self.muscles = None           # compiled muscle paths, built on the first frame
+        self.readers = None           # the outputs a frame reads, found on the first frame
+        r_g, r_h = geometry.glenoid_radius, geometry.humeral_head_radius
+        self.glenoid = fox.SpherePrimitive(pose=AT_ORIGIN, size=vector([2 * r_g] * 3),
+                                           color=GLENOID_COLOR)
+        self.head_size = vector([2 * r_h] * 3)
 
     @classmethod
     def for_scenario(cls, scenario):
@@ -129,47 +155,54 @@ class ShoulderScene:
         for topic, message in SCENE_SCHEMAS.items():
             logger.register_foxglove(topic, message)
 
+    def output_readers(self, logger) -> dict:
+        readers = {
+            "beta": output_reader(logger, self.motion, ["scapula_upward_rotation"]),
+            "head": output_reader(logger, self.arm, [f"head_position_{a}" for a in "xyz"]),
+            "angles": output_reader(logger, self.arm, [f"gh_angle_{k}" for k in (1, 2, 3)])}
+        if self.contact is not None:
+            readers["force"] = output_reader(logger, self.contact,
+                                             [f"contact_force_{a}" for a in "xyz"])
+        return readers
+
     def write(self, logger, time_ns, values):
         if time_ns < self.next_ns:
             return
         self.next_ns = time_ns + self.interval
-
-        def output(instance, name):
-            outputs = logger.output_names(instance)
-            return values[instance]["outputs"][outputs.index(name)] if name in outputs else 0.0
-
-        arm = self.arm
-        beta = output(self.motion, "scapula_upward_rotation")
+        if self.readers is None:
+            self.readers = self.output_readers(logger)
+        readers = self.readers
+        (beta,) = readers["beta"](values)
+        head = np.array(readers["head"](values))
+        angles = readers["angles"](values)
         geometry = self.geometry
+        axes = geometry.joint_axes_in_scapula
         scapula = geometry.scapula_orientation(beta)
-        joint_rotation = scapula @ geometry.joint_axes_in_scapula
-        joint_origin = geometry.scapula_point_in_thorax(geometry.joint_origin_in_scapula, beta)
-        head = np.array([output(arm, f"head_position_{a}") for a in "xyz"])
-        angles = [output(arm, f"gh_angle_{k}") for k in (1, 2, 3)]
-        humerus_in_joint = geometry.joint_axes_in_scapula.T @ humerus_orientation(geometry, angles)[0]
+        # geometry.scapula_point_in_thorax(joint origin, beta) with this scapula orientation
+        joint_origin = geometry.pivot_in_thorax + scapula @ (self.joint_origin
+                                                             - geometry.pivot_in_scapula)
+        humerus_in_joint = axes.T @ humerus_orientation(geometry, angles)[0]
+        now = stamp(time_ns)
         for parent, child, translation, turn in (
-                ("thorax", "joint", joint_origin, joint_rotation),
+                ("thorax", "joint", joint_origin, scapula @ axes),
                 ("joint", "humerus", head, humerus_in_joint)):
             logger.write_foxglove("/tf", time_ns, fox.FrameTransform(
-                timestamp=stamp(time_ns), parent_frame_id=parent, child_frame_id=child,
+                timestamp=now, parent_frame_id=parent, child_frame_id=child,
                 translation=vector(translation), rotation=rotation(quaternion(turn))))
-        r_g, r_h = geometry.glenoid_radius, geometry.humeral_head_radius
-        spheres = [fox.SpherePrimitive(pose=AT_ORIGIN, size=vector([2 * r_g] * 3),
-                                       color=GLENOID_COLOR),
-                   fox.SpherePrimitive(pose=pose(head), size=vector([2 * r_h] * 3),
-                                       color=HEAD_COLOR)]
+        spheres = [self.glenoid, fox.SpherePrimitive(pose=pose(head), size=self.head_size,
+                                                     color=HEAD_COLOR)]
         arrows = []
         if self.contact is not None:
-            force = np.array([output(self.contact, f"contact_force_{a}") for a in "xyz"])
-            magnitude = float(np.linalg.norm(force))
+            force = readers["force"](values)
+            magnitude = math.sqrt(np.dot(force, force))     # numpy.linalg.norm's sum
             if magnitude > 0.0:
                 arrows.append(fox.ArrowPrimitive(
                     pose=pose(head, along_x(force)), shaft_length=FORCE_SCALE * magnitude,
                     shaft_diameter=0.002, head_length=0.006, head_diameter=0.005,
                     color=FORCE_COLOR))
         lines = self.muscle_lines(beta, angles, head) if self.controller is not None else []
-        entity = fox.SceneEntity(timestamp=stamp(time_ns), frame_id="joint", id="shoulder",
-                                 lifetime=fox.Duration(0, 0), frame_locked=False,
+        entity = fox.SceneEntity(timestamp=now, frame_id="joint", id="shoulder",
+                                 lifetime=NO_LIFETIME, frame_locked=False,
                                  spheres=spheres, arrows=arrows, lines=lines)
         logger.write_foxglove("/scene", time_ns, fox.SceneUpdate(entities=[entity]))
 
@@ -182,21 +215,25 @@ class ShoulderScene:
                 from components.muscle_controller.muscles import muscle_properties
                 self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
             self.muscles.evaluate(beta, np.asarray(angles), head)
-            paths = [self.muscles.paths[line, :size]
-                     for line, size in enumerate(self.muscles.path_sizes)]
+            points = self.muscles.paths            # (line, point, xyz), padded
+            sizes = self.muscles.path_sizes.tolist()
+            starts = range(0, points.shape[0] * points.shape[1], points.shape[1])
+            points = points.reshape(-1, 3)
         else:                         # an imported set (numpy paths)
             from components.muscle_controller.muscles import muscle_geometry
             paths = [[p for _, p in path.points] for path in muscle_geometry(
                 geometry, beta, np.asarray(angles), head, muscle_set=self.muscle_set).paths]
-        to_joint = geometry.joint_axes_in_scapula.T
-        origin = geometry.joint_origin_in_scapula
-        # one product per line: each column equals to_joint @ (p - origin) to the last bit
+            sizes = [len(path) for path in paths]
+            starts = np.cumsum([0] + sizes[:-1]).tolist()
+            points = np.array([p for path in paths for p in path], float)
+        # every point p to J, (p - origin) R_SJ, in one product: each row equals
+        # R_SJ^T @ (p - origin) to the last bit (tests/test_foxglove.py)
+        in_joint = ((points - self.joint_origin) @ geometry.joint_axes_in_scapula).tolist()
         return [fox.LinePrimitive(
             type=fox.LinePrimitiveLineType.LineStrip, pose=AT_ORIGIN, thickness=0.002,
             scale_invariant=False, color=MUSCLE_COLOR,
-            points=[fox.Point3(x=x, y=y, z=z) for x, y, z in
-                    (to_joint @ (np.asarray(path, float) - origin).T).T.tolist()])
-            for path in paths]
+            points=[fox.Point3(x=x, y=y, z=z) for x, y, z in in_joint[start:start + size]])
+            for start, size in zip(starts, sizes)]
 
 
 LAYOUT_PATH = "docs/foxglove_layout.json"
