@@ -196,16 +196,16 @@ class McapLogger(Observer):
             f"{experiment['stop_time']:g} s"))
 
     def add_layout(self, topic, layout):
-        """A typed channel's `adders` entry for its CDR layout: the writer's fast path
-        for a fixed-size layout (`mcap_writer.FixedMessages`, the layout's struct format),
-        else the layout's encoder."""
+        """A typed channel's `adders` entry for its CDR layout: the writer's fast path for
+        a fixed-size layout (`Writer.fixed_messages` with the layout's struct format), else
+        the layout's encoder."""
         if layout.has_strings:
             channel, add_message = self.channels[topic], self.writer.add_message
             self.adders[topic] = lambda time_ns, values: add_message(
                 channel, time_ns, layout.encode(values), time_ns)
         else:
             self.adders[topic] = self.writer.fixed_messages(
-                self.channels[topic], layout.data_format, HEADER).add
+                self.channels[topic], layout.data_format, HEADER)
 
     def register_foxglove(self, topic, message):
         """A protobuf channel of a foxglove-sdk message class, with the SDK's schema."""

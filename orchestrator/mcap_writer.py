@@ -6,8 +6,8 @@ summary offsets, summary CRC, no data-section CRC), so that the same calls give 
 file (tests/test_mcap_writer.py compares them byte for byte); `mcap` stays the reader.
 
 Data section: Header; Schema and Channel records go into the open chunk; a Message is
-packed straight into the chunk's buffer (`FixedMessages`: one precompiled `struct` for the
-record and its fixed-size CDR data); a chunk is closed when its uncompressed records
+packed straight into the chunk's buffer (`Writer.fixed_messages`: one precompiled `struct`
+for the record and its fixed-size CDR data); a chunk is closed when its uncompressed records
 exceed `chunk_size`: Chunk (zstd, `zstandard.compress` as mcap calls it, CRC32 of the
 uncompressed records) and one MessageIndex per channel in it, handed to the stream in one
 write; Attachment and Metadata records go between chunks. Finish: the last chunk,
@@ -56,31 +56,6 @@ def record(opcode: int, body: bytes) -> bytes:
     return OPENING.pack(opcode, len(body)) + body
 
 
-class FixedMessages:
-    """The messages of one channel whose data is a fixed-size `struct` (the CDR of an
-    FMI-variable message without strings): `add` packs the Message record (publish time =
-    log time, sequence 0) and the data in one call into the open chunk."""
-
-    __slots__ = ("writer", "channel_id", "struct", "length", "prefix")
-
-    def __init__(self, writer, channel_id: int, data_format: str, prefix: bytes):
-        """`data_format`: the struct format (little-endian, no byte-order character) of
-        the data after its constant `prefix` (the CDR encapsulation header)."""
-        self.writer, self.channel_id = writer, channel_id
-        self.struct = struct.Struct(f"{MESSAGE_HEAD}{len(prefix)}s{data_format}")
-        self.length = self.struct.size - OPENING.size
-        self.prefix = prefix
-
-    def add(self, log_time: int, values) -> None:
-        writer = self.writer
-        chunk = writer.chunk
-        writer.entries.append((self.channel_id, log_time, len(chunk)))
-        chunk += self.struct.pack(MESSAGE, self.length, self.channel_id, 0, log_time,
-                                  log_time, self.prefix, *values)
-        if len(chunk) > writer.chunk_size:
-            writer.close_chunk()
-
-
 class Writer:
     """Writes an MCAP file to `stream` (needs write and tell); `compression` "zstd" or ""."""
 
@@ -90,8 +65,9 @@ class Writer:
         self.stream = stream
         self.chunk_size = chunk_size
         self.compression = compression
-        self.chunk = bytearray()      # the open chunk's records, uncompressed
-        self.entries = []             # (channel id, log time, offset) of its messages
+        # the open chunk's records, uncompressed, and (channel id, log time, offset) of its
+        # messages: emptied, never replaced (`fixed_messages` holds them)
+        self.chunk, self.entries = bytearray(), []
         self.schemas, self.channels = [], []            # their records, for the summary
         self.chunk_indexes, self.attachment_indexes, self.metadata_indexes = [], [], []
         self.message_counts = {}      # channel id -> messages, in order of first message
@@ -121,8 +97,22 @@ class Writer:
         return channel_id
 
     def fixed_messages(self, channel_id: int, data_format: str, prefix: bytes = b""):
-        """The fast path of a channel with fixed-size data (`FixedMessages`)."""
-        return FixedMessages(self, channel_id, data_format, prefix)
+        """The fast path of a channel whose data is a fixed-size `struct` (the CDR of an
+        FMI-variable message without strings): add(log_time, values) packs the Message
+        record (publish time = log time, sequence 0) and its data, the constant `prefix`
+        (the CDR encapsulation header) then `values` by `data_format` (little-endian, no
+        byte-order character), in one call into the open chunk."""
+        packer = struct.Struct(f"{MESSAGE_HEAD}{len(prefix)}s{data_format}")
+        pack, length = packer.pack, packer.size - OPENING.size
+        chunk, note, limit = self.chunk, self.entries.append, self.chunk_size
+
+        def add(log_time: int, values) -> None:
+            note((channel_id, log_time, len(chunk)))
+            chunk.extend(pack(MESSAGE, length, channel_id, 0, log_time, log_time, prefix,
+                              *values))
+            if len(chunk) > limit:
+                self.close_chunk()
+        return add
 
     def add_message(self, channel_id: int, log_time: int, data: bytes, publish_time: int,
                     sequence: int = 0) -> None:
@@ -194,8 +184,8 @@ class Writer:
         self.end_time = max(end, self.end_time)
         self.message_count += len(entries)
         self.chunk_count += 1
-        self.chunk = bytearray()
-        self.entries = []
+        self.chunk.clear()
+        entries.clear()
 
     # ----- summary ---------------------------------------------------------------------------
     def statistics(self) -> bytes:

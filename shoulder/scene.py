@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 from foxglove import messages as fox
@@ -24,6 +25,7 @@ from components.common.shoulder import shoulder_geometry
 from orchestrator.errors import ScenarioError
 from orchestrator.master import NS
 
+from . import scene_wire as wire
 from .roles import ARM, CONTACT, CONTROLLER, MOTION, require
 
 FORCE_SCALE = 1e-4            # m of arrow per N
@@ -71,38 +73,15 @@ def along_x(direction) -> tuple:
     return quaternion([[d[0], y[0], z[0]], [d[1], y[1], z[1]], [d[2], y[2], z[2]]])
 
 
-def vector(v) -> fox.Vector3:
-    x, y, z = map(float, v)
-    return fox.Vector3(x=x, y=y, z=z)
-
-
-def point(v) -> fox.Point3:
-    x, y, z = map(float, v)
-    return fox.Point3(x=x, y=y, z=z)
-
-
-def rotation(q) -> fox.Quaternion:
-    x, y, z, w = q
-    return fox.Quaternion(x=x, y=y, z=z, w=w)
-
-
-def pose(position, orientation=IDENTITY) -> fox.Pose:
-    return fox.Pose(position=vector(position), orientation=rotation(orientation))
-
-
-def color(r, g, b, a) -> fox.Color:
-    return fox.Color(r=r, g=g, b=b, a=a)
-
-
-def stamp(time_ns) -> fox.Timestamp:
-    return fox.Timestamp(time_ns // NS, time_ns % NS)
-
-
-# the same in every frame (the SDK copies them into each message)
-AT_ORIGIN = pose([0, 0, 0])
-GLENOID_COLOR, HEAD_COLOR = color(0.3, 0.5, 0.9, 0.25), color(0.9, 0.8, 0.6, 0.6)
-FORCE_COLOR, MUSCLE_COLOR = color(0.9, 0.1, 0.1, 1.0), color(0.8, 0.2, 0.2, 0.8)
-NO_LIFETIME = fox.Duration(0, 0)
+# the same in every frame
+AT_ORIGIN = wire.pose((0.0, 0.0, 0.0), IDENTITY)
+GLENOID_COLOR, HEAD_COLOR = (0.3, 0.5, 0.9, 0.25), (0.9, 0.8, 0.6, 0.6)
+FORCE_COLOR, MUSCLE_COLOR = (0.9, 0.1, 0.1, 1.0), (0.8, 0.2, 0.2, 0.8)
+# a muscle line: a line strip in J, 2 mm thick, its points between these fields
+LINE_HEAD = wire.line_fields(int(fox.LinePrimitiveLineType.LineStrip.value), AT_ORIGIN,
+                             0.002, False)
+LINE_TAIL = wire.line_color(MUSCLE_COLOR)
+NO_LIFETIME = wire.timestamp(0)
 
 
 def output_reader(logger, instance, names):
@@ -115,6 +94,19 @@ def output_reader(logger, instance, names):
         row = values[instance]["outputs"]
         return [0.0 if k is None else row[k] for k in positions]
     return read
+
+
+def controller_modules(model_identifier: str) -> tuple:
+    """(kernels, muscles) of the controller FMU's own Python when it runs in this process
+    (pythonfmu: the package hht_<ModelIdentifier> of orchestrator/build.py), its kernels
+    loaded and compiled already; else the repository's (first import and numba cache
+    load, ~25 ms)."""
+    package = f"hht_{model_identifier}.muscle_controller"
+    kernels = sys.modules.get(f"{package}.kernels")
+    muscles = sys.modules.get(f"{package}.muscles")
+    if kernels is None or muscles is None:
+        from components.muscle_controller import kernels, muscles
+    return kernels, muscles
 
 
 class ShoulderScene:
@@ -137,9 +129,9 @@ class ShoulderScene:
         self.muscles = None           # compiled muscle paths, built on the first frame
         self.readers = None           # the outputs a frame reads, found on the first frame
         r_g, r_h = geometry.glenoid_radius, geometry.humeral_head_radius
-        self.glenoid = fox.SpherePrimitive(pose=AT_ORIGIN, size=vector([2 * r_g] * 3),
-                                           color=GLENOID_COLOR)
-        self.head_size = vector([2 * r_h] * 3)
+        self.glenoid = wire.sphere(AT_ORIGIN, (2 * r_g,) * 3, GLENOID_COLOR)
+        self.head_size = (2 * r_h,) * 3
+        self.point_entries = wire.PointEntries(0)
 
     @classmethod
     def for_scenario(cls, scenario):
@@ -173,7 +165,8 @@ class ShoulderScene:
             self.readers = self.output_readers(logger)
         readers = self.readers
         (beta,) = readers["beta"](values)
-        head = np.array(readers["head"](values))
+        head_position = readers["head"](values)
+        head = np.array(head_position)
         angles = readers["angles"](values)
         geometry = self.geometry
         axes = geometry.joint_axes_in_scapula
@@ -182,38 +175,35 @@ class ShoulderScene:
         joint_origin = geometry.pivot_in_thorax + scapula @ (self.joint_origin
                                                              - geometry.pivot_in_scapula)
         humerus_in_joint = axes.T @ humerus_orientation(geometry, angles)[0]
-        now = stamp(time_ns)
+        stamp = wire.timestamp(time_ns)
         for parent, child, translation, turn in (
-                ("thorax", "joint", joint_origin, scapula @ axes),
-                ("joint", "humerus", head, humerus_in_joint)):
-            logger.write_foxglove("/tf", time_ns, fox.FrameTransform(
-                timestamp=now, parent_frame_id=parent, child_frame_id=child,
-                translation=vector(translation), rotation=rotation(quaternion(turn))))
-        spheres = [self.glenoid, fox.SpherePrimitive(pose=pose(head), size=self.head_size,
-                                                     color=HEAD_COLOR)]
+                ("thorax", "joint", joint_origin.tolist(), scapula @ axes),
+                ("joint", "humerus", head_position, humerus_in_joint)):
+            logger.add_message("/tf", time_ns, wire.frame_transform(
+                stamp, parent, child, translation, quaternion(turn)))
+        spheres = [self.glenoid, wire.sphere(wire.pose(head_position, IDENTITY),
+                                             self.head_size, HEAD_COLOR)]
         arrows = []
         if self.contact is not None:
             force = readers["force"](values)
             magnitude = math.sqrt(np.dot(force, force))     # numpy.linalg.norm's sum
             if magnitude > 0.0:
-                arrows.append(fox.ArrowPrimitive(
-                    pose=pose(head, along_x(force)), shaft_length=FORCE_SCALE * magnitude,
-                    shaft_diameter=0.002, head_length=0.006, head_diameter=0.005,
-                    color=FORCE_COLOR))
+                arrows.append(wire.arrow(wire.pose(head_position, along_x(force)),
+                                         FORCE_SCALE * magnitude, 0.002, 0.006, 0.005,
+                                         FORCE_COLOR))
         lines = self.muscle_lines(beta, angles, head) if self.controller is not None else []
-        entity = fox.SceneEntity(timestamp=now, frame_id="joint", id="shoulder",
-                                 lifetime=NO_LIFETIME, frame_locked=False,
-                                 spheres=spheres, arrows=arrows, lines=lines)
-        logger.write_foxglove("/scene", time_ns, fox.SceneUpdate(entities=[entity]))
+        logger.add_message("/scene", time_ns, wire.scene_update(
+            stamp, "joint", "shoulder", NO_LIFETIME, False, arrows, spheres, lines))
 
-    def muscle_lines(self, beta, angles, head):
-        """Every muscle line's path (origin, via and tangent points, insertion) in J."""
+    def muscle_lines(self, beta, angles, head) -> list:
+        """Every muscle line's path (origin, via and tangent points, insertion) in J, as
+        encoded LinePrimitives."""
         geometry = self.geometry
         if self.muscle_set == 0:      # the default set's compiled paths
-            if self.muscles is None:  # the controller FMU has loaded numba in this process
-                from components.muscle_controller.kernels import CompiledMuscles
-                from components.muscle_controller.muscles import muscle_properties
-                self.muscles = CompiledMuscles(geometry, muscle_properties()[2])
+            if self.muscles is None:
+                kernels, muscles = controller_modules(self.scenario.component(
+                    self.controller).description.coSimulation.modelIdentifier)
+                self.muscles = kernels.CompiledMuscles(geometry, muscles.muscle_properties()[2])
             self.muscles.evaluate(beta, np.asarray(angles), head)
             points = self.muscles.paths            # (line, point, xyz), padded
             sizes = self.muscles.path_sizes.tolist()
@@ -227,13 +217,14 @@ class ShoulderScene:
             starts = np.cumsum([0] + sizes[:-1]).tolist()
             points = np.array([p for path in paths for p in path], float)
         # every point p to J, (p - origin) R_SJ, in one product: each row equals
-        # R_SJ^T @ (p - origin) to the last bit (tests/test_foxglove.py)
-        in_joint = ((points - self.joint_origin) @ geometry.joint_axes_in_scapula).tolist()
-        return [fox.LinePrimitive(
-            type=fox.LinePrimitiveLineType.LineStrip, pose=AT_ORIGIN, thickness=0.002,
-            scale_invariant=False, color=MUSCLE_COLOR,
-            points=[fox.Point3(x=x, y=y, z=z) for x, y, z in in_joint[start:start + size]])
-            for start, size in zip(starts, sizes)]
+        # R_SJ^T @ (p - origin) to the last bit (tests/test_scene_wire.py)
+        in_joint = (points - self.joint_origin) @ geometry.joint_axes_in_scapula
+        packed, full = self.point_entries.pack(in_joint)
+        size = wire.POINT_ENTRY.itemsize
+        return [LINE_HEAD + (packed[start * size:(start + count) * size]
+                             if all(full[start:start + count])
+                             else wire.point_entries(in_joint[start:start + count].tolist()))
+                + LINE_TAIL for start, count in zip(starts, sizes)]
 
 
 LAYOUT_PATH = "docs/foxglove_layout.json"
