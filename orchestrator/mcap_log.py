@@ -145,6 +145,14 @@ class McapLogger(Observer):
         self.stream = None
 
     def start(self, master):
+        try:
+            self.open_log(master)
+        except OSError:               # a disk full already: no summary to try at finish
+            self.abandon()
+            raise
+
+    def open_log(self, master):
+        """The header, schemas, channels, attachments, metadata and the first messages."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream = FlushingFile(self.path)
         self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd")
