@@ -2,13 +2,15 @@
 shoulder`): /tf (foxglove.FrameTransform) and /scene (foxglove.SceneUpdate): glenoid and
 humeral head spheres, the contact force arrow, and the muscle lines (recomputed from the
 arm's pose when the scenario has an instance of role controller, by the controller's
-compiled kernels); the geometry is the arm's parameters in the run. Written every
-`scene_interval` of simulated time. Frames: thorax (T) -> joint (J, moves with the
-scapula) -> humerus (H).
+compiled kernels, those the controller FMU has loaded in this process when it has); the
+geometry is the arm's parameters in the run. Written every `scene_interval` of simulated
+time. Frames: thorax (T) -> joint (J, moves with the scapula) -> humerus (H).
 
-The messages are built and encoded (protobuf) by the foxglove-sdk's own classes and are
-registered with the SDK's schemas (binary FileDescriptorSets), so the log carries
-Foxglove's published message definitions (docs/foxglove.md).
+The messages are registered with the foxglove-sdk's schemas (binary FileDescriptorSets),
+so the log carries Foxglove's published message definitions (docs/foxglove.md); their
+protobuf bytes are written by `scene_wire` (the bytes of the SDK's encoder, without its
+per-point objects). Everything computed here has the bits of numpy's formulas: the
+quaternions' arithmetic in Python floats, the products and norms by numpy.
 """
 from __future__ import annotations
 
