@@ -17,10 +17,10 @@ profile would require every channel to be CDR.
 log_time = simulated time in ns. Attachments: the scenario as given and as resolved, every
 modelDescription.xml. Metadata: versions, git revision, platform, algorithm settings.
 The file is written by `mcap_writer.Writer` (the bytes mcap's Writer would write for the
-same calls; the `mcap` package reads). Chunks of 256 kB are compressed by a thread and
-handed to the OS as soon as they are: after a crash or a SIGKILL the file is readable up
-to the last complete chunk (`read_log` stops there); a write that fails (a full disk)
-fails the run at the next chunk or at its end, the file kept as the OS has it.
+same calls; the `mcap` package reads). Chunks of 256 kB are handed to the OS as soon as
+they are complete: after a crash or a SIGKILL the file is readable up to the last
+complete chunk (`read_log` stops there); a write that fails (a full disk) fails the run,
+the file kept as the OS has it.
 """
 from __future__ import annotations
 
@@ -159,8 +159,7 @@ class McapLogger(Observer):
         """The header, schemas, channels, attachments, metadata and the first messages."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream = FlushingFile(self.path)
-        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd",
-                             background=True)
+        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd")
         self.writer.start(profile=PROFILE, library=LIBRARY)
         self.channels, self.adders = {}, {}   # topic -> channel id, add(time_ns, values)
         self.value_adders = {}         # (instance, "inputs" or "outputs") -> its adder

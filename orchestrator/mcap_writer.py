@@ -14,13 +14,11 @@ write; Attachment and Metadata records go between chunks. Finish: the last chunk
 DataEnd, the summary (Schema, Channel, Statistics, ChunkIndex, AttachmentIndex,
 MetadataIndex groups, then SummaryOffset records), Footer, magic.
 The per-message bookkeeping (message indexes, statistics, chunk times) is one list entry
-per message, summed up when its chunk is closed. With `background`, a closed chunk is
-compressed and written by a thread while messages go on (the bytes are the same).
+per message, summed up when its chunk is closed.
 """
 from __future__ import annotations
 
 import struct
-import threading
 import zlib
 
 import zstandard
@@ -58,20 +56,14 @@ def record(opcode: int, body: bytes) -> bytes:
 
 
 class Writer:
-    """Writes an MCAP file to `stream` (needs write and tell); `compression` "zstd" or "";
-    `background`: a closed chunk is compressed and written by a thread (zstandard and the
-    file write release the GIL) while the caller goes on; the next call that writes
-    waits for it, and raises its error."""
+    """Writes an MCAP file to `stream` (needs write and tell); `compression` "zstd" or ""."""
 
-    def __init__(self, stream, chunk_size: int = 1024 * 1024, compression: str = "zstd",
-                 background: bool = False):
+    def __init__(self, stream, chunk_size: int = 1024 * 1024, compression: str = "zstd"):
         if compression not in ("zstd", ""):
             raise ValueError(f"compression: 'zstd' or '', got {compression!r}")
         self.stream = stream
         self.chunk_size = chunk_size
         self.compression = compression
-        self.background = background  # chunks compressed and written by a thread
-        self.pending = self.failure = None      # that thread, its error
         # the open chunk's records, uncompressed, and (channel id, log time, offset) of its
         # messages: emptied, never replaced (`fixed_messages` holds them)
         self.chunk, self.entries = bytearray(), []
@@ -138,7 +130,6 @@ class Writer:
 
     def add_attachment(self, create_time: int, log_time: int, name: str, media_type: str,
                        data: bytes) -> None:
-        self.wait()
         offset = self.stream.tell()
         body = (U64.pack(log_time) + U64.pack(create_time) + text(name) + text(media_type)
                 + U64.pack(len(data)) + data)
@@ -150,7 +141,6 @@ class Writer:
             + text(name) + text(media_type)))
 
     def add_metadata(self, name: str, data: dict) -> None:
-        self.wait()
         offset = self.stream.tell()
         metadata = record(METADATA, text(name) + string_map(data))
         self.stream.write(metadata)
@@ -159,8 +149,7 @@ class Writer:
                                             + U64.pack(len(metadata)) + text(name)))
 
     def close_chunk(self) -> None:
-        """Write the open chunk and its message indexes (nothing if it has no message);
-        with `background`, compressed and written by a thread while messages go on."""
+        """Write the open chunk and its message indexes (nothing if it has no message)."""
         entries = self.entries
         if not entries:
             return
@@ -170,28 +159,9 @@ class Writer:
             if pairs is None:
                 pairs = times[channel_id] = []
             pairs += (log_time, offset)
-        for channel_id, pairs in times.items():
-            self.message_counts[channel_id] = (self.message_counts.get(channel_id, 0)
-                                               + len(pairs) // 2)
         start = min(entry[1] for entry in entries)
         end = max(0, max(entry[1] for entry in entries))
-        self.start_time = start if self.message_count == 0 else min(start, self.start_time)
-        self.end_time = max(end, self.end_time)
-        self.message_count += len(entries)
-        self.chunk_count += 1
         data = bytes(self.chunk)
-        self.chunk.clear()
-        entries.clear()
-        self.wait()
-        if self.background:
-            self.pending = threading.Thread(target=self.write_chunk_noting_failure,
-                                            args=(data, start, end, times))
-            self.pending.start()
-        else:
-            self.write_chunk(data, start, end, times)
-
-    def write_chunk(self, data: bytes, start: int, end: int, times: dict) -> None:
-        """Chunk and MessageIndex records of a chunk's records `data` to the stream."""
         compressed = zstandard.compress(data) if self.compression == "zstd" else data
         chunk = record(CHUNK, CHUNK_HEAD.pack(start, end, len(data), zlib.crc32(data))
                        + text(self.compression) + U64.pack(len(compressed)) + compressed)
@@ -202,27 +172,19 @@ class Writer:
                                                  chunk_offset + len(chunk) + len(indexes))
             indexes += record(MESSAGE_INDEX, U16.pack(channel_id) + U32.pack(8 * len(pairs))
                               + struct.pack(f"<{len(pairs)}Q", *pairs))
+            self.message_counts[channel_id] = (self.message_counts.get(channel_id, 0)
+                                               + len(pairs) // 2)
         self.stream.write(chunk + indexes)
         self.chunk_indexes.append(record(CHUNK_INDEX, struct.pack(
             "<QQQQ", start, end, chunk_offset, len(chunk)) + U32.pack(len(index_offsets))
             + index_offsets + U64.pack(len(indexes)) + text(self.compression)
             + U64.pack(len(compressed)) + U64.pack(len(data))))
-
-    def write_chunk_noting_failure(self, *chunk) -> None:
-        try:
-            self.write_chunk(*chunk)
-        except BaseException as error:  # noqa: BLE001 - raised in the caller by `wait`
-            self.failure = error
-
-    def wait(self) -> None:
-        """Until the chunk written in the background is on the stream; its error (a full
-        disk: OSError) raised here, in the writer's caller."""
-        if self.pending is None:
-            return
-        self.pending.join()
-        self.pending, failure, self.failure = None, self.failure, None
-        if failure is not None:
-            raise failure
+        self.start_time = start if self.message_count == 0 else min(start, self.start_time)
+        self.end_time = max(end, self.end_time)
+        self.message_count += len(entries)
+        self.chunk_count += 1
+        self.chunk.clear()
+        entries.clear()
 
     # ----- summary ---------------------------------------------------------------------------
     def statistics(self) -> bytes:
@@ -236,7 +198,6 @@ class Writer:
     def finish(self) -> None:
         """Close the last chunk, write the summary and the footer (the stream stays open)."""
         self.close_chunk()
-        self.wait()
         self.stream.write(record(DATA_END, U32.pack(0)))
         summary_start = self.stream.tell()
         summary, offsets = bytearray(), bytearray()

@@ -23,23 +23,20 @@ from orchestrator.run import run
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "abduction_6dof.yaml"
 
 
-def written(writer_class, calls, chunk_size, compression, **options):
+def written(writer_class, calls, chunk_size, compression):
     stream = io.BytesIO()
-    writer = writer_class(stream, chunk_size=chunk_size, compression=compression, **options)
+    writer = writer_class(stream, chunk_size=chunk_size, compression=compression)
     for name, args, *options in calls:
         getattr(writer, name)(*args, **(options[0] if options else {}))
     return stream.getvalue()
 
 
 def assert_same_file(calls, chunk_size=256 * 1024, compressed=True):
-    """Our bytes, chunks written in the caller's thread or in the background, are mcap's
-    bytes; mcap's reader finds every message added."""
+    """Our bytes are mcap's bytes; mcap's reader finds every message added."""
     ours = written(Writer, calls, chunk_size, "zstd" if compressed else "")
     theirs = written(McapWriter, calls, chunk_size,
                      CompressionType.ZSTD if compressed else CompressionType.NONE)
     assert ours == theirs
-    assert written(Writer, calls, chunk_size, "zstd" if compressed else "",
-                   background=True) == theirs
     added = [(args[0], args[1], bytes(args[2])) for name, args, *_ in calls
              if name == "add_message"]
     reader = make_reader(io.BytesIO(ours))
@@ -177,7 +174,7 @@ class Recording(Writer):
 
         def recorded(log_time, values):
             self.calls.append(("add_message", (channel_id, log_time,
-                                               prefix + data.pack(*values), log_time)))
+                                               prefix + data.pack(*values), log_time), {}))
             add(log_time, values)
         return recorded
 
