@@ -16,6 +16,7 @@ joint reaction is kept inside the stability cone.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from time import perf_counter as clock
 
 import numpy as np
 
@@ -24,6 +25,26 @@ from ..common.rigid_body import (ArmInertia, arm_kinematics, base_motion, equati
 from ..common.shoulder import ShoulderGeometry
 from .muscles import DEFAULT_SET, MUSCLES, muscle_geometry, muscle_properties
 from .static_optimization import StaticOptimization, stability_cone
+
+
+# a sample's inputs packed (`ComputedTorqueController.sample`, `kernels.sample`): theta,
+# theta', r_HH, r_HH' (J), the contact's and the other known loads' force and moment (J,
+# about HH), q_rd, q'_rd, q''_rd (eq. 12), beta, beta', beta''
+(ANGLES, ANGLE_RATES, HEAD_POSITION, HEAD_VELOCITY, CONTACT_FORCE, CONTACT_MOMENT,
+ EXTERNAL_FORCE, EXTERNAL_MOMENT, DESIRED_ANGLES, DESIRED_RATES, DESIRED_ACCELERATIONS,
+ SCAPULA_MOTION, INPUTS_SIZE) = range(0, 39, 3)
+
+
+def pack_inputs(q, q_rate, force, moment, desired, scapula) -> np.ndarray:
+    """A sample's inputs of (q, q', the known loads' force and moment, (q_rd, q'_rd,
+    q''_rd), (beta, beta', beta'')), no other loads."""
+    return np.concatenate([np.asarray(value, dtype=float) for value in (
+        q[:3], q_rate[:3], q[3:6], q_rate[3:6], force, moment, np.zeros(6), *desired,
+        scapula[:3])])
+
+
+def part(inputs, start):
+    return inputs[start:start + 3].copy()
 
 
 @dataclass(frozen=True)
@@ -62,15 +83,18 @@ class ComputedTorqueController:
                                                settings.min_activation)
         self.filtered_rates = None            # low-pass state of the feedback rates
         self.filter_time = None
-        self.feedforward = None
+        self.feedforward = self.compiled_sample = None
         # an imported muscle set's paths are compiled kernels of their own (osim_wrap.py)
         self.muscles = lambda *pose: muscle_geometry(settings.geometry, *pose, self.share,
                                                      settings.muscle_set)
         if settings.compiled:
-            from .kernels import CompiledFeedforward, CompiledMuscles   # numba only if asked
+            from . import kernels                                     # numba only if asked
             if settings.muscle_set == DEFAULT_SET:
-                self.muscles = CompiledMuscles(settings.geometry, self.share)
-            self.feedforward = CompiledFeedforward(settings)
+                self.muscles = kernels.CompiledMuscles(settings.geometry, self.share)
+                if not settings.stability_constraint:
+                    self.compiled_sample = kernels.CompiledSample(
+                        settings, self.muscles, self.optimization.max_force)
+            self.feedforward = kernels.CompiledFeedforward(settings)
 
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
@@ -89,6 +113,9 @@ class ComputedTorqueController:
                 scapula) -> Command:
         """The sample at `time`: `desired` = (q_rd, q'_rd, q''_rd) of the rotations (eq. 12),
         `scapula` = (beta, beta', beta'') of the scapula's upward rotation."""
+        if self.compiled_sample is not None:
+            return self.sample(time, pack_inputs(q, q_rate, contact_force, contact_moment,
+                                                 desired, scapula))
         settings = self.settings
         q, q_rate = np.asarray(q, dtype=float), np.asarray(q_rate, dtype=float)
         angles, rates, accelerations = (np.asarray(d, dtype=float) for d in desired)
@@ -109,6 +136,37 @@ class ComputedTorqueController:
                        muscles.moment_map @ solution.forces, angles,
                        float(np.linalg.norm(q[:3] - angles)), solution.status,
                        solution.torque_residual, solution.solve_time)
+
+    def sample(self, time, inputs) -> Command:
+        """`command` of the inputs packed as ANGLES ... say. Compiled (settings.compiled, the
+        default muscle set, no stability cone): one compiled call up to DAQP
+        (`kernels.sample`), DAQP, one after it."""
+        if self.compiled_sample is None:
+            return self.command(
+                time, np.r_[inputs[ANGLES:ANGLES + 3], inputs[HEAD_POSITION:HEAD_POSITION + 3]],
+                np.r_[inputs[ANGLE_RATES:ANGLE_RATES + 3],
+                      inputs[HEAD_VELOCITY:HEAD_VELOCITY + 3]],
+                part(inputs, CONTACT_FORCE) + part(inputs, EXTERNAL_FORCE),
+                part(inputs, CONTACT_MOMENT) + part(inputs, EXTERNAL_MOMENT),
+                (part(inputs, DESIRED_ANGLES), part(inputs, DESIRED_RATES),
+                 part(inputs, DESIRED_ACCELERATIONS)), part(inputs, SCAPULA_MOTION))
+        constant = self.settings.rate_filter_time_constant
+        filtering = constant > 0.0 and self.filtered_rates is not None
+        weight = 1.0 - np.exp(-(time - self.filter_time) / constant) if filtering else 1.0
+        if self.filtered_rates is None:
+            self.filtered_rates = np.empty(3)
+        self.filter_time = time
+        compiled = self.compiled_sample
+        error = compiled(inputs, time, self.filtered_rates, float(weight), filtering)
+        start = clock()
+        activations, status = self.optimization.activations(compiled.constraint_map,
+                                                            compiled.torque)
+        solve_time = clock() - start
+        residual = compiled.resultant(activations)
+        held, count = compiled.held.copy(), activations.size
+        return Command(held[:count], held[count:count + 3], held[count + 3:],
+                       part(inputs, DESIRED_ANGLES), error, status,
+                       residual, solve_time)
 
     def reference_feedforward(self, q, q_rate, contact_force, contact_moment, v, scapula):
         """Eqs. 9-10 and 7 in numpy: (rotation torque, E_T^T R_TJ, muscle geometry, the

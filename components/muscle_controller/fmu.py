@@ -7,21 +7,19 @@ its outputs depend on no input directly (no algebraic loop with the arm or the c
 """
 from __future__ import annotations
 
+import operator
+
 import numpy as np
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
-from .controller import Command, ComputedTorqueController, ControllerSettings
+from .controller import INPUTS_SIZE, Command, ComputedTorqueController, ControllerSettings
 from .muscles import DEFAULT_SET, MUSCLE_SETS, MUSCLES
 from .static_optimization import STATUS_NAMES
 
 AXES = "xyz"
-DESIRED = tuple(f"desired_gh_angle{kind}_{k}" for kind in ("", "_rate", "_acceleration")
-                for k in (1, 2, 3))
-SCAPULA = ("scapula_upward_rotation", "scapula_upward_rotation_rate",
-           "scapula_upward_rotation_acceleration")
 
 
 def held(name, start, unit, description, type=None):
@@ -82,6 +80,11 @@ VARIABLES = (
                 "weight in eq. 13 and its maximal force)", 0.0) for m in MUSCLES),
 )
 PCSA_SCALES = tuple(f"pcsa_scale_{m}" for m in MUSCLES)
+# the inputs in declared order: the packed sample of `controller.ANGLES` ...
+SAMPLE_INPUTS = operator.itemgetter(*(v.name for v in VARIABLES if v.causality == "input"))
+HELD_OUTPUTS = (*(f"force_{m}" for m in MUSCLES), *(f"muscle_force_{a}" for a in AXES),
+                *(f"muscle_moment_{a}" for a in AXES), "tracking_error", "qp_status",
+                "qp_solve_time", "torque_residual", "fallback_count")
 
 
 class MuscleController(ComponentSlave):
@@ -107,6 +110,7 @@ class MuscleController(ComponentSlave):
             tuple(p[name] for name in PCSA_SCALES), compiled=True,
             muscle_set=int(p["muscle_set"])))
         self.controller.optimization.max_force *= p["max_force_scale"]
+        self.inputs = np.zeros(INPUTS_SIZE)
         self.command = None
         self.time = 0.0
         self.fallbacks = 0
@@ -115,17 +119,8 @@ class MuscleController(ComponentSlave):
         self.time = start_time
 
     def sample(self, time, inputs) -> Command:
-        q = [inputs[f"gh_angle_{k}"] for k in (1, 2, 3)] + [
-            inputs[f"head_position_{a}"] for a in AXES]
-        rate = [inputs[f"gh_angle_rate_{k}"] for k in (1, 2, 3)] + [
-            inputs[f"head_velocity_{a}"] for a in AXES]
-        desired = [inputs[name] for name in DESIRED]
-        # the external wrench of eqs. 9-10: the contact's and any other known load's
-        command = self.controller.command(
-            time, q, rate, [inputs[f"contact_force_{a}"] + inputs[f"external_force_{a}"]
-                            for a in AXES],
-            [inputs[f"contact_moment_{a}"] + inputs[f"external_moment_{a}"] for a in AXES],
-            (desired[0:3], desired[3:6], desired[6:9]), [inputs[name] for name in SCAPULA])
+        self.inputs[:] = SAMPLE_INPUTS(inputs)
+        command = self.controller.sample(time, self.inputs)
         if command.status != 0:
             previous = self.command.status if self.command is not None else 0
             self.fallbacks += 1
@@ -143,14 +138,10 @@ class MuscleController(ComponentSlave):
             self.controller.filtered_rates = None
             self.command = self.sample(self.time, inputs)
         command = self.command
-        outputs = {f"force_{m}": float(f) for m, f in zip(MUSCLES, command.forces)}
-        for k, axis in enumerate(AXES):
-            outputs[f"muscle_force_{axis}"] = float(command.force[k])
-            outputs[f"muscle_moment_{axis}"] = float(command.moment[k])
-        outputs.update(tracking_error=command.tracking_error, qp_status=int(command.status),
-                       qp_solve_time=command.solve_time, torque_residual=command.torque_residual,
-                       fallback_count=self.fallbacks)
-        return outputs
+        return dict(zip(HELD_OUTPUTS, (
+            *command.forces.tolist(), *command.force.tolist(), *command.moment.tolist(),
+            command.tracking_error, int(command.status), command.solve_time,
+            command.torque_residual, self.fallbacks)))
 
     def advance(self, time, step):
         self.command = self.sample(time, self.input_values())

@@ -17,10 +17,14 @@ import math
 import numpy as np
 
 from ..common import arm_equations
-from ..common.arm_equations import LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, dynamics
+from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, SCAPULA_DERIVATIVES,
+                                    SCAPULA_ORDER, SCAPULA_START, dynamics, matrix3, rotation_x,
+                                    rotation_y, rotation_z, vector3)
 from ..common.jit import njit
-from ..common.rigid_body import humerus_orientation
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
+from .controller import (ANGLE_RATES, ANGLES, CONTACT_FORCE, CONTACT_MOMENT, DESIRED_ACCELERATIONS,
+                         DESIRED_ANGLES, DESIRED_RATES, EXTERNAL_FORCE, EXTERNAL_MOMENT,
+                         HEAD_POSITION, HEAD_VELOCITY, SCAPULA_MOTION)
 from .muscles import MuscleGeometry, muscle_lines
 from .wrapping import ALIGNED_STEPS, EXTRAPOLATED_RATIO, MAX_WRAP_ARC
 
@@ -145,6 +149,16 @@ def wrap_double(start, end, centre_1, frame_1, radius_1, centre_2, frame_2, radi
     return one_active, one_entry, one_exit, two_active, two_entry, two_exit, length
 
 
+@njit(inline="always")
+def store(rows, row, point):
+    rows[row, 0], rows[row, 1], rows[row, 2] = point[0], point[1], point[2]
+
+
+@njit(inline="always")
+def row_point(rows, row):
+    return (rows[row, 0], rows[row, 1], rows[row, 2])
+
+
 @njit
 def line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
                   obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
@@ -152,69 +166,79 @@ def line_geometry(rotations, origins, point_body, point_local, point_count, obst
     """`muscles.line_path` of every line: lengths, force application points, unit
     directions (towards the origin) and the paths' points (origin first), in S, into the
     output arrays."""
+    placed = np.empty((point_count.max(), 3))
     bodies = np.empty(point_count.max() + 4, dtype=np.int64)
+    inserted_points = np.empty((4, 3))
+    inserted_bodies = np.zeros(4, dtype=np.int64)
     for line in range(point_count.size):
         path = paths[line]
         count = point_count[line]
         crossing = 0
         for i in range(count):
-            if point_body[line, i] != HUMERUS:
+            body = point_body[line, i]
+            if body != HUMERUS:
                 crossing = i
-        placed = [transform(rotations[point_body[line, i]], origins[point_body[line, i]],
-                            point_local[line, i]) for i in range(count)]
-        start, end = placed[crossing], placed[crossing + 1]
-        centres, frames = [], []
-        for k in range(obstacle_count[line]):
-            body = obstacle_body[line, k]
-            centres.append(transform(rotations[body], origins[body], obstacle_centre[line, k]))
-            frames.append(obstacle_frame[line, k] @ rotations[body].T)
+            store(placed, i, transform(rotations[body], origins[body], point_local[line, i]))
+        start, end = row_point(placed, crossing), row_point(placed, crossing + 1)
+        centre_1 = centre_2 = start
+        frame_1 = frame_2 = rotations[SCAPULA]
+        if obstacle_count[line] >= 1:
+            body = obstacle_body[line, 0]
+            centre_1 = transform(rotations[body], origins[body], obstacle_centre[line, 0])
+            frame_1 = obstacle_frame[line, 0] @ rotations[body].T
+        if obstacle_count[line] == 2:
+            body = obstacle_body[line, 1]
+            centre_2 = transform(rotations[body], origins[body], obstacle_centre[line, 1])
+            frame_2 = obstacle_frame[line, 1] @ rotations[body].T
         inserted = 0
-        inserted_points = [start, start, start, start]
-        inserted_bodies = [0, 0, 0, 0]
         wrapped = norm(sub(end, start))
         if obstacle_count[line] == 1:
-            active, entry, exit_, length = wrap_cylinder(start, end, centres[0], frames[0],
+            active, entry, exit_, length = wrap_cylinder(start, end, centre_1, frame_1,
                                                          obstacle_radius[line, 0])
             if active:
                 inserted = 2
-                inserted_points[0], inserted_points[1] = entry, exit_
+                store(inserted_points, 0, entry)
+                store(inserted_points, 1, exit_)
                 inserted_bodies[0] = inserted_bodies[1] = obstacle_body[line, 0]
                 wrapped = length
         elif obstacle_count[line] == 2:
             one, entry_1, exit_1, two, entry_2, exit_2, wrapped = wrap_double(
-                start, end, centres[0], frames[0], obstacle_radius[line, 0], centres[1],
-                frames[1], obstacle_radius[line, 1])
+                start, end, centre_1, frame_1, obstacle_radius[line, 0], centre_2, frame_2,
+                obstacle_radius[line, 1])
             if one:
-                inserted_points[inserted], inserted_points[inserted + 1] = entry_1, exit_1
+                store(inserted_points, inserted, entry_1)
+                store(inserted_points, inserted + 1, exit_1)
                 inserted += 2
             if two:
-                inserted_points[inserted], inserted_points[inserted + 1] = entry_2, exit_2
+                store(inserted_points, inserted, entry_2)
+                store(inserted_points, inserted + 1, exit_2)
                 inserted += 2
             if inserted == 4:
-                inserted_bodies = [obstacle_body[line, 0], obstacle_body[line, 0],
-                                   obstacle_body[line, 1], obstacle_body[line, 1]]
+                inserted_bodies[0] = inserted_bodies[1] = obstacle_body[line, 0]
+                inserted_bodies[2] = inserted_bodies[3] = obstacle_body[line, 1]
             elif inserted == 2:
-                first_active = wrap_cylinder(start, end, centres[0], frames[0],
+                first_active = wrap_cylinder(start, end, centre_1, frame_1,
                                              obstacle_radius[line, 0])[0]
                 body = obstacle_body[line, 0] if first_active else obstacle_body[line, 1]
-                inserted_bodies = [body, body, body, body]
+                inserted_bodies[0] = inserted_bodies[1] = body
         before = after = 0.0
         for i in range(crossing):
-            before += norm(sub(placed[i + 1], placed[i]))
+            before += norm(sub(row_point(placed, i + 1), row_point(placed, i)))
         for i in range(crossing + 1, count - 1):
-            after += norm(sub(placed[i + 1], placed[i]))
+            after += norm(sub(row_point(placed, i + 1), row_point(placed, i)))
         lengths[line] = before + wrapped + after
-        size = 0
-        for i in range(crossing + 1 + inserted + count - crossing - 1):
+        size = count + inserted
+        for i in range(size):
             if i <= crossing:
-                point, body = placed[i], point_body[line, i]
+                source, row, body = placed, i, point_body[line, i]
             elif i <= crossing + inserted:
-                point, body = inserted_points[i - crossing - 1], inserted_bodies[i - crossing - 1]
+                row = i - crossing - 1
+                source, body = inserted_points, inserted_bodies[row]
             else:
-                point, body = placed[i - inserted], point_body[line, i - inserted]
-            path[size, 0], path[size, 1], path[size, 2] = point
-            bodies[size] = body
-            size += 1
+                source, row, body = placed, i - inserted, point_body[line, i - inserted]
+            for axis in range(3):
+                path[i, axis] = source[row, axis]
+            bodies[i] = body
         path_sizes[line] = size
         first = 0
         while bodies[first] != HUMERUS:
@@ -227,11 +251,81 @@ def line_geometry(rotations, origins, point_body, point_local, point_count, obst
             directions[line, axis] = towards[axis] / distance
 
 
+# packed poses (`muscles.BodyPoses`): R_TS0, R_SH0, R_SJ, the data-set thorax axes in T,
+# R_T,clavicle (row-major 3 x 3), the glenoid sphere centre o_J and the AC pivot in S, the
+# pivot and SC in T
+(SCAPULA_REST, HUMERUS_REST, JOINT_AXES, DATA_THORAX, CLAVICLE_REST, JOINT_ORIGIN, PIVOT_S,
+ PIVOT_T, STERNOCLAVICULAR, POSE_SIZE) = 0, 9, 18, 27, 36, 45, 48, 51, 54, 57
+
+
+def pack_poses(geometry: ShoulderGeometry) -> np.ndarray:
+    """The geometry `muscles.BodyPoses` reads, as `body_poses`' pose array."""
+    frames = shoulder_data()["frames"]
+    pose = np.zeros(POSE_SIZE)
+    for start, value in (
+            (SCAPULA_REST, geometry.scapula_rest_in_thorax),
+            (HUMERUS_REST, geometry.humerus_rest_in_scapula),
+            (JOINT_AXES, geometry.joint_axes_in_scapula), (DATA_THORAX, T_FROM_DATA_THORAX),
+            (CLAVICLE_REST, T_FROM_DATA_THORAX @ np.array(
+                frames["rest_pose_R_thorax_from_clavicle"])),
+            (JOINT_ORIGIN, geometry.joint_origin_in_scapula),
+            (PIVOT_S, geometry.pivot_in_scapula), (PIVOT_T, geometry.pivot_in_thorax),
+            (STERNOCLAVICULAR, T_FROM_DATA_THORAX @ np.array(
+                frames["landmarks_thorax_m"]["SC"]))):
+        pose[start:start + np.size(value)] = np.ravel(value)
+    return pose
+
+
+@njit
+def body_poses(pose, upward_rotation, angles, translation):
+    """`muscles.BodyPoses`: (rotations, origins) of the bodies in BODIES order and the head
+    centre HH, in S; its products as the reference's (BLAS)."""
+    scapula = matrix3(pose, SCAPULA_REST) @ rotation_y(-upward_rotation)       # R_TS
+    origin = vector3(pose, PIVOT_T) + scapula @ (np.zeros(3) - vector3(pose, PIVOT_S))
+    head = vector3(pose, JOINT_ORIGIN) + matrix3(pose, JOINT_AXES) @ translation
+    first = rotation_y(-angles[0])                        # rigid_body.humerus_orientation
+    second = first @ rotation_x(angles[1])
+    thorax_to_s = scapula.T
+    rotations = np.empty((4, 3, 3))
+    rotations[SCAPULA] = np.eye(3)
+    rotations[HUMERUS] = second @ matrix3(pose, HUMERUS_REST) @ rotation_z(angles[2])
+    rotations[THORAX] = thorax_to_s @ matrix3(pose, DATA_THORAX)
+    rotations[CLAVICLE] = thorax_to_s @ matrix3(pose, CLAVICLE_REST)
+    origins = np.zeros((4, 3))
+    origins[HUMERUS] = head
+    origins[THORAX] = -(thorax_to_s @ origin)
+    origins[CLAVICLE] = thorax_to_s @ (vector3(pose, STERNOCLAVICULAR) - origin)
+    return rotations, origins, head
+
+
+@njit
+def muscle_maps(pose, head, applications, directions, share, force_map, moment_map):
+    """`muscles.muscle_geometry`'s maps of eq. 7 in J from the lines' application points
+    and directions in S: (directions, moments per unit tension), B and W into `force_map`
+    and `moment_map`."""
+    to_joint = matrix3(pose, JOINT_AXES).T
+    crossed = np.empty(applications.shape)
+    for line in range(applications.shape[0]):
+        lever = (applications[line, 0] - head[0], applications[line, 1] - head[1],
+                 applications[line, 2] - head[2])
+        direction = directions[line]
+        crossed[line, 0] = lever[1] * direction[2] - lever[2] * direction[1]
+        crossed[line, 1] = lever[2] * direction[0] - lever[0] * direction[2]
+        crossed[line, 2] = lever[0] * direction[1] - lever[1] * direction[0]
+    line_directions = to_joint @ directions.T
+    line_moments = to_joint @ crossed.T
+    force_map[:] = line_directions @ share
+    moment_map[:] = line_moments @ share
+    return line_directions, line_moments
+
+
 class CompiledMuscles:
-    """`muscles.muscle_geometry` for one geometry through `line_geometry`."""
+    """`muscles.muscle_geometry` for one geometry through `body_poses` and
+    `line_geometry` (`evaluate`: the paths into `paths`, `path_sizes`)."""
 
     def __init__(self, geometry: ShoulderGeometry, share):
-        self.geometry, self.share = geometry, np.asarray(share, dtype=float)
+        self.geometry, self.share = geometry, np.ascontiguousarray(share, dtype=float)
+        self.pose = pack_poses(geometry)
         lines = muscle_lines()
         count = len(lines)
         most_points = max(len(line.points) for line in lines)
@@ -251,37 +345,23 @@ class CompiledMuscles:
                 self.obstacle_centre[i, k] = cylinder.centre
                 self.obstacle_frame[i, k] = cylinder.frame
                 self.obstacle_radius[i, k] = cylinder.radius
-        frames = shoulder_data()["frames"]
-        self.sternoclavicular = T_FROM_DATA_THORAX @ np.array(
-            frames["landmarks_thorax_m"]["SC"])
-        self.clavicle = T_FROM_DATA_THORAX @ np.array(frames["rest_pose_R_thorax_from_clavicle"])
         self.lengths = np.zeros(count)
         self.applications, self.directions = np.zeros((count, 3)), np.zeros((count, 3))
         self.paths = np.zeros((count, most_points + 4, 3))
         self.path_sizes = np.zeros(count, dtype=np.int64)
 
-    def poses(self, upward_rotation, angles, translation):
-        """(rotations, origins, head) of `muscles.BodyPoses`, bodies in BODIES order."""
-        geometry = self.geometry
-        scapula = geometry.scapula_orientation(upward_rotation)
-        origin = geometry.scapula_point_in_thorax(np.zeros(3), upward_rotation)
-        head = (geometry.joint_origin_in_scapula
-                + geometry.joint_axes_in_scapula @ np.asarray(translation, dtype=float))
-        thorax_to_s = scapula.T
-        rotations = np.array([np.eye(3), humerus_orientation(geometry, angles)[0],
-                              thorax_to_s @ T_FROM_DATA_THORAX, thorax_to_s @ self.clavicle])
-        origins = np.array([np.zeros(3), head, -thorax_to_s @ origin,
-                            thorax_to_s @ (self.sternoclavicular - origin)])
-        return rotations, origins, head
+    def lines(self) -> tuple:
+        """The packed lines and the arrays `line_geometry` writes, in its order."""
+        return (self.point_body, self.point_local, self.point_count, self.obstacle_count,
+                self.obstacle_body, self.obstacle_centre, self.obstacle_frame,
+                self.obstacle_radius, self.lengths, self.applications, self.directions,
+                self.paths, self.path_sizes)
 
     def evaluate(self, upward_rotation, angles, translation):
         """Run `line_geometry` for a pose; the head centre in S."""
-        rotations, origins, head = self.poses(upward_rotation, angles, translation)
-        line_geometry(rotations, origins, self.point_body, self.point_local, self.point_count,
-                      self.obstacle_count, self.obstacle_body, self.obstacle_centre,
-                      self.obstacle_frame, self.obstacle_radius, self.lengths,
-                      self.applications, self.directions, self.paths, self.path_sizes)
-        return head
+        return muscle_paths(self.pose, float(upward_rotation),
+                            np.ascontiguousarray(angles, dtype=float),
+                            np.ascontiguousarray(translation, dtype=float), *self.lines())
 
     def path_points(self, upward_rotation, angles, translation) -> list:
         """Every line's path (origin, via and tangent points, insertion) in S, as
@@ -291,11 +371,23 @@ class CompiledMuscles:
 
     def __call__(self, upward_rotation, angles, translation) -> MuscleGeometry:
         head = self.evaluate(upward_rotation, angles, translation)
-        to_joint = self.geometry.joint_axes_in_scapula.T
-        directions = to_joint @ self.directions.T
-        moments = to_joint @ np.cross(self.applications - head, self.directions).T
-        return MuscleGeometry(self.lengths.copy(), directions, moments,
-                              directions @ self.share, moments @ self.share, [])
+        force_map, moment_map = (np.empty((3, self.share.shape[1])) for _ in range(2))
+        directions, moments = muscle_maps(self.pose, head, self.applications, self.directions,
+                                          self.share, force_map, moment_map)
+        return MuscleGeometry(self.lengths.copy(), directions, moments, force_map,
+                              moment_map, [])
+
+
+@njit
+def muscle_paths(pose, upward_rotation, angles, translation, point_body, point_local,
+                 point_count, obstacle_count, obstacle_body, obstacle_centre, obstacle_frame,
+                 obstacle_radius, lengths, applications, directions, paths, path_sizes):
+    """`body_poses` then `line_geometry`; the head centre in S."""
+    rotations, origins, head = body_poses(pose, upward_rotation, angles, translation)
+    line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
+                  obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
+                  applications, directions, paths, path_sizes)
+    return head
 
 
 @njit
@@ -329,3 +421,156 @@ class CompiledFeedforward:
             arm_equations.SCAPULA_ORDER - 2)))
         return feedforward(self.model, self.loads, time, np.concatenate([q, q_rate]),
                            np.asarray(command, dtype=float))
+
+
+@njit
+def sample(model, pose, gains, inputs, time, filtered_rates, filter_weight, filtering,
+           point_body, point_local, point_count, obstacle_count, obstacle_body,
+           obstacle_centre, obstacle_frame, obstacle_radius, lengths, applications,
+           directions, paths, path_sizes, share, max_force, torque, torque_map,
+           constraint_map, force_map, moment_map):
+    """One sample of `ComputedTorqueController.command` up to the static optimisation,
+    from the packed `inputs` (`controller.ANGLES` ...): the low-passed rates (into
+    `filtered_rates`; `filter_weight` = 1 - exp(-dt / T) when `filtering`, else the
+    measured rates), v of eq. 12, the rotation torque of eqs. 9-10 (into `torque`), the
+    muscle paths (into the line arrays) and the maps of eq. 7: B and W about HH in J
+    (`force_map`, `moment_map`), W_g = E_T^T R_TJ W of eq. 13 (`torque_map`) and
+    W_g diag(f_max), its map of the activations (`constraint_map`, DAQP's).
+    `gains` = (2 lambda, lambda^2). Returns |q_r - q_rd|."""
+    angles = inputs[ANGLES:ANGLES + 3]
+    rates = inputs[ANGLE_RATES:ANGLE_RATES + 3]
+    desired = inputs[DESIRED_ANGLES:DESIRED_ANGLES + 3]
+    for k in range(3):
+        if filtering:
+            filtered_rates[k] = filtered_rates[k] + filter_weight * (rates[k]
+                                                                     - filtered_rates[k])
+        else:
+            filtered_rates[k] = rates[k]
+    command = np.empty(3)
+    for k in range(3):                                                          # eq. 12
+        command[k] = (inputs[DESIRED_ACCELERATIONS + k]
+                      - gains[0] * (filtered_rates[k] - inputs[DESIRED_RATES + k])
+                      - gains[1] * (angles[k] - desired[k]))
+    # eqs. 9-10 (CompiledFeedforward.torque)
+    model[SCAPULA_START] = time
+    for k in range(SCAPULA_ORDER + 1):
+        model[SCAPULA_DERIVATIVES + k] = inputs[SCAPULA_MOTION + k] if k < 3 else 0.0
+    loads = np.zeros(LOADS_SIZE)
+    for k in range(3):
+        loads[LINEAR_FORCE + k] = inputs[CONTACT_FORCE + k] + inputs[EXTERNAL_FORCE + k]
+        loads[LINEAR_MOMENT + k] = inputs[CONTACT_MOMENT + k] + inputs[EXTERNAL_MOMENT + k]
+    state = np.empty(12)
+    state[0:3], state[3:6] = angles, inputs[HEAD_POSITION:HEAD_POSITION + 3]
+    state[6:9], state[9:12] = rates, inputs[HEAD_VELOCITY:HEAD_VELOCITY + 3]
+    rotation_torque, rotation_map = feedforward(model, loads, time, state, command)
+    torque[:] = rotation_torque
+    # eq. 7 (CompiledMuscles)
+    head = muscle_paths(pose, inputs[SCAPULA_MOTION], angles.copy(), state[3:6].copy(),
+                        point_body, point_local, point_count, obstacle_count, obstacle_body,
+                        obstacle_centre, obstacle_frame, obstacle_radius, lengths,
+                        applications, directions, paths, path_sizes)
+    muscle_maps(pose, head, applications, directions, share, force_map, moment_map)
+    torque_map[:] = rotation_map @ moment_map                                   # eq. 13
+    constraint_map[:] = torque_map * max_force
+    error = angles - desired
+    return math.sqrt(np.dot(error, error))
+
+
+@njit
+def correctly_rounded_sum(values):
+    """The sum of `values` rounded once (CPython's `math.fsum`, Shewchuk's partials with its
+    half-even correction); finite values only."""
+    partials = np.empty(values.size + 1)
+    count = 0
+    for value in values:
+        x = value
+        kept = 0
+        for j in range(count):
+            y = partials[j]
+            if abs(x) < abs(y):
+                x, y = y, x
+            high = x + y
+            low = y - (high - x)
+            if low != 0.0:
+                partials[kept] = low
+                kept += 1
+            x = high
+        count = kept
+        if x != 0.0:
+            partials[count] = x
+            count += 1
+    if count == 0:
+        return 0.0
+    count -= 1
+    high = partials[count]
+    low = 0.0
+    while count > 0:
+        x = high
+        count -= 1
+        y = partials[count]
+        high = x + y
+        low = y - (high - x)
+        if low != 0.0:
+            break
+    if count > 0 and ((low < 0.0 and partials[count - 1] < 0.0)
+                      or (low > 0.0 and partials[count - 1] > 0.0)):
+        y = low * 2.0
+        x = high + y
+        if y == x - high:
+            high = x
+    return high
+
+
+@njit
+def residual_norm(torque_map, forces, torque):
+    """`static_optimization.residual_norm`: |W_g f - tau| from correctly rounded sums."""
+    count = forces.size
+    terms = np.empty(count + 1)
+    squares = np.empty(torque.size)
+    for row in range(torque.size):
+        for k in range(count):
+            terms[k] = torque_map[row, k] * forces[k]
+        terms[count] = -torque[row]
+        residual = correctly_rounded_sum(terms)
+        squares[row] = residual * residual
+    return math.sqrt(correctly_rounded_sum(squares))
+
+
+@njit
+def resultant(activations, max_force, force_map, moment_map, torque_map, torque, held):
+    """The muscle forces f = a f_max of DAQP's activations, B f and W f (eq. 7) into
+    `held` (the forces, then the force and the moment); returns |W_g f - tau|."""
+    forces = activations * max_force
+    count = forces.size
+    held[:count] = forces
+    held[count:count + 3] = force_map @ forces
+    held[count + 3:count + 6] = moment_map @ forces
+    return residual_norm(torque_map, forces, torque)
+
+
+class CompiledSample:
+    """`ComputedTorqueController.command` of the default muscle set without the stability
+    cone through `sample` (one call up to DAQP) and `resultant` (one after it)."""
+
+    def __init__(self, settings, muscles: CompiledMuscles, max_force):
+        self.model = arm_equations.pack(settings.geometry, settings.inertia)
+        self.muscles, self.max_force = muscles, max_force
+        self.gains = np.array([2.0 * settings.gain_lambda, settings.gain_lambda ** 2])
+        count = muscles.share.shape[1]
+        self.torque = np.zeros(3)
+        self.torque_map, self.constraint_map, self.force_map, self.moment_map = (
+            np.zeros((3, count)) for _ in range(4))
+        self.held = np.zeros(count + 6)
+        self.arguments = (*muscles.lines(), muscles.share, max_force, self.torque,
+                          self.torque_map, self.constraint_map, self.force_map,
+                          self.moment_map)
+
+    def __call__(self, inputs, time, filtered_rates, filter_weight, filtering) -> float:
+        """`sample` for the packed inputs at `time` (tracking error |q_r - q_rd|)."""
+        return sample(self.model, self.muscles.pose, self.gains, inputs, time, filtered_rates,
+                      filter_weight, filtering, *self.arguments)
+
+    def resultant(self, activations) -> float:
+        """`resultant` of DAQP's activations into `held` (f, B f, W f); |W_g f - tau|."""
+        return resultant(activations, self.max_force, self.force_map, self.moment_map,
+                         self.torque_map, self.torque, self.held)

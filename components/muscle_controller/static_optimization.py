@@ -67,18 +67,28 @@ class StaticOptimization:
         self.previous = None
         n = self.max_force.size
         # the bounds and senses of eq. 13 without a cone: f_min..f_max, then W_g f = tau
+        # (the last rows rewritten by every solve)
         self.bounds_upper, self.bounds_lower = np.r_[self.upper, np.zeros(3)], \
             np.r_[self.lower, np.zeros(3)]
         self.senses = np.r_[np.zeros(n, dtype=np.int32), np.full(3, 5, dtype=np.int32)]
+        self.linear = np.zeros(n)
 
     def solve(self, moment_map, torque, cone=None) -> Solution:
         """Forces for W_g = `moment_map` (3 x n) and tau (3,); optional cone (G, g)."""
         start = time.perf_counter()
-        a_map = moment_map * self.max_force                        # W_g diag(f_max)
+        activation, status = self.activations(moment_map * self.max_force, torque, cone)
+        forces = np.asarray(activation) * self.max_force
+        return Solution(forces, status, residual_norm(moment_map, forces, torque),
+                        time.perf_counter() - start)
+
+    def activations(self, a_map, torque, cone=None):
+        """(activations, status) for W_g diag(f_max) = `a_map` (3 x n) and tau (3,);
+        optional cone (G, g)."""
         n = self.max_force.size
         if cone is None:
-            matrix, b_upper, b_lower = a_map, self.bounds_upper.copy(), self.bounds_lower.copy()
-            b_upper[n:] = b_lower[n:] = torque
+            matrix, b_upper, b_lower = a_map, self.bounds_upper, self.bounds_lower
+            b_upper[n:] = torque
+            b_lower[n:] = torque
             senses = self.senses.copy()            # fresh: DAQP may mark it (warm start)
         else:
             g_rows, g_limits = cone
@@ -86,16 +96,14 @@ class StaticOptimization:
             b_upper = np.concatenate([self.upper, torque, g_limits])
             b_lower = np.concatenate([self.lower, torque, np.full(len(g_limits), -1e30)])
             senses = np.concatenate([self.senses, np.zeros(len(g_limits), dtype=np.int32)])
-        activation, _, flag, _ = daqp.solve(self.hessian, np.zeros(n), matrix, b_upper,
+        activation, _, flag, _ = daqp.solve(self.hessian, self.linear, matrix, b_upper,
                                             b_lower, senses)
-        status = OPTIMAL
-        if flag != 1:
-            activation, status = self.least_squares(a_map, torque, cone), FALLBACK
-            if activation is None:
-                activation, status = np.clip(np.zeros(n), self.lower, self.upper), FAILED
-        forces = np.asarray(activation) * self.max_force
-        return Solution(forces, status, residual_norm(moment_map, forces, torque),
-                        time.perf_counter() - start)
+        if flag == 1:
+            return activation, OPTIMAL
+        activation = self.least_squares(a_map, torque, cone)
+        if activation is None:
+            return np.clip(np.zeros(n), self.lower, self.upper), FAILED
+        return activation, FALLBACK
 
     def least_squares(self, a_map, torque, cone):
         """Bounded least-squares torque residual (+ a small stress term), cone kept."""
