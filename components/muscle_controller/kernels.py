@@ -21,6 +21,7 @@ from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, SCA
                                     SCAPULA_ORDER, SCAPULA_START, dynamics, matrix3, rotation_x,
                                     rotation_y, rotation_z, vector3)
 from ..common.jit import njit
+from .blas_order import column_major_product, dot_product, product, row_major_product
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
 from .controller import (ANGLE_RATES, ANGLES, CONTACT_FORCE, CONTACT_MOMENT, DESIRED_ACCELERATIONS,
                          DESIRED_ANGLES, DESIRED_RATES, EXTERNAL_FORCE, EXTERNAL_MOMENT,
@@ -185,11 +186,11 @@ def line_geometry(rotations, origins, point_body, point_local, point_count, obst
         if obstacle_count[line] >= 1:
             body = obstacle_body[line, 0]
             centre_1 = transform(rotations[body], origins[body], obstacle_centre[line, 0])
-            frame_1 = obstacle_frame[line, 0] @ rotations[body].T
+            frame_1 = product(obstacle_frame[line, 0], rotations[body].T)
         if obstacle_count[line] == 2:
             body = obstacle_body[line, 1]
             centre_2 = transform(rotations[body], origins[body], obstacle_centre[line, 1])
-            frame_2 = obstacle_frame[line, 1] @ rotations[body].T
+            frame_2 = product(obstacle_frame[line, 1], rotations[body].T)
         inserted = 0
         wrapped = norm(sub(end, start))
         if obstacle_count[line] == 1:
@@ -279,22 +280,26 @@ def pack_poses(geometry: ShoulderGeometry) -> np.ndarray:
 @njit
 def body_poses(pose, upward_rotation, angles, translation):
     """`muscles.BodyPoses`: (rotations, origins) of the bodies in BODIES order and the head
-    centre HH, in S; its products as the reference's (BLAS)."""
-    scapula = matrix3(pose, SCAPULA_REST) @ rotation_y(-upward_rotation)       # R_TS
-    origin = vector3(pose, PIVOT_T) + scapula @ (np.zeros(3) - vector3(pose, PIVOT_S))
-    head = vector3(pose, JOINT_ORIGIN) + matrix3(pose, JOINT_AXES) @ translation
+    centre HH, in S; its products rounded as the reference's (`blas_order`)."""
+    scapula = product(matrix3(pose, SCAPULA_REST), rotation_y(-upward_rotation))  # R_TS
+    origin = vector3(pose, PIVOT_T) + row_major_product(
+        scapula, np.zeros(3) - vector3(pose, PIVOT_S))
+    head = vector3(pose, JOINT_ORIGIN) + row_major_product(matrix3(pose, JOINT_AXES),
+                                                            translation)
     first = rotation_y(-angles[0])                        # rigid_body.humerus_orientation
-    second = first @ rotation_x(angles[1])
+    second = product(first, rotation_x(angles[1]))
     thorax_to_s = scapula.T
     rotations = np.empty((4, 3, 3))
     rotations[SCAPULA] = np.eye(3)
-    rotations[HUMERUS] = second @ matrix3(pose, HUMERUS_REST) @ rotation_z(angles[2])
-    rotations[THORAX] = thorax_to_s @ matrix3(pose, DATA_THORAX)
-    rotations[CLAVICLE] = thorax_to_s @ matrix3(pose, CLAVICLE_REST)
+    rotations[HUMERUS] = product(product(second, matrix3(pose, HUMERUS_REST)),
+                                 rotation_z(angles[2]))
+    rotations[THORAX] = product(thorax_to_s, matrix3(pose, DATA_THORAX))
+    rotations[CLAVICLE] = product(thorax_to_s, matrix3(pose, CLAVICLE_REST))
     origins = np.zeros((4, 3))
     origins[HUMERUS] = head
-    origins[THORAX] = -(thorax_to_s @ origin)
-    origins[CLAVICLE] = thorax_to_s @ (vector3(pose, STERNOCLAVICULAR) - origin)
+    origins[THORAX] = -column_major_product(thorax_to_s, origin)
+    origins[CLAVICLE] = column_major_product(thorax_to_s,
+                                             vector3(pose, STERNOCLAVICULAR) - origin)
     return rotations, origins, head
 
 
@@ -312,10 +317,10 @@ def muscle_maps(pose, head, applications, directions, share, force_map, moment_m
         crossed[line, 0] = lever[1] * direction[2] - lever[2] * direction[1]
         crossed[line, 1] = lever[2] * direction[0] - lever[0] * direction[2]
         crossed[line, 2] = lever[0] * direction[1] - lever[1] * direction[0]
-    line_directions = to_joint @ directions.T
-    line_moments = to_joint @ crossed.T
-    force_map[:] = line_directions @ share
-    moment_map[:] = line_moments @ share
+    line_directions = product(to_joint, directions.T)
+    line_moments = product(to_joint, crossed.T)
+    force_map[:] = product(line_directions, share)
+    moment_map[:] = product(line_moments, share)
     return line_directions, line_moments
 
 
@@ -470,10 +475,10 @@ def sample(model, pose, gains, inputs, time, filtered_rates, filter_weight, filt
                         obstacle_centre, obstacle_frame, obstacle_radius, lengths,
                         applications, directions, paths, path_sizes)
     muscle_maps(pose, head, applications, directions, share, force_map, moment_map)
-    torque_map[:] = rotation_map @ moment_map                                   # eq. 13
+    torque_map[:] = product(rotation_map, moment_map)                           # eq. 13
     constraint_map[:] = torque_map * max_force
     error = angles - desired
-    return math.sqrt(np.dot(error, error))
+    return math.sqrt(dot_product(error, error))
 
 
 @njit
