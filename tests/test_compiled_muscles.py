@@ -1,6 +1,6 @@
-"""Compiled muscle paths (components/muscle_controller/kernels.py) against the numpy
-reference (`muscles.muscle_geometry`, `wrapping`; paper eq. 7) over the poses of the paper
-run (0-150 deg: single wraps on and off, the latissimus double wrap), and off it.
+"""Compiled body poses and muscle paths (components/muscle_controller/kernels.py) against
+the numpy reference (`muscles.BodyPoses`, `muscles.muscle_geometry`, `wrapping`; paper
+eq. 7) over the poses of the paper run (0-150 deg: single wraps on and off, the latissimus double wrap), and off it.
 
 Tolerance: 1e-12 of each quantity's largest magnitude (seen: ~7e-16).
 """
@@ -13,8 +13,9 @@ from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
-from components.muscle_controller.kernels import CompiledMuscles
-from components.muscle_controller.muscles import muscle_geometry, muscle_properties
+from components.muscle_controller.kernels import (BODIES, CompiledFeedforward, CompiledMuscles,
+                                                  body_poses)
+from components.muscle_controller.muscles import BodyPoses, muscle_geometry, muscle_properties
 
 STATES = np.load(Path(__file__).parent / "data" / "paper_run_states.npz")
 GEOMETRY = shoulder_geometry(0.032, 0.030)
@@ -35,6 +36,22 @@ def test_compiled_paths_equal_the_reference_over_the_paper_run():
     for time, row in zip(STATES["time"], STATES["controller_inputs"]):
         pose = (PROFILE.scapula(time)[0], row[0:3], row[6:9])
         assert_same(muscle_geometry(GEOMETRY, *pose, SHARE), compiled(*pose))
+
+
+def test_compiled_poses_equal_the_reference_over_the_paper_run():
+    """`body_poses` against `muscles.BodyPoses`: every body's rotation and origin in S
+    and the head centre, over the run's poses."""
+    pose = CompiledMuscles(GEOMETRY, SHARE).pose
+    for time, row in zip(STATES["time"], STATES["controller_inputs"]):
+        beta, angles, translation = PROFILE.scapula(time)[0], row[0:3], row[6:9]
+        reference = BodyPoses(GEOMETRY, beta, angles, translation)
+        rotations, origins, head = body_poses(pose, beta, angles.copy(), translation.copy())
+        assert np.max(np.abs(head - reference.head)) <= 1e-12 * np.max(np.abs(reference.head))
+        for k, body in enumerate(BODIES):
+            assert np.max(np.abs(rotations[k] - reference.rotations[body])) <= 1e-12
+            origin = reference.origins[body]
+            assert np.max(np.abs(origins[k] - origin)) <= 1e-12 * max(np.max(np.abs(origin)),
+                                                                       1e-3)
 
 
 @pytest.mark.parametrize("angles", [(0.3, 0.4, 1.2), (2.2, -0.3, -0.9), (1.0, 0.1, 2.5),
@@ -73,16 +90,15 @@ def test_compiled_feedforward_equals_the_reference():
     (beta, beta', beta'' from the MotionProfile), to 1e-12 of its scale."""
     settings = ControllerSettings(GEOMETRY, ArmInertia())
     reference = ComputedTorqueController(settings)
-    compiled = ComputedTorqueController(ControllerSettings(**{**settings.__dict__,
-                                                              "compiled": True}))
+    feedforward = CompiledFeedforward(settings)
     command = np.array([0.3, -0.1, 0.2])
     for time, row in list(zip(STATES["time"], STATES["controller_inputs"]))[::3]:
         q, rates = np.r_[row[0:3], row[6:9]], np.r_[row[3:6], row[9:12]]
         scapula = MOTION.scapula(time)[:3]
         expected_torque, expected_map, _, _ = reference.reference_feedforward(
             q, rates, row[12:15], row[15:18], command, scapula)
-        torque, rotation_map = compiled.feedforward.torque(time, q, rates, row[12:15],
-                                                           row[15:18], command, scapula)
+        torque, rotation_map = feedforward.torque(time, q, rates, row[12:15], row[15:18],
+                                                  command, scapula)
         assert np.max(np.abs(torque - expected_torque)) <= 1e-12 * np.max(np.abs(row[12:15]))
         assert np.max(np.abs(rotation_map - expected_map)) <= 1e-15
 

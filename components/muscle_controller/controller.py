@@ -89,12 +89,13 @@ class ComputedTorqueController:
                                                      settings.muscle_set)
         if settings.compiled:
             from . import kernels                                     # numba only if asked
-            if settings.muscle_set == DEFAULT_SET:
+            if settings.muscle_set != DEFAULT_SET:
+                self.feedforward = kernels.CompiledFeedforward(settings)
+            else:
                 self.muscles = kernels.CompiledMuscles(settings.geometry, self.share)
                 if not settings.stability_constraint:
                     self.compiled_sample = kernels.CompiledSample(
                         settings, self.muscles, self.optimization.max_force)
-            self.feedforward = kernels.CompiledFeedforward(settings)
 
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
@@ -165,8 +166,7 @@ class ComputedTorqueController:
         residual = compiled.resultant(activations)
         held, count = compiled.held.copy(), activations.size
         return Command(held[:count], held[count:count + 3], held[count + 3:],
-                       part(inputs, DESIRED_ANGLES), error, status,
-                       residual, solve_time)
+                       part(inputs, DESIRED_ANGLES), error, status, residual, solve_time)
 
     def reference_feedforward(self, q, q_rate, contact_force, contact_moment, v, scapula):
         """Eqs. 9-10 and 7 in numpy: (rotation torque, E_T^T R_TJ, muscle geometry, the

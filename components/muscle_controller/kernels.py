@@ -1,14 +1,19 @@
-"""The controller's sample compiled: feedforward torque (eqs. 9-10) and the muscle paths
-(eq. 7: body poses, the 15 lines over their single and double cylinder wraps, the lines of
-action), numba kernels; DAQP stays as it is. The desired motion and the scapula's are
-inputs (the MotionProfile FMU's).
+"""The controller's sample compiled (numba kernels): `sample` takes the packed inputs
+(`controller.ANGLES` ...) to the low-passed rates, v of eq. 12, the feedforward torque of
+eqs. 9-10, the body poses, the 15 muscle lines over their single and double cylinder
+wraps and the maps of eq. 7 and 13 in one call; DAQP stays as it is; `resultant` takes its
+activations to the forces, B f, W f and the correctly rounded |W_g f - tau|. The desired
+motion and the scapula's are inputs (the MotionProfile FMU's).
 
-The same arithmetic as the numpy reference (`common.rigid_body`, `muscles.BodyPoses`,
-`muscles.line_path`, `wrapping`), which stays the
-readable definition and the tests' oracle; results agree to rounding. `CompiledMuscles`
-packs the data set's lines once (points and cylinders in their bodies' frames) and returns
-`muscles.MuscleGeometry` without the paths' point lists (the controller needs only the
-maps); `CompiledFeedforward` packs the arm model (`common.arm_equations`).
+The same arithmetic as the numpy reference (`controller.ComputedTorqueController` with
+compiled False, `common.rigid_body`, `muscles.BodyPoses`, `muscles.line_path`, `wrapping`,
+`static_optimization.residual_norm`), which stays the readable definition and the tests'
+oracle; results agree to rounding (the small products are rounded as OpenBLAS rounds the
+reference's, `blas_order`). `CompiledMuscles` packs the data set's lines once (points and
+cylinders in their bodies' frames) and returns `muscles.MuscleGeometry` without the paths'
+point lists (the paths stay in its arrays: `evaluate`, `paths`, `path_sizes`);
+`CompiledFeedforward` packs the arm model (`common.arm_equations`) for the imported sets'
+feedforward; `CompiledSample` holds one controller's packed model and sample arrays.
 """
 from __future__ import annotations
 
@@ -21,8 +26,8 @@ from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, SCA
                                     SCAPULA_ORDER, SCAPULA_START, dynamics, matrix3, rotation_x,
                                     rotation_y, rotation_z, vector3)
 from ..common.jit import njit
-from .blas_order import column_major_product, dot_product, product, row_major_product
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
+from .blas_order import column_major_product, dot_product, product, row_major_product
 from .controller import (ANGLE_RATES, ANGLES, CONTACT_FORCE, CONTACT_MOMENT, DESIRED_ACCELERATIONS,
                          DESIRED_ANGLES, DESIRED_RATES, EXTERNAL_FORCE, EXTERNAL_MOMENT,
                          HEAD_POSITION, HEAD_VELOCITY, SCAPULA_MOTION)
