@@ -287,24 +287,33 @@ def body_poses(pose, upward_rotation, angles, translation):
     """`muscles.BodyPoses`: (rotations, origins) of the bodies in BODIES order and the head
     centre HH, in S; its products rounded as the reference's (`blas_order`)."""
     scapula = product(matrix3(pose, SCAPULA_REST), rotation_y(-upward_rotation))  # R_TS
-    origin = vector3(pose, PIVOT_T) + row_major_product(
-        scapula, np.zeros(3) - vector3(pose, PIVOT_S))
-    head = vector3(pose, JOINT_ORIGIN) + row_major_product(matrix3(pose, JOINT_AXES),
-                                                            translation)
+    from_pivot = np.empty(3)                 # S's origin from the AC pivot, in S
+    for k in range(3):
+        from_pivot[k] = 0.0 - pose[PIVOT_S + k]
+    swung = row_major_product(scapula, from_pivot)
+    shifted = row_major_product(matrix3(pose, JOINT_AXES), translation)
+    origin, head, to_sternoclavicular = np.empty(3), np.empty(3), np.empty(3)
+    for k in range(3):                       # S's origin in T, HH in S, SC from S's origin
+        origin[k] = pose[PIVOT_T + k] + swung[k]
+        head[k] = pose[JOINT_ORIGIN + k] + shifted[k]
+        to_sternoclavicular[k] = pose[STERNOCLAVICULAR + k] - origin[k]
     first = rotation_y(-angles[0])                        # rigid_body.humerus_orientation
     second = product(first, rotation_x(angles[1]))
     thorax_to_s = scapula.T
-    rotations = np.empty((4, 3, 3))
-    rotations[SCAPULA] = np.eye(3)
+    rotations = np.zeros((4, 3, 3))
+    for k in range(3):
+        rotations[SCAPULA, k, k] = 1.0
     rotations[HUMERUS] = product(product(second, matrix3(pose, HUMERUS_REST)),
                                  rotation_z(angles[2]))
     rotations[THORAX] = product(thorax_to_s, matrix3(pose, DATA_THORAX))
     rotations[CLAVICLE] = product(thorax_to_s, matrix3(pose, CLAVICLE_REST))
     origins = np.zeros((4, 3))
-    origins[HUMERUS] = head
-    origins[THORAX] = -column_major_product(thorax_to_s, origin)
-    origins[CLAVICLE] = column_major_product(thorax_to_s,
-                                             vector3(pose, STERNOCLAVICULAR) - origin)
+    thorax_origin = column_major_product(thorax_to_s, origin)
+    clavicle_origin = column_major_product(thorax_to_s, to_sternoclavicular)
+    for k in range(3):
+        origins[HUMERUS, k] = head[k]
+        origins[THORAX, k] = -thorax_origin[k]
+        origins[CLAVICLE, k] = clavicle_origin[k]
     return rotations, origins, head
 
 
@@ -475,14 +484,19 @@ def sample(model, pose, gains, inputs, time, filtered_rates, filter_weight, filt
     rotation_torque, rotation_map = feedforward(model, loads, time, state, command)
     torque[:] = rotation_torque
     # eq. 7 (CompiledMuscles)
-    head = muscle_paths(pose, inputs[SCAPULA_MOTION], angles.copy(), state[3:6].copy(),
-                        point_body, point_local, point_count, obstacle_count, obstacle_body,
-                        obstacle_centre, obstacle_frame, obstacle_radius, lengths,
-                        applications, directions, paths, path_sizes)
+    rotations, origins, head = body_poses(pose, inputs[SCAPULA_MOTION], state[0:3],
+                                          state[3:6])
+    line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
+                  obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
+                  applications, directions, paths, path_sizes)
     muscle_maps(pose, head, applications, directions, share, force_map, moment_map)
     torque_map[:] = product(rotation_map, moment_map)                           # eq. 13
-    constraint_map[:] = torque_map * max_force
-    error = angles - desired
+    error = np.empty(3)
+    for k in range(3):
+        error[k] = angles[k] - desired[k]
+    for row in range(3):
+        for k in range(max_force.size):
+            constraint_map[row, k] = torque_map[row, k] * max_force[k]
     return math.sqrt(dot_product(error, error))
 
 
@@ -550,8 +564,10 @@ def residual_norm(torque_map, forces, torque):
 def resultant(activations, max_force, force_map, moment_map, torque_map, torque, held):
     """The muscle forces f = a f_max of DAQP's activations, B f and W f (eq. 7) into
     `held` (the forces, then the force and the moment); returns |W_g f - tau|."""
-    forces = activations * max_force
-    count = forces.size
+    count = max_force.size
+    forces = np.empty(count)
+    for k in range(count):
+        forces[k] = activations[k] * max_force[k]
     held[:count] = forces
     held[count:count + 3] = force_map @ forces
     held[count + 3:count + 6] = moment_map @ forces
