@@ -220,3 +220,38 @@ def test_the_plain_python_kernels_give_the_compiled_sample():
         "paper_run_states", 200))
     compiled = controller.sample(time, pack_inputs(q, rates, force, moment, desired, scapula))
     assert np.max(np.abs(plain - compiled.forces)) <= 1e-12 * np.max(np.abs(compiled.forces))
+
+
+@pytest.mark.parametrize("parameters", [{"stability_constraint": True}, {"muscle_set": 1}])
+def test_the_fmus_other_paths_sample_as_the_controller_does(parameters):
+    """The 3-DOF mode and an imported muscle set (no compiled sample): the FMU's held
+    sample at the start from its packed inputs, with a known external load, equals
+    `command` of the same controller given contact + external."""
+    from components.muscle_controller.fmu import MuscleController
+    from components.muscle_controller.muscles import MUSCLES
+    time, q, rates, force, moment, desired, scapula = next(logged_samples(
+        "paper_run_states", 150))
+    external_force, external_moment = np.array([1.0, -20.0, 2.0]), np.array([0.3, -0.1, 0.2])
+    slave = MuscleController(instance_name="controller")
+    slave.enter_initialization_mode()
+    for name, value in {"min_activation": 0.01, **parameters}.items():
+        slave.write(name, value)
+    names = [v.name for v in VARIABLES if v.causality == "input"]
+    inputs = pack_inputs(q, rates, force, moment, desired, scapula)
+    inputs[EXTERNAL_FORCE:EXTERNAL_FORCE + 3] = external_force
+    inputs[EXTERNAL_MOMENT:EXTERNAL_MOMENT + 3] = external_moment
+    for name, value in zip(names, inputs.tolist()):
+        slave.write(name, value)
+    slave.setup_experiment(time)
+    slave.exit_initialization_mode()
+    assert slave.failure is None
+    controller = ComputedTorqueController(ControllerSettings(**{
+        **SETTINGS.__dict__, "rate_filter_time_constant": 0.0, "compiled": True,
+        "stability_constraint": parameters.get("stability_constraint", False),
+        "muscle_set": parameters.get("muscle_set", 0)}))
+    assert controller.compiled_sample is None
+    expected = controller.command(time, q, rates, force + external_force,
+                                  moment + external_moment, desired, scapula)
+    held = np.array([slave.read(f"force_{m}") for m in MUSCLES])
+    assert np.max(np.abs(held - expected.forces)) <= 1e-12 * np.max(np.abs(expected.forces))
+    assert slave.read("tracking_error") == expected.tracking_error
