@@ -176,6 +176,9 @@ def test_the_compiled_fma_rounds_once():
         assert compute(a, b, c) == blas_order.exact_fma(a, b, c) == float(
             Fraction(a) * Fraction(b) + Fraction(c))
     assert compute(*triples[0]) != triples[0][0] * triples[0][1] + triples[0][2]
+    for a, b, c in ((0.0, -1.0, -0.0), (0.0, 1.0, -0.0), (2.0, 3.0, -6.0), (math.inf, 1.0, 1.0)):
+        expected, plain = compute(a, b, c), blas_order.exact_fma(a, b, c)
+        assert expected == plain and math.copysign(1.0, expected) == math.copysign(1.0, plain)
 
 
 def test_the_ordered_products_are_numpys_to_rounding():

@@ -15,6 +15,7 @@ such a machine (the tests compare them over the paper run) and agrees to roundin
 """
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -23,8 +24,14 @@ from ..common.jit import jit_disabled, njit
 
 
 def exact_fma(a, b, c):
-    """a b + c rounded once, from exact rationals (the plain-Python kernels')."""
-    return float(Fraction(a) * Fraction(b) + Fraction(c))
+    """a b + c rounded once, from exact rationals (the plain-Python kernels'); IEEE's
+    signed zeros, infinities and NaNs."""
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return a * b + c
+    exact = Fraction(a) * Fraction(b) + Fraction(c)
+    if exact == 0:
+        return a * b + c if a * b == 0.0 else 0.0
+    return float(exact)
 
 
 def llvm_fma():
