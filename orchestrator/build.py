@@ -16,6 +16,7 @@ the host), and an ImportError in the host names the missing module and the pip l
 from __future__ import annotations
 
 import ast
+import compileall
 import hashlib
 import importlib.util
 import json
@@ -39,6 +40,7 @@ REPOSITORY = Path(__file__).resolve().parent.parent
 COMPONENTS = REPOSITORY / "components"
 FMU_DIRECTORY = REPOSITORY / "fmus"
 SHARED_PACKAGE = "common"
+HOST_PACKAGES = ("orchestrator", "shoulder", "components")   # the host's Python
 BUILD_INFO = "resources/hht_build.json"
 REQUIREMENTS_FILE = "resources/requirements.txt"
 FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
@@ -260,7 +262,19 @@ def build_all(force: bool = False, only: list[str] | None = None) -> dict[str, b
             raise BuildError(f"unknown component(s): {', '.join(sorted(unknown))}; known: "
                              + ", ".join(c.model_identifier for c in components))
         components = [c for c in components if c.model_identifier in only]
-    return {c.model_identifier: build_component(c, force) for c in components}
+    built = {c.model_identifier: build_component(c, force) for c in components}
+    compile_host_packages()
+    return built
+
+
+def compile_host_packages() -> None:
+    """Byte-compile the project's own packages into their __pycache__ (only files newer
+    than their bytecode). An editable install leaves that to the first import, which a
+    process under PYTHONDONTWRITEBYTECODE=1 (set on this machine and in CI) never does:
+    every `hht run` compiled ~30 modules from source (~40 ms). A folder that cannot be
+    written is left as it is."""
+    for package in HOST_PACKAGES:
+        compileall.compile_dir(REPOSITORY / package, quiet=2)
 
 
 def ensure_built(model_identifier: str) -> Path:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import itertools
 import operator
-import os
 import weakref
 from ctypes import POINTER, byref, c_int, c_size_t, c_void_p
 

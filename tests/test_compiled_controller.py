@@ -22,7 +22,8 @@ import pytest
 from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
-from components.muscle_controller import blas_order, controller as reference_controller
+from components.common import blas_order
+from components.muscle_controller import controller as reference_controller
 from components.muscle_controller.controller import (EXTERNAL_FORCE, EXTERNAL_MOMENT,
                                                      ComputedTorqueController,
                                                      ControllerSettings, pack_inputs)
@@ -173,11 +174,11 @@ def test_the_compiled_fma_rounds_once():
     triples += [tuple(rng.normal(size=3) * 10.0 ** rng.integers(-5, 5, 3)) for _ in range(300)]
     compute = numba.njit(lambda a, b, c: blas_order.fma(a, b, c))
     for a, b, c in triples:
-        assert compute(a, b, c) == blas_order.exact_fma(a, b, c) == float(
+        assert compute(a, b, c) == blas_order.fma(a, b, c) == float(
             Fraction(a) * Fraction(b) + Fraction(c))
     assert compute(*triples[0]) != triples[0][0] * triples[0][1] + triples[0][2]
     for a, b, c in ((0.0, -1.0, -0.0), (0.0, 1.0, -0.0), (2.0, 3.0, -6.0), (math.inf, 1.0, 1.0)):
-        expected, plain = compute(a, b, c), blas_order.exact_fma(a, b, c)
+        expected, plain = compute(a, b, c), blas_order.fma(a, b, c)
         assert expected == plain and math.copysign(1.0, expected) == math.copysign(1.0, plain)
 
 
@@ -201,8 +202,8 @@ import json, sys
 import numpy as np
 from tests.test_compiled_controller import SETTINGS, logged_samples
 from components.muscle_controller.controller import ComputedTorqueController, pack_inputs
-from components.muscle_controller import blas_order, kernels
-assert not hasattr(kernels.sample, "signatures") and blas_order.fma is blas_order.exact_fma
+from components.muscle_controller import kernels
+assert not hasattr(kernels.sample, "signatures")
 controller = ComputedTorqueController(SETTINGS.__class__(**{**SETTINGS.__dict__, "compiled": True}))
 time, q, rates, force, moment, desired, scapula = next(logged_samples("paper_run_states", 200))
 command = controller.sample(time, pack_inputs(q, rates, force, moment, desired, scapula))

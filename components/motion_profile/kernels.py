@@ -8,8 +8,8 @@ its arithmetic operation for operation, so that its outputs are the reference's 
 (tests/test_compiled_motion.py): the stencil (h = 1e-3 rad) multiplies a rounding of the
 angles by ~1/h^2 in q''_rd, so that agreeing "to rounding" would be ~4e-9 there, not 1e-12.
 * numpy's 3 x 3 products go to OpenBLAS, whose x86-64 kernels sum the three products by
-  fused multiply-adds in a fixed order; `blas_dot` and `gemv_dot` repeat those orders with
-  `fused_multiply_add` (LLVM's llvm.fma). Where numpy's BLAS sums otherwise, the outputs
+  fused multiply-adds in a fixed order; `common.blas_order.blas_dot` and `gemv_dot` repeat
+  those orders (LLVM's llvm.fma). Where numpy's BLAS sums otherwise, the outputs
   differ by that rounding;
 * x ** n is libm's pow with n read from the model array: LLVM turns pow(x, 2.0) with a
   constant 2.0 into x * x, which differs from glibc's pow in ~1e-3 of the cases;
@@ -18,11 +18,11 @@ angles by ~1/h^2 in q''_rd, so that agreeing "to rounding" would be ~4e-9 there,
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 
 import numpy as np
 
-from ..common.jit import jit_disabled, njit
+from ..common.blas_order import blas_dot, gemv_dot
+from ..common.jit import njit
 from ..common.motion import DATA_SCAPULAR_PLANE, STENCIL_STEP
 from ..common.shoulder import (DE_GROOT_BRAND_SLOPE, INMAN, INMAN_REST, INMAN_ROUNDING,
                                INMAN_START, RHYTHMS)
@@ -59,50 +59,6 @@ RHYTHM_SCALES = np.array([3.0 * INMAN_ROUNDING ** (order - 1)
                           for order in range(SCAPULA_ORDER + 1)])
 FACTORIAL_VALUES = np.array(FACTORIALS)
 TWO_PI = 2.0 * math.pi
-
-
-def fused_multiply_add(a: float, b: float, c: float) -> float:
-    """a b + c rounded once (IEEE fma); compiled: llvm.fma, in Python exact by fractions."""
-    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
-        return a * b + c
-    exact = Fraction(a) * Fraction(b) + Fraction(c)
-    if exact == 0:
-        return a * b + c if a * b == 0.0 else 0.0
-    return float(exact)
-
-
-if not jit_disabled():
-    from llvmlite import ir
-    from numba.core import cgutils, types
-    from numba.extending import intrinsic, overload
-
-    @intrinsic
-    def _llvm_fma(typing_context, a, b, c):
-        signature = types.float64(types.float64, types.float64, types.float64)
-
-        def codegen(context, builder, signature, arguments):
-            double = ir.DoubleType()
-            function = cgutils.get_or_insert_function(
-                builder.module, ir.FunctionType(double, [double] * 3), "llvm.fma.f64")
-            return builder.call(function, arguments)
-
-        return signature, codegen
-
-    @overload(fused_multiply_add, inline="always")
-    def _fused_multiply_add(a, b, c):
-        return lambda a, b, c: _llvm_fma(a, b, c)
-
-
-@njit(inline="always")
-def blas_dot(a0, a1, a2, b0, b1, b2):
-    """a . b as OpenBLAS sums it in numpy's matrix @ matrix and matrix.T @ vector."""
-    return fused_multiply_add(a2, b2, fused_multiply_add(a1, b1, a0 * b0))
-
-
-@njit(inline="always")
-def gemv_dot(a0, a1, a2, b0, b1, b2):
-    """a . b as OpenBLAS sums it in numpy's C-ordered matrix @ vector."""
-    return fused_multiply_add(a2, b2, fused_multiply_add(a0, b0, a1 * b1))
 
 
 @njit(inline="always")

@@ -24,10 +24,10 @@ import numpy as np
 from ..common import arm_equations
 from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, SCAPULA_DERIVATIVES,
                                     SCAPULA_ORDER, SCAPULA_START, dynamics, matrix3, rotation_x,
-                                    rotation_y, rotation_z, vector3)
+                                    rotation_y, rotation_z)
+from ..common.blas_order import column_major_product, dot_product, product, row_major_product
 from ..common.jit import njit
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
-from .blas_order import column_major_product, dot_product, product, row_major_product
 from .controller import (ANGLE_RATES, ANGLES, CONTACT_FORCE, CONTACT_MOMENT, DESIRED_ACCELERATIONS,
                          DESIRED_ANGLES, DESIRED_RATES, EXTERNAL_FORCE, EXTERNAL_MOMENT,
                          HEAD_POSITION, HEAD_VELOCITY, SCAPULA_MOTION)

@@ -12,6 +12,9 @@ such a machine (the tests compare them over the paper run) and agrees to roundin
 * x . y of 3-vectors: the chain of the first rule.
 
 `fma` is a x b + c rounded once (LLVM's llvm.fma; exact rationals when HHT_NO_JIT=1).
+Used where bits matter: the MotionProfile's stencil multiplies a rounding of the angles by
+~1/h^2 in q''_rd, and a last-bit change of the controller's torque grows along the closed
+loop (~1e-11 in the contact moment over the paper run).
 """
 from __future__ import annotations
 
@@ -20,12 +23,13 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..common.jit import jit_disabled, njit
+from .jit import jit_disabled, njit
 
 
-def exact_fma(a, b, c):
-    """a b + c rounded once, from exact rationals (the plain-Python kernels'); IEEE's
-    signed zeros, infinities and NaNs."""
+def fma(a, b, c):
+    """a b + c rounded once (IEEE fma): in Python from exact rationals (the plain-Python
+    kernels', HHT_NO_JIT=1), in a compiled kernel LLVM's llvm.fma; IEEE's signed zeros,
+    infinities and NaNs."""
     if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
         return a * b + c
     exact = Fraction(a) * Fraction(b) + Fraction(c)
@@ -34,26 +38,38 @@ def exact_fma(a, b, c):
     return float(exact)
 
 
-def llvm_fma():
-    """`fma` for the compiled kernels: LLVM's fused multiply-add intrinsic."""
+if not jit_disabled():
     from llvmlite import ir
-    from numba import types
-    from numba.extending import intrinsic
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic, overload
 
     @intrinsic
-    def fma(typing_context, a, b, c):
+    def _llvm_fma(typing_context, a, b, c):
         signature = types.float64(types.float64, types.float64, types.float64)
 
-        def generate(context, builder, signature, arguments):
+        def codegen(context, builder, signature, arguments):
             double = ir.DoubleType()
-            function = builder.module.declare_intrinsic(
-                "llvm.fma", [double], ir.FunctionType(double, [double] * 3))
+            function = cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(double, [double] * 3), "llvm.fma.f64")
             return builder.call(function, arguments)
-        return signature, generate
-    return fma
+        return signature, codegen
+
+    @overload(fma, inline="always")
+    def _compiled_fma(a, b, c):
+        return lambda a, b, c: _llvm_fma(a, b, c)
 
 
-fma = exact_fma if jit_disabled() else llvm_fma()
+@njit(inline="always")
+def blas_dot(a0, a1, a2, b0, b1, b2):
+    """a . b of two 3-vectors given by their components, as OpenBLAS's dgemm and ddot sum
+    it (the chain of the first rule)."""
+    return fma(a2, b2, fma(a1, b1, a0 * b0))
+
+
+@njit(inline="always")
+def gemv_dot(a0, a1, a2, b0, b1, b2):
+    """A row a of a row-major 3-column matrix times b, as OpenBLAS's dgemv_t sums it."""
+    return fma(a2, b2, fma(a0, b0, a1 * b1))
 
 
 @njit
@@ -88,7 +104,7 @@ def row_major_product(a, x):
     """a @ x for a row-major (C-order) `a` of 3 columns, as OpenBLAS's dgemv_t rounds it."""
     result = np.empty(a.shape[0])
     for i in range(a.shape[0]):
-        result[i] = fma(a[i, 2], x[2], fma(a[i, 0], x[0], a[i, 1] * x[1]))
+        result[i] = gemv_dot(a[i, 0], a[i, 1], a[i, 2], x[0], x[1], x[2])
     return result
 
 
