@@ -104,6 +104,11 @@ def prune(root: Path, keep: Path) -> None:
             shutil.rmtree(entry, ignore_errors=True)
 
 
+def in_cache(folder) -> bool:
+    """Is `folder` one of the cache's (not a temporary one)?"""
+    return Path(folder).parent == cache_root()
+
+
 def extraction_folder(path: str) -> str:
     """The folder the FMU at `path` is unpacked in for this process (unpacked first if
     need be)."""

@@ -26,7 +26,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
                        fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
-from .extractions import extraction_folder
+from .extractions import extraction_folder, in_cache
 
 STATUS_NAMES = ("ok", "warning", "discard", "error", "fatal", "pending")
 C_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Enumeration": fmi2Integer,
@@ -72,15 +72,17 @@ class FmuInstance:
         self._callbacks.componentEnvironment = self.environment
         addLoggerProxy(byref(self._callbacks))
         self._c = {}
+        folder = unzip_directory or extraction_folder(self.path)
         try:
-            self.fmu = FMU2Slave(guid=self.description.guid,
-                                 unzipDirectory=unzip_directory or extraction_folder(self.path),
+            self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=folder,
                                  modelIdentifier=self.description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
             self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         except Exception as error:
+            hint = (f" (unpacked in the FMU cache: remove {folder} to unpack it again)"
+                    if in_cache(folder) else "")
             raise RuntimeError(f"{instance_name}: could not instantiate {self.path}: "
-                               + ("; ".join(self.errors()) or str(error))) from None
+                               + ("; ".join(self.errors()) or str(error)) + hint) from None
 
     def c_function(self, name):
         """The FMU's C function `name` with its FMI 2.0 signature (declared here, not

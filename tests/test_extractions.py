@@ -2,12 +2,15 @@
 outlives the process, bounded, never half-unpacked; temporary folders when it cannot be
 written."""
 import os
+import shutil
 import time
 import zipfile
 
 import pytest
 
 from orchestrator import extractions
+from orchestrator.instance import FmuInstance
+from tests.corpus_fmus import build_corpus
 
 
 def archive(path, text):
@@ -82,3 +85,16 @@ def test_an_unwritable_cache_unpacks_into_temporary_folders_removed_at_the_end(
     assert extractions.extraction_folder(str(tmp_path / "a.fmu")) == folder
     extractions.remove_extractions()
     assert list(scratch.iterdir()) == []
+
+
+def test_a_damaged_cache_folder_is_named_in_the_error(tmp_path, cache):
+    """Files removed by hand from an unpacked FMU: the instantiation error says which cache
+    folder to remove (it is then unpacked again)."""
+    fmu = build_corpus(tmp_path / "corpus")["Stopper"]
+    folder = extractions.extraction_folder(fmu)
+    shutil.rmtree(os.path.join(folder, "binaries"))
+    with pytest.raises(RuntimeError, match=f"remove {folder} to unpack it again"):
+        FmuInstance(fmu, "damaged")
+    shutil.rmtree(folder)
+    extractions._extractions.clear()
+    FmuInstance(fmu, "again").close()
