@@ -72,15 +72,16 @@ class FmuInstance:
         self._callbacks.componentEnvironment = self.environment
         addLoggerProxy(byref(self._callbacks))
         self._c = {}
-        folder = unzip_directory or extraction_folder(self.path)
+        folder = None
         try:
+            folder = unzip_directory or extraction_folder(self.path)
             self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=folder,
                                  modelIdentifier=self.description.coSimulation.modelIdentifier,
                                  instanceName=instance_name)
             self.fmu.instantiate(loggingOn=True, callbacks=self._callbacks)
         except Exception as error:
             hint = (f" (unpacked in the FMU cache: remove {folder} to unpack it again)"
-                    if in_cache(folder) else "")
+                    if folder is not None and in_cache(folder) else "")
             raise RuntimeError(f"{instance_name}: could not instantiate {self.path}: "
                                + ("; ".join(self.errors()) or str(error)) + hint) from None
 
