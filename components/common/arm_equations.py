@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from .blas_order import column_major_product, dot_product, product, row_major_product
 from .jit import njit
 
 # packed model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (S), AC (T), upward axis (T),
@@ -129,18 +130,19 @@ def base_and_humerus(model, time, state):
     (`rigid_body.base_motion`, `humerus_orientation`): R_TS, R_TJ, Omega, Omega', the lever
     o_J - AC, o_J', o_J'', u1, u2, u3 and R_SH."""
     beta, beta_rate, beta_acceleration = scapula_motion(model, time)
-    scapula = matrix3(model, SCAPULA_REST) @ rotation_y(-beta)
-    lever = scapula @ vector3(model, LEVER)
+    scapula = product(matrix3(model, SCAPULA_REST), rotation_y(-beta))
+    lever = row_major_product(scapula, vector3(model, LEVER))
     axis = vector3(model, UPWARD)
     omega_base, omega_base_dot = beta_rate * axis, beta_acceleration * axis
     origin_velocity = cross(omega_base, lever)
-    joint = scapula @ matrix3(model, JOINT_AXES)
+    joint = product(scapula, matrix3(model, JOINT_AXES))
     origin_acceleration = cross(omega_base_dot, lever) + cross(omega_base, origin_velocity)
     first = rotation_y(-state[0])
-    second = first @ rotation_x(state[1])
-    orientation_s = second @ matrix3(model, HUMERUS_REST) @ rotation_z(state[2])
+    second = product(first, rotation_x(state[1]))
+    orientation_s = product(product(second, matrix3(model, HUMERUS_REST)),
+                            rotation_z(state[2]))
     u1 = np.array([0.0, -1.0, 0.0])
-    u2 = first @ np.array([1.0, 0.0, 0.0])
+    u2 = row_major_product(first, np.array([1.0, 0.0, 0.0]))
     u3 = orientation_s[:, 2]
     return (scapula, joint, omega_base, omega_base_dot, lever, origin_velocity,
             origin_acceleration, u1, u2, u3, orientation_s)
@@ -150,45 +152,46 @@ def base_and_humerus(model, time, state):
 def dynamics(model, loads, time, state):
     """M, Q (of the muscle and contact wrench of `loads`), h, the contact force, J_p, J_w
     and R_TJ at (t, y) (`rigid_body.arm_kinematics`, `equations_of_motion`,
-    `generalized_force`), written as the reference is: its products go through BLAS, so do
-    these (a last-bit difference in q'' grows along a closed-loop run)."""
+    `generalized_force`), written as the reference is, its products summed in the order of
+    its BLAS (`blas_order`: a last-bit difference in q'' grows along a closed-loop run)."""
     (scapula, joint, omega_base, omega_base_dot, _, _, origin_acceleration, u1, u2, u3,
      orientation_s) = base_and_humerus(model, time, state)
     # kinematics (rigid_body.arm_kinematics)
     columns = np.empty((3, 3))
     columns[0], columns[1], columns[2] = u1, u2, u3
-    e_matrix = scapula @ columns.T
+    e_matrix = product(scapula, columns.T)
     r0, r1, r2 = state[6], state[7], state[8]
-    relative_omega = scapula @ (r0 * u1 + r1 * u2 + r2 * u3)
+    relative_omega = row_major_product(scapula, r0 * u1 + r1 * u2 + r2 * u3)
     omega = omega_base + relative_omega
     relative_bias_s = r1 * cross(r0 * u1, u2) + r2 * cross(r0 * u1 + r1 * u2, u3)
     angular_bias = (omega_base_dot + cross(omega_base, relative_omega)
-                    + scapula @ relative_bias_s)
+                    + row_major_product(scapula, relative_bias_s))
     position, velocity = vector3(state, 3), vector3(state, 9)
-    head_offset = joint @ position
-    head_rate = joint @ velocity
+    head_offset = row_major_product(joint, position)
+    head_rate = row_major_product(joint, velocity)
     head_bias = (origin_acceleration + cross(omega_base_dot, head_offset)
                  + cross(omega_base, cross(omega_base, head_offset))
                  + 2.0 * cross(omega_base, head_rate))
-    humerus = scapula @ orientation_s
-    com_offset = humerus @ np.array([0.0, 0.0, -model[COM_DISTANCE]])
+    humerus = product(scapula, orientation_s)
+    com_offset = row_major_product(humerus, np.array([0.0, 0.0, -model[COM_DISTANCE]]))
     com_bias = head_bias + cross(angular_bias, com_offset) + cross(omega, cross(omega,
                                                                                 com_offset))
     rotation_jacobian = np.zeros((3, 6))
     rotation_jacobian[:, :3] = e_matrix
     head_jacobian = np.zeros((3, 6))
     head_jacobian[:, 3:] = joint
-    com_jacobian = head_jacobian - skew(com_offset) @ rotation_jacobian
+    com_jacobian = head_jacobian - product(skew(com_offset), rotation_jacobian)
     # equations of motion (rigid_body.equations_of_motion)
-    body_inertia = (humerus * vector3(model, INERTIA)) @ humerus.T
+    body_inertia = product(humerus * vector3(model, INERTIA), humerus.T)
     mass = model[MASS]
     com_jacobian_t, rotation_jacobian_t = com_jacobian.T, rotation_jacobian.T
-    mass_matrix = mass * (com_jacobian_t @ com_jacobian) + \
-        rotation_jacobian_t @ body_inertia @ rotation_jacobian
+    mass_matrix = mass * product(com_jacobian_t, com_jacobian) + \
+        product(product(rotation_jacobian_t, body_inertia), rotation_jacobian)
     gravity = np.array([0.0, -model[GRAVITY], 0.0])
-    bias = (mass * (com_jacobian_t @ (com_bias - gravity))
-            + rotation_jacobian_t @ (body_inertia @ angular_bias
-                                     + cross(omega, body_inertia @ omega)))
+    bias = (mass * column_major_product(com_jacobian_t, com_bias - gravity)
+            + column_major_product(rotation_jacobian_t, row_major_product(
+                body_inertia, angular_bias) + cross(omega, row_major_product(body_inertia,
+                                                                             omega))))
     # loads (plant.StepLoads.contact, generalized_force)
     force = vector3(loads, HELD_FORCE)
     moment = vector3(loads, HELD_MOMENT)
@@ -199,14 +202,17 @@ def dynamics(model, loads, time, state):
         contact_force = held_force
         if loads[COUPLED] != 0.0:
             point = vector3(loads, POINT)
-            contact_force = (held_force + matrix3(loads, STIFFNESS) @ (position - point)
-                             + matrix3(loads, DAMPING) @ (velocity - vector3(loads, RATE)))
+            contact_force = (held_force
+                             + row_major_product(matrix3(loads, STIFFNESS), position - point)
+                             + row_major_product(matrix3(loads, DAMPING),
+                                                 velocity - vector3(loads, RATE)))
             contact_moment = (contact_moment + cross(point, held_force)
                               - cross(position, contact_force))
         force = force + contact_force
         moment = moment + contact_moment
-    generalized = (head_jacobian.T @ (joint @ force)
-                   + rotation_jacobian_t @ (joint @ moment))
+    generalized = (column_major_product(head_jacobian.T, row_major_product(joint, force))
+                   + column_major_product(rotation_jacobian_t,
+                                          row_major_product(joint, moment)))
     return (mass_matrix, generalized, bias, contact_force, head_jacobian, rotation_jacobian,
             joint)
 
@@ -228,17 +234,18 @@ def outputs(model, time, state):
     (scapula, joint, omega_base, _, lever, origin_velocity, _, u1, u2, u3,
      orientation_s) = base_and_humerus(model, time, state)
     r0, r1, r2 = state[6], state[7], state[8]
-    relative_omega = scapula @ (r0 * u1 + r1 * u2 + r2 * u3)
+    relative_omega = row_major_product(scapula, r0 * u1 + r1 * u2 + r2 * u3)
     omega = omega_base + relative_omega
-    head_offset = joint @ vector3(state, 3)
-    head_rate = joint @ vector3(state, 9)
+    head_offset = row_major_product(joint, vector3(state, 3))
+    head_rate = row_major_product(joint, vector3(state, 9))
     head_position = (vector3(model, PIVOT) + lever) + head_offset
     head_velocity = (origin_velocity + cross(omega_base, head_offset)) + head_rate
-    humerus = scapula @ orientation_s
-    com_offset = humerus @ np.array([0.0, 0.0, -model[COM_DISTANCE]])
+    humerus = product(scapula, orientation_s)
+    com_offset = row_major_product(humerus, np.array([0.0, 0.0, -model[COM_DISTANCE]]))
     com_velocity = head_velocity + cross(omega, com_offset)
-    body_inertia = (humerus * vector3(model, INERTIA)) @ humerus.T
+    body_inertia = product(humerus * vector3(model, INERTIA), humerus.T)
     mass = model[MASS]
-    kinetic = 0.5 * (mass * com_velocity @ com_velocity + omega @ body_inertia @ omega)
+    kinetic = 0.5 * (dot_product(mass * com_velocity, com_velocity)
+                     + dot_product(column_major_product(body_inertia.T, omega), omega))
     com = head_position + com_offset
-    return joint.T @ relative_omega, humerus, kinetic, mass * model[GRAVITY] * com[1]
+    return column_major_product(joint.T, relative_omega), humerus, kinetic, mass * model[GRAVITY] * com[1]

@@ -7,9 +7,12 @@ dgemm, dgemv_n, dgemv_t for 3 columns, ddot), so a kernel gets the reference's b
 such a machine (the tests compare them over the paper run) and agrees to rounding elsewhere:
 
 * a @ b (any layouts): c_ij = fma(a_i(k-1), b_(k-1)j, ... fma(a_i1, b_1j, a_i0 b_0j));
-* a @ x, `a` column-major (F order, a transposed view) of 3 columns: the same chain;
+* a @ x, `a` column-major (F order, a transposed view) of 3 columns: rows in dgemv_n's
+  blocks of 4 (the first 4 floor(n/4)) fma(a_i0, x_0, a_i1 x_1) + a_i2 x_2, the other
+  rows the chain of the first rule (so all 3 rows of a 3 x 3);
 * a @ x, `a` row-major (C order) of 3 columns: fma(a_i2, x_2, fma(a_i0, x_0, a_i1 x_1));
-* x . y of 3-vectors: the chain of the first rule.
+* x . y of 3-vectors: the chain of the first rule;
+* each result is added to BLAS's zeroed output (beta = 0): a sum of -0 is +0.
 
 `fma` is a x b + c rounded once (LLVM's llvm.fma; exact rationals when HHT_NO_JIT=1).
 Used where bits matter: the MotionProfile's stencil multiplies a rounding of the angles by
@@ -82,20 +85,22 @@ def product(a, b):
             total = a[i, 0] * b[0, j]
             for k in range(1, inner):
                 total = fma(a[i, k], b[k, j], total)
-            result[i, j] = total
+            result[i, j] = 0.0 + total
     return result
 
 
 @njit
 def column_major_product(a, x):
-    """a @ x for a column-major (F-order) `a` of 3 columns, as OpenBLAS's dgemv_n rounds
-    it."""
-    result = np.empty(a.shape[0])
-    for i in range(a.shape[0]):
-        total = a[i, 0] * x[0]
-        for k in range(1, a.shape[1]):
-            total = fma(a[i, k], x[k], total)
-        result[i] = total
+    """a @ x for a column-major (F-order) `a` of 3 columns (n >= 2 rows), as OpenBLAS's
+    dgemv_n rounds it: its 4-row blocks otherwise than the remaining rows."""
+    rows = a.shape[0]
+    blocked = rows - rows % 4
+    result = np.empty(rows)
+    for i in range(rows):
+        if i < blocked:
+            result[i] = 0.0 + (fma(a[i, 0], x[0], a[i, 1] * x[1]) + a[i, 2] * x[2])
+        else:
+            result[i] = 0.0 + blas_dot(a[i, 0], a[i, 1], a[i, 2], x[0], x[1], x[2])
     return result
 
 
@@ -104,7 +109,7 @@ def row_major_product(a, x):
     """a @ x for a row-major (C-order) `a` of 3 columns, as OpenBLAS's dgemv_t rounds it."""
     result = np.empty(a.shape[0])
     for i in range(a.shape[0]):
-        result[i] = gemv_dot(a[i, 0], a[i, 1], a[i, 2], x[0], x[1], x[2])
+        result[i] = 0.0 + gemv_dot(a[i, 0], a[i, 1], a[i, 2], x[0], x[1], x[2])
     return result
 
 
@@ -114,4 +119,4 @@ def dot_product(x, y):
     total = x[0] * y[0]
     for k in range(1, x.size):
         total = fma(x[k], y[k], total)
-    return total
+    return 0.0 + total
