@@ -197,6 +197,64 @@ def test_the_ordered_products_are_numpys_to_rounding():
             assert np.max(np.abs(value - expected)) <= 1e-15 * np.max(np.abs(expected))
 
 
+def arm_products(rng, draw):
+    """(blas_order's, numpy's) products of the shapes and layouts of
+    `arm_equations.dynamics` and `outputs`: 3 x 3 and 3 x 6 C-ordered, their transposes
+    (F-ordered: J_p^T, J_w^T and 2..9-row ones for dgemv_n's 4-row blocks), vector @ matrix."""
+    a, b, wide, x = draw(3, 3), draw(3, 3), draw(3, 6), draw(3)
+    tall, rows = draw(3, 6).T, draw(3, int(rng.integers(2, 10))).T
+    return ((blas_order.product(a, b), a @ b), (blas_order.product(a, b.T), a @ b.T),
+            (blas_order.product(a, wide), a @ wide), (blas_order.product(tall, wide), tall @ wide),
+            (blas_order.product(blas_order.product(tall, a), wide), tall @ a @ wide),
+            (blas_order.row_major_product(a, x), a @ x),
+            (blas_order.column_major_product(a.T, x), a.T @ x),
+            (blas_order.column_major_product(tall, x), tall @ x),
+            (blas_order.column_major_product(rows, x), rows @ x),
+            (blas_order.column_major_product(b.T, x), x @ b),
+            (blas_order.dot_product(x, b[0]), x @ b[0]))
+
+
+def numpy_sums_in_blas_order():
+    """Does numpy's BLAS round 3 x 3 products as blas_order's rules (dgemm, dgemv_t)?"""
+    rng = np.random.default_rng(20)
+    for _ in range(50):
+        a, b = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
+        if not (np.array_equal(blas_order.product(a, b), a @ b)
+                and np.array_equal(blas_order.row_major_product(a, b[0]), a @ b[0])):
+            return False
+    return True
+
+
+def test_the_arms_products_are_numpys_to_rounding():
+    """The arm's shapes (`arm_products`) to 1e-15 of the largest, on any BLAS."""
+    rng = np.random.default_rng(12)
+    for _ in range(300):
+        for value, expected in arm_products(rng, lambda *shape: rng.normal(size=shape)):
+            assert np.max(np.abs(value - expected)) <= 1e-15 * np.max(np.abs(expected))
+
+
+@pytest.mark.skipif(not numpy_sums_in_blas_order(),
+                    reason="numpy's BLAS sums 3 x 3 products otherwise on this machine")
+def test_the_arms_products_are_numpys_bits():
+    """Where numpy's BLAS is OpenBLAS's x86-64 FMA kernels: the arm's shapes bit for bit
+    (signed zeros too) over 3,000 draws of mixed magnitudes (1e-3..1e3) with a quarter of
+    the entries exactly 0 (as the Jacobians' blocks), and the plain-Python rules
+    (HHT_NO_JIT=1) as the compiled ones on the 6-row dgemv_n."""
+    rng = np.random.default_rng(13)
+
+    def draw(*shape):
+        values = rng.normal(size=shape) * 10.0 ** rng.integers(-3, 4, size=shape)
+        values[rng.random(size=shape) < 0.25] = 0.0
+        return values
+    for _ in range(3000):
+        for value, expected in arm_products(rng, draw):
+            assert np.array_equal(np.asarray(value).view(np.int64),
+                                  np.asarray(expected).view(np.int64))
+    tall, x = draw(3, 6).T, draw(3)
+    plain = blas_order.column_major_product.py_func(tall, x)
+    assert np.array_equal(plain.view(np.int64), (tall @ x).view(np.int64))
+
+
 PLAIN_SAMPLE = '''
 import json, sys
 import numpy as np
