@@ -16,6 +16,7 @@ from ..common.arm_equations import (COUPLED, DAMPING, HELD_FORCE, HELD_MOMENT, L
                                     LINEAR_MOMENT, LOADS_SIZE, LOCKED, POINT, RATE, STIFFNESS,
                                     cross, equations, matrix3, skew, vector3)
 from ..common.arm_equations import pack_loads  # noqa: F401 - the plant's and tests' entry
+from ..common.blas_order import product, row_major_product
 from ..common.jit import njit
 from .integrator import (A, B4, B5, C, MAX_FACTOR, MIN_FACTOR, ROSENBROCK_D, ROSENBROCK_E32,
                          SAFETY, IntegrationError, IntegrationStats)
@@ -66,8 +67,8 @@ def step_loads(rows, state, point_from_inputs):
                     vector3(packed, POINT), vector3(packed, LINEAR_FORCE))
                 packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] = first_moment
             reference_point, reference_rate = vector3(packed, POINT), vector3(packed, RATE)
-            force = row[0:3] + matrix3(row, 6) @ (reference_point - point) + \
-                matrix3(row, 15) @ (reference_rate - rate)
+            force = row[0:3] + row_major_product(matrix3(row, 6), reference_point - point) + \
+                row_major_product(matrix3(row, 15), reference_rate - rate)
             for a in range(3):
                 packed[LINEAR_FORCE + a] += force[a]
             packed[LINEAR_MOMENT:LINEAR_MOMENT + 3] += row[3:6] + cross(point, row[0:3])
@@ -113,13 +114,13 @@ def linearization(model, loads, time, state):
     if loads[COUPLED] == 0.0 or model[LOCKED] != 0.0:
         result[6:] = accelerations(model, mass_matrix, rhs)
         return result, jacobian
-    moment_map = rotation_jacobian.T @ joint
-    force_map = head_jacobian.T @ joint - moment_map @ skew(vector3(state, 3))
+    moment_map = product(rotation_jacobian.T, joint)
+    force_map = product(head_jacobian.T, joint) - product(moment_map, skew(vector3(state, 3)))
     columns = np.empty((6, 7))
     columns[:, 0] = rhs
-    columns[:, 1:4] = (force_map @ matrix3(loads, STIFFNESS)
-                       + moment_map @ skew(contact_force))
-    columns[:, 4:7] = force_map @ matrix3(loads, DAMPING)
+    columns[:, 1:4] = (product(force_map, matrix3(loads, STIFFNESS))
+                       + product(moment_map, skew(contact_force)))
+    columns[:, 4:7] = product(force_map, matrix3(loads, DAMPING))
     solved = np.linalg.solve(mass_matrix, columns)
     jacobian[6:, 3:6] = solved[:, 1:4]
     jacobian[6:, 9:12] = solved[:, 4:7]
