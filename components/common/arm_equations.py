@@ -88,26 +88,36 @@ def matrix3(values, start):
 
 
 @njit
+def matrix_of(m00, m01, m02, m10, m11, m12, m20, m21, m22):
+    """A 3 x 3 matrix from its entries by rows (a nested-list np.array costs ~0.15 us)."""
+    matrix = np.empty((3, 3))
+    matrix[0, 0], matrix[0, 1], matrix[0, 2] = m00, m01, m02
+    matrix[1, 0], matrix[1, 1], matrix[1, 2] = m10, m11, m12
+    matrix[2, 0], matrix[2, 1], matrix[2, 2] = m20, m21, m22
+    return matrix
+
+
+@njit
 def skew(a):
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return matrix_of(0.0, -a[2], a[1], a[2], 0.0, -a[0], -a[1], a[0], 0.0)
 
 
 @njit
 def rotation_x(angle):
     c, s = math.cos(angle), math.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return matrix_of(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 
 
 @njit
 def rotation_y(angle):
     c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return matrix_of(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
 
 
 @njit
 def rotation_z(angle):
     c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return matrix_of(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
 
 
 @njit
