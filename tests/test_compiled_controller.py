@@ -204,7 +204,8 @@ def arm_products(rng, draw):
     a, b, wide, x = draw(3, 3), draw(3, 3), draw(3, 6), draw(3)
     tall, rows = draw(3, 6).T, draw(3, int(rng.integers(2, 10))).T
     return ((blas_order.product(a, b), a @ b), (blas_order.product(a, b.T), a @ b.T),
-            (blas_order.product(a, wide), a @ wide), (blas_order.product(tall, wide), tall @ wide),
+            (blas_order.product(a, wide), a @ wide),
+            (blas_order.product(tall, wide), tall @ wide),
             (blas_order.product(blas_order.product(tall, a), wide), tall @ a @ wide),
             (blas_order.row_major_product(a, x), a @ x),
             (blas_order.column_major_product(a.T, x), a.T @ x),

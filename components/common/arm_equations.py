@@ -258,4 +258,5 @@ def outputs(model, time, state):
     kinetic = 0.5 * (dot_product(mass * com_velocity, com_velocity)
                      + dot_product(column_major_product(body_inertia.T, omega), omega))
     com = head_position + com_offset
-    return column_major_product(joint.T, relative_omega), humerus, kinetic, mass * model[GRAVITY] * com[1]
+    return (column_major_product(joint.T, relative_omega), humerus, kinetic,
+            mass * model[GRAVITY] * com[1])
