@@ -27,6 +27,7 @@ import tempfile
 import zipfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import pythonfmu
@@ -147,14 +148,27 @@ def source_folders(component: Component) -> list[Path]:
 
 
 def source_hash(component: Component) -> str:
+    """SHA-256 over pythonfmu's version, this file and the component's source folders
+    (the shared package first, hashed once per process: every FMU starts with it)."""
+    shared, own = source_folders(component)
+    digest = shared_prefix_digest(shared).copy()
+    hash_folder(digest, own)
+    return digest.hexdigest()
+
+
+@lru_cache(maxsize=None)
+def shared_prefix_digest(shared: Path):
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
     digest.update(Path(__file__).read_bytes())
-    for folder in source_folders(component):
-        for path in sorted(folder.rglob("*")):
-            if path.is_file() and "__pycache__" not in path.parts:
-                digest.update(str(path.relative_to(folder.parent)).encode())
-                digest.update(path.read_bytes())
-    return digest.hexdigest()
+    hash_folder(digest, shared)
+    return digest
+
+
+def hash_folder(digest, folder: Path) -> None:
+    for path in sorted(folder.rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts:
+            digest.update(str(path.relative_to(folder.parent)).encode())
+            digest.update(path.read_bytes())
 
 
 def recorded_hash(fmu: Path) -> str | None:
@@ -263,7 +277,8 @@ def build_all(force: bool = False, only: list[str] | None = None) -> dict[str, b
                              + ", ".join(c.model_identifier for c in components))
         components = [c for c in components if c.model_identifier in only]
     built = {c.model_identifier: build_component(c, force) for c in components}
-    compile_host_packages()
+    if force or any(built.values()):
+        compile_host_packages()
     return built
 
 

@@ -28,9 +28,10 @@ def exit_status(summary) -> int:
 
 
 def command_build(args) -> int:
-    from .build import BuildError, build_all
+    from .build import BuildError, build_all, compile_host_packages
     try:
         results = build_all(force=args.force, only=args.component or None)
+        compile_host_packages()
     except BuildError as error:
         raise UserError(f"build failed: {error}") from None
     for identifier, rebuilt in results.items():
