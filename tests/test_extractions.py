@@ -3,8 +3,11 @@ outlives the process, bounded, never half-unpacked; temporary folders when it ca
 written."""
 import os
 import shutil
+import subprocess
+import sys
 import time
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -98,3 +101,23 @@ def test_a_damaged_cache_folder_is_named_in_the_error(tmp_path, cache):
     shutil.rmtree(folder)
     extractions._extractions.clear()
     FmuInstance(fmu, "again").close()
+
+
+UNPACK = """
+import sys
+from orchestrator import extractions
+print(extractions.extraction_folder(sys.argv[1]))
+"""
+
+
+def test_processes_unpacking_at_once_share_one_complete_folder(tmp_path, cache):
+    """Sweep workers starting together: each gets the same complete folder, none is left
+    half-unpacked (the partial copies are renamed into place or removed)."""
+    fmu = archive(tmp_path / "a.fmu", "x" * 200_000)
+    environment = {**os.environ, extractions.CACHE_VARIABLE: str(cache)}
+    workers = [subprocess.Popen([sys.executable, "-c", UNPACK, fmu], stdout=subprocess.PIPE,
+                                text=True, env=environment) for _ in range(4)]
+    folders = {worker.communicate(timeout=60)[0].strip() for worker in workers}
+    assert all(worker.returncode == 0 for worker in workers)
+    assert len(folders) == 1 and [p.name for p in cache.iterdir()] == [Path(*folders).name]
+    assert open(os.path.join(*folders, "modelDescription.xml")).read() == "x" * 200_000
