@@ -135,6 +135,15 @@ def scapula_motion(model, time):
 
 
 @njit
+def humerus_in_scapula(humerus_rest, angles):
+    """(R_y(-theta_1), R_SH) of the GH angles angles[0:3] (`rigid_body.humerus_orientation`)
+    from the rest orientation R_SH0."""
+    first = rotation_y(-angles[0])
+    second = product(first, rotation_x(angles[1]))
+    return first, product(product(second, humerus_rest), rotation_z(angles[2]))
+
+
+@njit
 def base_and_humerus(model, time, state):
     """The scapula's pose and motion and the humerus orientation in S
     (`rigid_body.base_motion`, `humerus_orientation`): R_TS, R_TJ, Omega, Omega', the lever
@@ -147,10 +156,7 @@ def base_and_humerus(model, time, state):
     origin_velocity = cross(omega_base, lever)
     joint = product(scapula, matrix3(model, JOINT_AXES))
     origin_acceleration = cross(omega_base_dot, lever) + cross(omega_base, origin_velocity)
-    first = rotation_y(-state[0])
-    second = product(first, rotation_x(state[1]))
-    orientation_s = product(product(second, matrix3(model, HUMERUS_REST)),
-                            rotation_z(state[2]))
+    first, orientation_s = humerus_in_scapula(matrix3(model, HUMERUS_REST), state)
     u1 = np.array([0.0, -1.0, 0.0])
     u2 = row_major_product(first, np.array([1.0, 0.0, 0.0]))
     u3 = orientation_s[:, 2]

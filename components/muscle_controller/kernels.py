@@ -23,8 +23,8 @@ import numpy as np
 
 from ..common import arm_equations
 from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, LOADS_SIZE, SCAPULA_DERIVATIVES,
-                                    SCAPULA_ORDER, SCAPULA_START, dynamics, matrix3, rotation_x,
-                                    rotation_y, rotation_z)
+                                    SCAPULA_ORDER, SCAPULA_START, dynamics, humerus_in_scapula,
+                                    matrix3, rotation_y)
 from ..common.blas_order import column_major_product, dot_product, product, row_major_product
 from ..common.jit import njit
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
@@ -297,14 +297,11 @@ def body_poses(pose, upward_rotation, angles, translation):
         origin[k] = pose[PIVOT_T + k] + swung[k]
         head[k] = pose[JOINT_ORIGIN + k] + shifted[k]
         to_sternoclavicular[k] = pose[STERNOCLAVICULAR + k] - origin[k]
-    first = rotation_y(-angles[0])                        # rigid_body.humerus_orientation
-    second = product(first, rotation_x(angles[1]))
     thorax_to_s = scapula.T
     rotations = np.zeros((4, 3, 3))
     for k in range(3):
         rotations[SCAPULA, k, k] = 1.0
-    rotations[HUMERUS] = product(product(second, matrix3(pose, HUMERUS_REST)),
-                                 rotation_z(angles[2]))
+    rotations[HUMERUS] = humerus_in_scapula(matrix3(pose, HUMERUS_REST), angles)[1]
     rotations[THORAX] = product(thorax_to_s, matrix3(pose, DATA_THORAX))
     rotations[CLAVICLE] = product(thorax_to_s, matrix3(pose, CLAVICLE_REST))
     origins = np.zeros((4, 3))
@@ -484,11 +481,10 @@ def sample(model, pose, gains, inputs, time, filtered_rates, filter_weight, filt
     rotation_torque, rotation_map = feedforward(model, loads, time, state, command)
     torque[:] = rotation_torque
     # eq. 7 (CompiledMuscles)
-    rotations, origins, head = body_poses(pose, inputs[SCAPULA_MOTION], state[0:3],
-                                          state[3:6])
-    line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
-                  obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
-                  applications, directions, paths, path_sizes)
+    head = muscle_paths(pose, inputs[SCAPULA_MOTION], state[0:3], state[3:6], point_body,
+                        point_local, point_count, obstacle_count, obstacle_body,
+                        obstacle_centre, obstacle_frame, obstacle_radius, lengths,
+                        applications, directions, paths, path_sizes)
     muscle_maps(pose, head, applications, directions, share, force_map, moment_map)
     torque_map[:] = product(rotation_map, moment_map)                           # eq. 13
     error = np.empty(3)
