@@ -100,15 +100,22 @@ class ComputedTorqueController:
     def feedback_rates(self, time, rates):
         """Measured rotation rates through the first-order low-pass (exact discretisation
         between samples); unfiltered when the time constant is 0."""
-        constant = self.settings.rate_filter_time_constant
-        if constant <= 0.0 or self.filtered_rates is None:
+        weight = self.filter_weight(time)
+        if weight is None:
             self.filtered_rates, self.filter_time = np.array(rates, dtype=float), time
             return self.filtered_rates
-        weight = 1.0 - np.exp(-(time - self.filter_time) / constant)
         self.filtered_rates = self.filtered_rates + weight * (np.asarray(rates)
                                                               - self.filtered_rates)
         self.filter_time = time
         return self.filtered_rates
+
+    def filter_weight(self, time):
+        """1 - exp(-(t - t_last) / T) of the rates' low-pass at a sample at `time`, None
+        when the rates pass unfiltered (T = 0, or the first sample)."""
+        constant = self.settings.rate_filter_time_constant
+        if constant <= 0.0 or self.filtered_rates is None:
+            return None
+        return 1.0 - np.exp(-(time - self.filter_time) / constant)
 
     def command(self, time, q, q_rate, contact_force, contact_moment, desired,
                 scapula) -> Command:
@@ -151,14 +158,13 @@ class ComputedTorqueController:
                 part(inputs, CONTACT_MOMENT) + part(inputs, EXTERNAL_MOMENT),
                 (part(inputs, DESIRED_ANGLES), part(inputs, DESIRED_RATES),
                  part(inputs, DESIRED_ACCELERATIONS)), part(inputs, SCAPULA_MOTION))
-        constant = self.settings.rate_filter_time_constant
-        filtering = constant > 0.0 and self.filtered_rates is not None
-        weight = 1.0 - np.exp(-(time - self.filter_time) / constant) if filtering else 1.0
+        weight = self.filter_weight(time)
         if self.filtered_rates is None:
             self.filtered_rates = np.empty(3)
         self.filter_time = time
         compiled = self.compiled_sample
-        error = compiled(inputs, time, self.filtered_rates, float(weight), filtering)
+        error = compiled(inputs, time, self.filtered_rates,
+                         1.0 if weight is None else float(weight), weight is not None)
         start = clock()
         activations, status = self.optimization.activations(compiled.constraint_map,
                                                             compiled.torque)
