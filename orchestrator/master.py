@@ -160,9 +160,10 @@ class Transfer:
     __slots__ = ("source", "target", "read", "write", "versions", "seen", "invalidates",
                  "outputs", "inputs")
 
-    def __init__(self, source, target, read, write, versions):
+    def __init__(self, source, target, read, write, versions, outputs, inputs):
         self.source, self.target, self.read, self.write = source, target, read, write
         self.versions, self.seen = versions, None
+        self.outputs, self.inputs = list(outputs), set(inputs)     # the variables it moves
         self.invalidates = ()
 
     def __call__(self):
@@ -257,11 +258,10 @@ class Master:
         pairs = group(connections, lambda c: (c.source, c.target))
         transfers = []
         for (source, target), items in pairs.items():
-            transfer = Transfer(source, target, self.reader(source, [c.output for c in items]),
-                                self.timed(target, self.instances[target].writer(
-                                    [c.input for c in items])), self.versions)
-            transfer.outputs, transfer.inputs = [c.output for c in items], {c.input for c in items}
-            transfers.append(transfer)
+            outputs, inputs = [c.output for c in items], [c.input for c in items]
+            transfers.append(Transfer(source, target, self.reader(source, outputs),
+                                      self.timed(target, self.instances[target].writer(inputs)),
+                                      self.versions, outputs, inputs))
         self.transfers += transfers
         return transfers
 
