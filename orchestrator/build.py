@@ -282,9 +282,10 @@ def build_all(force: bool = False, only: list[str] | None = None) -> dict[str, b
     return built
 
 
+@lru_cache(maxsize=None)
 def compile_host_packages() -> None:
     """Byte-compile the project's own packages into their __pycache__ (only files newer
-    than their bytecode). An editable install leaves that to the first import, which a
+    than their bytecode; once per process). An editable install leaves that to the first import, which a
     process under PYTHONDONTWRITEBYTECODE=1 (set on this machine and in CI) never does:
     every `hht run` compiled ~30 modules from source (~40 ms). A folder that cannot be
     written is left as it is."""
