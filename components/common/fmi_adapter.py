@@ -154,6 +154,14 @@ def check_declared_range(variable: Variable, value) -> None:
                                             f"{variable.maximum}")
 
 
+def real_picker(names: tuple):
+    """A function of a component's values giving those of `names`, in order (a tuple)."""
+    if len(names) == 1:
+        name = names[0]
+        return lambda values: (values[name],)
+    return operator.itemgetter(*names) if names else lambda values: ()
+
+
 def not_real(missing: KeyError) -> TypeError:
     """pythonfmu's error for a value reference that is not a Real variable."""
     return TypeError(f"Variable with valueReference={missing} is not of type Real!")
@@ -206,8 +214,8 @@ class ComponentSlave(Fmi2Slave):
         for variable in self.VARIABLES:
             self.register_variable(self._fmi_variable(variable))
         self.real_names = {vr: var.name for vr, var in self.vars.items() if isinstance(var, Real)}
-        self.real_pickers: dict[tuple, Any] = {}        # value references -> `_real_picker`
-        self.real_input_lists: dict[tuple, tuple] = {}  # value references -> their input names
+        self.real_pickers: dict[tuple, Any] = {}        # value references -> `real_picker`
+        self.real_name_lists: dict[tuple, tuple] = {}   # value references -> (names, inputs?)
 
     # ----- hooks for subclasses --------------------------------------------------------
     def configure(self, parameters: dict) -> None:
@@ -245,64 +253,48 @@ class ComponentSlave(Fmi2Slave):
         return variable.kind(variable.name, **options)
 
     def get_real(self, vrs):
-        """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics); a
-        host reads the same lists of value references again and again, so each list's
-        picker of values is made once."""
+        """fmi2GetReal without pythonfmu's per-variable getter calls (same semantics)."""
         self._refresh_if_stale()
-        key = tuple(vrs)
-        pick = self.real_pickers.get(key)
-        if pick is None:
-            pick = self.real_pickers[key] = self._real_picker(key)
+        pick = self._per_reference_list(self.real_pickers, vrs, real_picker)
         return list(map(float, pick(self.values)))
 
-    def _real_picker(self, vrs: tuple):
-        """A function of `self.values` giving the values of the Reals `vrs`, in order."""
-        try:
-            names = [self.real_names[vr] for vr in vrs]
-        except KeyError as error:
-            raise not_real(error) from None
-        if len(self.real_pickers) >= MAX_PICKERS:
-            self.real_pickers.clear()
-        if len(names) == 1:
-            name = names[0]
-            return lambda values: (values[name],)
-        return operator.itemgetter(*names) if names else lambda values: ()
-
-    def set_real(self, vrs, values):
-        """fmi2SetReal as `write` does it per variable; a host sets the same lists of
-        inputs again and again, so in step mode those are set without the checks a
-        parameter needs (each list's names are looked up once)."""
+    def _per_reference_list(self, cache, vrs, make):
+        """`make(names)` of the Reals `vrs` (not_real if one is not a Real), made once per
+        list of value references: a host passes the same lists again and again (at most
+        MAX_PICKERS kept)."""
         key = tuple(vrs)
-        inputs = self.real_input_lists.get(key)
-        if inputs is None:
-            inputs = self.real_input_lists[key] = self._real_input_list(key)
-        if not inputs or self.initializing or not self.stepped:
-            names = self.real_names
+        made = cache.get(key)
+        if made is None:
             try:
-                for vr, value in zip(vrs, values):
-                    self.write(names[vr], value)
+                names = tuple(self.real_names[vr] for vr in key)
             except KeyError as error:
                 raise not_real(error) from None
+            if len(cache) >= MAX_PICKERS:
+                cache.clear()
+            made = cache[key] = make(names)
+        return made
+
+    def set_real(self, vrs, values):
+        """fmi2SetReal as `write` does it per variable; in step mode a list of inputs is set
+        without the checks a parameter needs."""
+        names, inputs_only = self._per_reference_list(self.real_name_lists, vrs,
+                                                      self._names_of_inputs_only)
+        if not inputs_only or self.initializing or not self.stepped:
+            for name, value in zip(names, values):
+                self.write(name, value)
             return
         current, unchecked, feedthrough = self.values, self.unchecked_inputs, \
             self.feedthrough_inputs
-        for name, value in zip(inputs, values):
+        for name, value in zip(names, values):
             if current[name] != value:
                 current[name] = value
                 unchecked[name] = None
                 if name in feedthrough:
                     self.outputs_stale = True
 
-    def _real_input_list(self, vrs: tuple):
-        """The names of the Reals `vrs` if every one is an input, else () (not_real if one
-        is not a Real)."""
-        try:
-            names = tuple(self.real_names[vr] for vr in vrs)
-        except KeyError as error:
-            raise not_real(error) from None
-        if len(self.real_input_lists) >= MAX_PICKERS:
-            self.real_input_lists.clear()
-        return names if self.input_set.issuperset(names) else ()
+    def _names_of_inputs_only(self, names):
+        """(names, are they all inputs?)"""
+        return names, self.input_set.issuperset(names)
 
     def state_changed(self):
         """The physics' state was set in process (not by a step): recompute the outputs
