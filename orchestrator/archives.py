@@ -8,6 +8,7 @@ import zipfile
 
 from fmpy import read_model_description
 
+from .fmi_types import unsupported
 from .yaml_input import shorten
 
 
@@ -38,9 +39,9 @@ _descriptions: dict[tuple, object] = {}       # (path, size, mtime) -> its Model
 
 
 def fmu_description(path):
-    """The fmpy ModelDescription of an FMI 2.0 co-simulation FMU; ValueError naming what is
-    wrong (not a zip, unsafe member paths, no or unreadable modelDescription.xml, not FMI
-    2.0, not co-simulation). Read once per version of the file and process (every scenario
+    """The fmpy ModelDescription of an FMI 2.0 or 3.0 co-simulation FMU; ValueError naming
+    what is wrong (not a zip, unsafe member paths, no or unreadable modelDescription.xml,
+    another FMI version, not co-simulation, FMI 3.0 clocks). Read once per version of the file and process (every scenario
     a sweep loads asks again); treat it as read-only."""
     try:
         status = os.stat(path)
@@ -61,8 +62,11 @@ def read_fmu_description(path):
     except Exception as error:  # noqa: BLE001 - any unreadable modelDescription
         detail = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
         raise ValueError(f"not a readable FMU: {detail[:200]}") from None
-    if description.fmiVersion != "2.0":
-        raise ValueError(f"FMI {description.fmiVersion} FMU; hht runs FMI 2.0")
+    if description.fmiVersion not in ("2.0", "3.0"):
+        raise ValueError(f"FMI {description.fmiVersion} FMU; hht runs FMI 2.0 and 3.0")
     if description.coSimulation is None:
         raise ValueError("not a co-simulation FMU")
+    problem = next(filter(None, map(unsupported, description.modelVariables)), None)
+    if problem:
+        raise ValueError(problem)
     return description

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UserError
+from .fmi_types import parse_log_type
 from .units import display
 
 MAX_PLOTS = 12
@@ -49,7 +50,7 @@ def numeric_channels(contents) -> dict:
         types = json.loads(channel.metadata.get("types", "null")) or ["Real"] * len(names)
         times, series = contents.series(channel.topic)
         for name, unit, kind in zip(names, units, types):
-            if kind != "String":
+            if kind not in ("String", "Binary") and parse_log_type(kind)[1] is None:
                 found.setdefault(f"{parts[0]}.{name}", (np.array(times),
                                                         np.array(series[name], dtype=float),
                                                         unit))

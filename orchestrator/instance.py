@@ -1,4 +1,5 @@
-"""One FMI 2.0 co-simulation instance through fmpy, with its log captured.
+"""One FMI 2.0 co-simulation instance through fmpy, with its log captured (FMI 3.0:
+`instance3.Fmu3Instance`, the same interface; `open_instance` picks the one an FMU needs).
 
 The master and the tests talk to FMUs only through this class: typed get/set by variable
 name, the FMU's log messages collected (status, text) instead of printed, the FMU state
@@ -51,6 +52,15 @@ def _route_message(environment, instance_name, status, category, message):
     if instance is not None:
         instance.messages.append((int(status), message.decode(errors="replace")
                                   if message else ""))
+
+
+def open_instance(path, instance_name: str, description=None, unzip_directory=None):
+    """An FmuInstance of an FMI 2.0 FMU, an instance3.Fmu3Instance of an FMI 3.0 one."""
+    description = description or read_model_description(str(path))
+    if description.fmiVersion.startswith("3"):
+        from .instance3 import Fmu3Instance
+        return Fmu3Instance(path, instance_name, description, unzip_directory)
+    return FmuInstance(path, instance_name, description, unzip_directory)
 
 
 class FmuInstance:
@@ -231,6 +241,15 @@ class FmuInstance:
             for (position, _), value in zip(entries, values):
                 results[position] = value
         return results
+
+    def get_state(self):
+        return self.fmu.getFMUstate()
+
+    def set_state(self, state):
+        self.fmu.setFMUstate(state)
+
+    def free_state(self, state):
+        self.fmu.freeFMUstate(state)
 
     def errors(self) -> list[str]:
         """Messages logged with status error or fatal."""

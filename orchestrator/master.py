@@ -1,4 +1,4 @@
-"""The co-simulation master: the FMI 2.0 CS instances of a run, their value exchange, saved
+"""The co-simulation master: the FMI 2.0 and 3.0 CS instances of a run, their value exchange, saved
 states and observers; what advances it in time is an algorithm (algorithms.py).
 
 Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenario
@@ -26,8 +26,10 @@ at its fmi2LastSuccessfulTime, as fmpy's simulate_fmu does); "failed" on an FMU 
 discard no smaller step resolves, an exhausted rejection budget or steps that collapse
 (`experiment.max_steps_at_min_step` accepted in a row at min_step above tolerance); and
 "interrupted" on SIGINT/SIGTERM, taken between two steps (never inside an FMU call).
-The error indicator watches continuous Real outputs only: discrete-time outputs (Integer,
-Boolean, Enumeration, String, or variability discrete) jump by design.
+The error indicator watches continuous scalar Real (FMI 3.0: Float64, Float32) outputs
+only: discrete-time outputs (integers, Boolean, Enumeration, String, Binary, or
+variability discrete) jump by design. FMI 3.0 ends a run as FMI 2.0 does
+(`instance3.Fmu3Instance.stepper`).
 """
 from __future__ import annotations
 
@@ -40,7 +42,8 @@ from dataclasses import dataclass, field
 from fmpy.fmi1 import FMICallException
 
 from .graph import analyse, feedthrough
-from .instance import FmuInstance
+from .fmi_types import is_float, shape
+from .instance import FmuInstance, open_instance
 
 NS = 1_000_000_000
 STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
@@ -87,9 +90,10 @@ def capability_problems(scenario) -> list[str]:
 
 
 def discrete_time(variable) -> bool:
-    """An output that changes only at events or samples (FMI 2.0 variability or type)."""
-    return variable.type != "Real" or variable.variability in ("discrete", "fixed", "tunable",
-                                                               "constant")
+    """An output that changes only at events or samples (its variability or a type other
+    than Real, Float64, Float32), or an array (the error indicator watches scalars)."""
+    return not is_float(variable) or shape(variable) != () or variable.variability in (
+        "discrete", "fixed", "tunable", "constant")
 
 
 def to_ns(seconds: float) -> int:
@@ -197,7 +201,7 @@ class Master:
         self.observers = list(observers)
         self.exchange_levels, self.order = analyse(scenario.components, scenario.connections)
         self.experiment = scenario.experiment
-        self.instances: dict[str, FmuInstance] = {}
+        self.instances: dict[str, FmuInstance] = {}      # or instance3.Fmu3Instance
         self.summary = RunSummary(component_time={c.name: 0.0 for c in scenario.components})
         # how often each instance has changed (stepped, given inputs, restored): `Transfer`
         self.versions = {c.name: 0 for c in scenario.components}
@@ -389,18 +393,18 @@ class Master:
         return steps
 
     def save_states(self):
-        return {name: instance.fmu.getFMUstate() for name, instance in self.instances.items()}
+        return {name: instance.get_state() for name, instance in self.instances.items()}
 
     def restore_states(self, states):
         for name, state in states.items():
             self.versions[name] += 1
-            self.instances[name].fmu.setFMUstate(state)
+            self.instances[name].set_state(state)
         for transfer in self.transfers:
             transfer.forget()
 
     def free_states(self, states):
         for name, state in states.items():
-            self.instances[name].fmu.freeFMUstate(state)
+            self.instances[name].free_state(state)
 
     # ----- main loop ------------------------------------------------------------------------
     def setup(self):
@@ -410,7 +414,7 @@ class Master:
         for spec in self.scenario.components:
             self.check_interrupt()
             try:
-                instance = FmuInstance(spec.fmu, spec.name, description=spec.description)
+                instance = open_instance(spec.fmu, spec.name, description=spec.description)
             except RuntimeError as error:
                 raise ComponentFailure(str(error)) from None
             self.instances[spec.name] = instance

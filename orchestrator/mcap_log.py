@@ -2,7 +2,8 @@
 
 Channels
 * /<instance>/inputs, /<instance>/outputs  ros2msg schema, one field per variable typed as
-  its FMI type (float64, int32 for Integer and Enumeration, bool, string; `cdr.py`), units
+  its FMI type (float64, int32 for Integer and Enumeration, int8..uint64, bool, string,
+  uint8[] for Binary, fixed-size arrays; `cdr.py`), units
   in the schema's comments and, with the FMI types, in the channel metadata; CDR
   little-endian: ~1 us to encode an all-Real message with struct, readable by Foxglove and
   by `read_log` below;
@@ -38,7 +39,8 @@ from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata,
 
 from foxglove import messages as fox
 
-from .cdr import HEADER, ROS2_TYPES, Layout
+from .cdr import HEADER, Layout, ros2_type
+from .fmi_types import log_type
 from .outputs import LIBRARY, MCAP_MAGIC
 from .master import NS, Observer
 from .mcap_writer import Writer
@@ -83,11 +85,12 @@ def message_name(*words: str) -> str:
 
 def ros2_schema(title: str, names, units, descriptions, types=None) -> bytes:
     types = types or ["Real"] * len(names)
-    lines = [f"# {title}: FMI variables (Real float64, Integer and Enumeration int32, "
-             "Boolean bool, String string)"]
+    lines = [f"# {title}: FMI variables (Real, Float64, Float32 float64, Integer and "
+             "Enumeration int32, IntN/UIntN intN/uintN, Boolean bool, String string, Binary "
+             "uint8[], arrays row-major)"]
     for name, unit, description, kind in zip(names, units, descriptions, types):
         description = " ".join(str(description).split())
-        lines.append(f"{ROS2_TYPES[kind]} {field_name(name)}  # [{unit or '1'}] {name}: "
+        lines.append(f"{ros2_type(kind)} {field_name(name)}  # [{unit or '1'}] {name}: "
                      f"{description}")
     return ("\n".join(lines) + "\n").encode()
 
@@ -171,7 +174,7 @@ class McapLogger(Observer):
                 if not names:
                     continue
                 units = [getattr(variables[n], "unit", None) or "1" for n in names]
-                types = [variables[n].type for n in names]
+                types = [log_type(variables[n], spec.description.fmiVersion) for n in names]
                 schema = self.writer.register_schema(
                     f"hht_cosim/msg/{message_name(spec.name, kind)}", "ros2msg",
                     ros2_schema(f"{spec.name} {kind}", names, units,
@@ -211,7 +214,7 @@ class McapLogger(Observer):
         """A typed channel's `adders` entry for its CDR layout: the writer's fast path for
         a fixed-size layout (`Writer.fixed_messages` with the layout's struct format), else
         the layout's encoder."""
-        if layout.has_strings:
+        if not layout.fixed:
             channel, add_message = self.channels[topic], self.writer.add_message
             self.adders[topic] = lambda time_ns, values: add_message(
                 channel, time_ns, layout.encode(values), time_ns)

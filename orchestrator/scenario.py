@@ -22,6 +22,7 @@ from jsonschema import Draft202012Validator
 
 from . import plugins, yaml_input
 from .archives import fmu_description
+from .fmi_types import integer_range, is_float, log_type, shape, size
 from .build import BuildError, discover, ensure_built
 from .errors import ScenarioError
 from .outputs import check_output_path, default_log_path, scenario_log_path
@@ -30,6 +31,7 @@ from .yaml_input import cut, shorten
 NUMBER = {"type": "number"}
 POSITIVE = {"type": "number", "exclusiveMinimum": 0}
 SCALAR = {"type": ["number", "integer", "boolean", "string"]}
+PARAMETER_VALUE = {"type": SCALAR["type"] + ["array"], "items": SCALAR}   # arrays: FMI 3.0
 CONNECTION = r"^\s*[A-Za-z_][\w]*\.[\w{},\[\]]+\s*->\s*[A-Za-z_][\w]*\.[\w{},\[\]]+\s*$"
 
 SCHEMA = {
@@ -41,7 +43,7 @@ SCHEMA = {
     "properties": {
         "name": {"type": "string"},
         "description": {"type": "string"},
-        "parameters": {"type": "object", "additionalProperties": SCALAR, "description":
+        "parameters": {"type": "object", "additionalProperties": PARAMETER_VALUE, "description":
                        "scenario-level parameters: each is bound to every instance that "
                        "has a parameter of that name (SSP parameter bindings)"},
         "shared_parameters": {"type": "array", "items": {"type": "string"},
@@ -59,7 +61,7 @@ SCHEMA = {
                     "role": {"type": "string", "pattern": r"^[A-Za-z_][\w-]*$", "description":
                              "what the instance is to an application (e.g. arm, contact): "
                              "the engine logs it, an application finds its instances by it"},
-                    "parameters": {"type": "object", "additionalProperties": SCALAR},
+                    "parameters": {"type": "object", "additionalProperties": PARAMETER_VALUE},
                     "step_multiple": {"type": "integer", "minimum": 1, "description":
                                       "steps every k base steps (multi-rate; with algorithm "
                                       "variable: sampled every k x step, the others "
@@ -460,15 +462,23 @@ def suggestion(name: str, known) -> str:
 
 
 def start_value(variable):
-    """A parameter's start value from its modelDescription, as a Python value."""
+    """A parameter's start value from its modelDescription, as a Python value (a list for
+    an FMI 3.0 array, its start values separated by spaces)."""
     start = variable.start
     if start is None:
         return None
+    if shape(variable) != ():
+        items = start.split() if isinstance(start, str) else list(start)
+        return [scalar_start(variable, item) for item in items]
+    return scalar_start(variable, start)
+
+
+def scalar_start(variable, start):
     if variable.type == "Boolean":
         return start in (True, "true", "1", 1)
-    if variable.type == "Real":
+    if is_float(variable):
         return float(start)
-    return int(start) if variable.type in ("Integer", "Enumeration") else start
+    return int(start) if integer_range(variable) else start
 
 
 def comparable(value):
@@ -575,13 +585,27 @@ def log_path(path: Path, data: dict, logging: dict, output, located: _Located) -
 
 def parameter_value_problem(variable, value):
     """Why `value` cannot be given to the parameter `variable` (an fmpy ModelVariable):
-    wrong type or outside its declared [min, max]; None if it can."""
-    expected = {"Real": (int, float), "Integer": (int,), "Enumeration": (int,),
-                "Boolean": (bool,), "String": (str,)}.get(variable.type, ())
+    wrong type, outside its declared [min, max] or its integer type's range, or (an FMI
+    3.0 array) not a list of its size; None if it can."""
+    if shape(variable) != ():
+        if not isinstance(value, list) or len(value) != size(variable):
+            return (f"{variable.type} array of {size(variable)} values, got "
+                    f"{shorten(value)}")
+        return next(filter(None, (scalar_value_problem(variable, item) for item in value)),
+                    None)
+    return scalar_value_problem(variable, value)
+
+
+def scalar_value_problem(variable, value):
+    limits = integer_range(variable)        # an Enumeration: 32 bit (FMI 2.0's)
+    expected = ((int, float) if is_float(variable) else (int,) if limits else
+                {"Boolean": (bool,), "String": (str,)}.get(variable.type, ()))
     if isinstance(value, bool) and variable.type != "Boolean" or not isinstance(value, expected):
         return f"{variable.type} parameter, got {shorten(value)}"
-    if variable.type in ("Integer", "Enumeration") and not -2 ** 31 <= value < 2 ** 31:
-        return f"{shorten(value)} does not fit a 32-bit FMI Integer"
+    if limits and not limits[0] <= value < limits[1]:
+        width = ("a 32-bit FMI Integer" if variable.type in ("Integer", "Enumeration")
+                 else f"an FMI {variable.type}")
+        return f"{shorten(value)} does not fit {width}"
     if variable.min is not None and value < float(variable.min):
         return f"{shorten(value)} is below its minimum {variable.min}"
     if variable.max is not None and value > float(variable.max):
@@ -610,8 +634,9 @@ def check_connection(connection: Connection, components: dict, located: _Located
     if target.causality != "input":
         raise located.error(keys, f"{connection.target}.{connection.input} is "
                             f"{target.causality}, not an input")
-    if source.type != target.type:
-        raise located.error(keys, f"type mismatch in {connection}: {source.type} -> {target.type}")
+    if log_type(source) != log_type(target):
+        raise located.error(keys, f"type mismatch in {connection}: {log_type(source)} -> "
+                            f"{log_type(target)}")
     source_unit, target_unit = getattr(source, "unit", None), getattr(target, "unit", None)
     if source_unit and target_unit and source_unit != target_unit:
         raise located.error(keys, f"unit mismatch in {connection}: {source_unit} -> {target_unit}")
