@@ -41,8 +41,8 @@ _descriptions: dict[tuple, object] = {}       # (path, size, mtime) -> its Model
 def fmu_description(path):
     """The fmpy ModelDescription of an FMI 2.0 or 3.0 co-simulation FMU; ValueError naming
     what is wrong (not a zip, unsafe member paths, no or unreadable modelDescription.xml,
-    another FMI version, not co-simulation, FMI 3.0 clocks). Read once per version of the file and process (every scenario
-    a sweep loads asks again); treat it as read-only."""
+    another FMI version, not co-simulation, FMI 3.0 clocks). Read once per version of the
+    file and process (every scenario a sweep loads asks again); treat it as read-only."""
     try:
         status = os.stat(path)
     except OSError:

@@ -1,0 +1,45 @@
+/* The FMI 3.0 functions the corpus FMUs do not support (the modelDescriptions declare no
+ * model exchange, scheduled execution, event mode, clocks, serialisation or derivatives):
+ * each returns fmi3Error (3). They exist because a host such as fmpy looks up every FMI 3.0
+ * function when it loads the library; no host calls them for these FMUs. Deliberately
+ * without the FMI headers: the arguments are never read (callers clean up their
+ * arguments on x86-64 System V). */
+#define REFUSED(name) int name(void) { return 3; }
+
+REFUSED(fmi3InstantiateModelExchange)
+REFUSED(fmi3InstantiateScheduledExecution)
+REFUSED(fmi3EnterEventMode)
+REFUSED(fmi3GetClock)
+REFUSED(fmi3SetClock)
+REFUSED(fmi3GetNumberOfVariableDependencies)
+REFUSED(fmi3GetVariableDependencies)
+REFUSED(fmi3SerializedFMUStateSize)
+REFUSED(fmi3SerializeFMUState)
+REFUSED(fmi3DeserializeFMUState)
+REFUSED(fmi3GetDirectionalDerivative)
+REFUSED(fmi3GetAdjointDerivative)
+REFUSED(fmi3EnterConfigurationMode)
+REFUSED(fmi3ExitConfigurationMode)
+REFUSED(fmi3GetIntervalDecimal)
+REFUSED(fmi3GetIntervalFraction)
+REFUSED(fmi3GetShiftDecimal)
+REFUSED(fmi3GetShiftFraction)
+REFUSED(fmi3SetIntervalDecimal)
+REFUSED(fmi3SetIntervalFraction)
+REFUSED(fmi3SetShiftDecimal)
+REFUSED(fmi3SetShiftFraction)
+REFUSED(fmi3EvaluateDiscreteStates)
+REFUSED(fmi3UpdateDiscreteStates)
+REFUSED(fmi3EnterContinuousTimeMode)
+REFUSED(fmi3CompletedIntegratorStep)
+REFUSED(fmi3SetTime)
+REFUSED(fmi3SetContinuousStates)
+REFUSED(fmi3GetContinuousStateDerivatives)
+REFUSED(fmi3GetEventIndicators)
+REFUSED(fmi3GetContinuousStates)
+REFUSED(fmi3GetNominalsOfContinuousStates)
+REFUSED(fmi3GetNumberOfEventIndicators)
+REFUSED(fmi3GetNumberOfContinuousStates)
+REFUSED(fmi3EnterStepMode)
+REFUSED(fmi3GetOutputDerivatives)
+REFUSED(fmi3ActivateModelPartition)
