@@ -147,3 +147,24 @@ def test_an_fmi3_clock_is_refused_in_one_line(tmp_path, corpus):
     with pytest.raises(ScenarioError, match="tick is a clock or clocked variable") as error:
         run(path)
     assert "\n" not in str(error.value).strip().splitlines()[-1]
+
+
+def test_fmi3_floats_drive_the_error_indicator_and_the_rest_do_not(tmp_path, corpus):
+    """Variable steps with rollback (FMU state): x (Float64) and x32 (Float32) are watched;
+    the integers, String, Binary and arrays jump at events and are not: connecting them too
+    takes the same steps. x = 2.5 t."""
+    fmu = corpus["Types3"]
+    floats = ["a.x -> b.u", "a.x32 -> b.scale"]
+    discrete = ["a.xw -> b.w", "a.out_int64 -> b.in_int64", "a.label -> b.prefix",
+                "a.digest -> b.key"]
+    summaries = []
+    for name, wires in (("floats", floats), ("all", floats + discrete)):
+        path = scenario(tmp_path, name, [f"{{name: a, fmu: {fmu}}}", f"{{name: b, fmu: {fmu}}}"],
+                        wires, experiment="stop_time: 3.0, step: 0.01, algorithm: variable, "
+                        "relative_tolerance: 1e-2, absolute_tolerance: 1e-2, max_step: 0.5")
+        result = run(path)
+        assert result.summary.status == "finished" and result.summary.above_tolerance_steps == 0
+        _, a_outputs = read_log(result.log_path).series("/a/outputs")
+        assert a_outputs["x"][-1] == pytest.approx(7.5, rel=1e-12)
+        summaries.append((result.summary.accepted_steps, result.summary.rejected_steps))
+    assert summaries[0] == summaries[1] and summaries[0][1] > 0
