@@ -29,13 +29,17 @@ def exit_status(summary) -> int:
 
 def command_build(args) -> int:
     from .build import BuildError, build_all, compile_host_packages
+    from .build3 import build_all3
+    folder = "fmus/fmi3" if args.fmi == 3 else "fmus"
     try:
-        results = build_all(force=args.force, only=args.component or None)
+        results = (build_all3 if args.fmi == 3 else build_all)(force=args.force,
+                                                               only=args.component or None)
         compile_host_packages()
     except BuildError as error:
         raise UserError(f"build failed: {error}") from None
     for identifier, rebuilt in results.items():
-        print(f"{identifier:18s} {'built' if rebuilt else 'up to date'}  fmus/{identifier}.fmu")
+        print(f"{identifier:18s} {'built' if rebuilt else 'up to date'}  "
+              f"{folder}/{identifier}.fmu")
     return 0
 
 
@@ -263,6 +267,8 @@ def parser(extensions=(), description="hht-cosim: an FMI 2.0 co-simulation engin
     build = commands.add_parser("build", help="build components/ into fmus/*.fmu")
     build.add_argument("component", nargs="*", help="model identifiers (default: all)")
     build.add_argument("--force", action="store_true", help="rebuild even if up to date")
+    build.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                       help="FMI version: 2 (fmus/, pythonfmu) or 3 (fmus/fmi3/, pythonfmu3)")
     build.set_defaults(run=command_build)
 
     validate = commands.add_parser("validate", help="check FMUs with fmpy's validation")

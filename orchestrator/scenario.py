@@ -43,6 +43,9 @@ SCHEMA = {
     "properties": {
         "name": {"type": "string"},
         "description": {"type": "string"},
+        "fmi_version": {"enum": [2, 3], "description": "the FMI version of the components "
+                        "named by model identifier: 2 (fmus/, the default) or 3 "
+                        "(fmus/fmi3/, hht build --fmi 3); FMU files run as they are"},
         "parameters": {"type": "object", "additionalProperties": PARAMETER_VALUE, "description":
                        "scenario-level parameters: each is bound to every instance that "
                        "has a parameter of that name (SSP parameter bindings)"},
@@ -331,8 +334,12 @@ def check_scene(scene, located):
         raise located.error(["logging", "scene"], problem)
 
 
-def resolve_fmu(reference: str, base: Path) -> Path:
+def resolve_fmu(reference: str, base: Path, fmi_version: int = 2) -> Path:
+    """A component's FMU (of `fmi_version`, built if out of date) or an FMU file."""
     identifiers = {c.model_identifier for c in discover()}
+    if reference in identifiers and fmi_version == 3:
+        from .build3 import ensure_built3
+        return ensure_built3(reference)
     if reference in identifiers:
         return ensure_built(reference)
     candidate = Path(reference)
@@ -397,7 +404,8 @@ def scenario_from_data(path: Path, text: str, data, root, overrides=(), output=N
             raise located.error(["components", index, "name"], f"duplicate instance {shorten(item['name'])}")
         names.add(item["name"])
         try:
-            fmu = resolve_fmu(item["fmu"], fmu_folder or path.parent)
+            fmu = resolve_fmu(item["fmu"], fmu_folder or path.parent,
+                              data.get("fmi_version", 2))
             description = fmu_description(fmu)
         except (FileNotFoundError, BuildError, ValueError) as error:
             raise located.error(["components", index, "fmu"], str(error)) from None

@@ -1,0 +1,114 @@
+"""`hht build --fmi 3`: every component as an FMI 3.0 co-simulation FMU (pythonfmu3) in
+fmus/fmi3/<ModelIdentifier>.fmu, beside the FMI 2.0 ones of `build.py`.
+
+The FMU carries what the FMI 2.0 one does (the component's sources under hht_<id>/, their
+bytecode, resources/requirements.txt) plus `fmi3_bridge.py`, the pythonfmu3 slave that
+hands every call to the component's own slave class; the entry script is one subclass of
+it. Rebuilt only when the sources, the bridge or pythonfmu3's version change; checked with
+fmpy's validation.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import sys
+import tempfile
+import zipfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pythonfmu3
+from fmpy.validation import validate_fmu
+from pythonfmu3 import FmuBuilder
+
+from .build import (BUILD_INFO, FMU_DIRECTORY, REQUIREMENTS_FILE, BuildError, Component,
+                    add_bytecode, discover, recorded_hash, source_hash, stage)
+from .fmi3_bridge import VENDOR_TOOL
+
+FMU3_DIRECTORY = FMU_DIRECTORY / "fmi3"
+BRIDGE = Path(__file__).with_name("fmi3_bridge.py")
+FMU_OPTIONS = dict(canGetAndSetFMUState=True, canSerializeFMUState=True,
+                   canHandleVariableCommunicationStepSize=True)
+ENTRY_SCRIPT = '''"""Entry point of the {identifier} FMI 3.0 FMU (written by hht build --fmi 3)."""
+from pythonfmu3 import Fmi3Slave
+
+from {package}.fmi3_bridge import ComponentBridge
+from {package}.{folder}.fmu import {identifier} as _Component
+
+
+class {identifier}(ComponentBridge, Fmi3Slave):
+    component = _Component
+'''
+
+
+def fmu3_path(component: Component) -> Path:
+    return FMU3_DIRECTORY / f"{component.model_identifier}.fmu"
+
+
+def source_hash3(component: Component) -> str:
+    digest = hashlib.sha256(source_hash(component).encode())
+    digest.update(f"pythonfmu3 {pythonfmu3.__version__}\n".encode())
+    digest.update(BRIDGE.read_bytes())
+    digest.update(Path(__file__).read_bytes())
+    return digest.hexdigest()
+
+
+def add_requirements3(fmu: Path) -> None:
+    """resources/requirements.txt from the modelDescription's hht-cosim annotation."""
+    with zipfile.ZipFile(fmu) as archive:
+        root = ET.fromstring(archive.read("modelDescription.xml"))
+    node = root.find(f"Annotations/Annotation[@type='{VENDOR_TOOL}']/Requirements")
+    lines = node.text.split() if node is not None and node.text else []
+    with zipfile.ZipFile(fmu, "a", compression=zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr(REQUIREMENTS_FILE, "".join(f"{line}\n" for line in lines))
+
+
+def build_component3(component: Component, force: bool = False) -> bool:
+    """Build one FMI 3.0 FMU if its sources changed; True when it was (re)built."""
+    digest, target = source_hash3(component), fmu3_path(component)
+    if not force and target.exists() and recorded_hash(target) == digest:
+        return False
+    FMU3_DIRECTORY.mkdir(parents=True, exist_ok=True)
+    identifier = component.model_identifier
+    with tempfile.TemporaryDirectory(prefix="hht_build3_") as temporary:
+        staging = Path(temporary) / "src"
+        staging.mkdir()
+        script = stage(component, staging)
+        package = staging / f"hht_{identifier}"
+        shutil.copy(BRIDGE, package / BRIDGE.name)
+        script.write_text(ENTRY_SCRIPT.format(identifier=identifier, package=package.name,
+                                              folder=component.folder))
+        (staging / Path(BUILD_INFO).name).write_text(json.dumps({"source_hash": digest}))
+        output = Path(temporary) / "out"
+        try:
+            fmu = FmuBuilder.build_FMU(script, dest=output, project_files=[
+                package, staging / Path(BUILD_INFO).name], **FMU_OPTIONS)
+        except Exception as error:  # noqa: BLE001 - reported with the component's name
+            raise BuildError(f"{identifier}: pythonfmu3 build failed: {error}") from error
+        finally:
+            for name in list(sys.modules):
+                if name == script.stem or name.startswith(f"hht_{identifier}"):
+                    del sys.modules[name]
+        add_bytecode(fmu)
+        add_requirements3(fmu)
+        problems = validate_fmu(str(fmu))
+        if problems:
+            raise BuildError(f"{identifier}: fmpy validation failed: " + "; ".join(problems))
+        shutil.move(fmu, target)
+    return True
+
+
+def build_all3(force: bool = False, only: list[str] | None = None) -> dict[str, bool]:
+    """Build every (or the named) component as FMI 3.0; {model identifier: rebuilt?}."""
+    components = [c for c in discover() if not only or c.model_identifier in only]
+    unknown = set(only or ()) - {c.model_identifier for c in components}
+    if unknown:
+        raise BuildError(f"unknown component(s): {', '.join(sorted(unknown))}")
+    return {c.model_identifier: build_component3(c, force) for c in components}
+
+
+def ensure_built3(model_identifier: str) -> Path:
+    """Path of a component's FMI 3.0 FMU, building it first if missing or out of date."""
+    build_all3(only=[model_identifier])
+    return FMU3_DIRECTORY / f"{model_identifier}.fmu"
