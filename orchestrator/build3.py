@@ -2,9 +2,12 @@
 fmus/fmi3/<ModelIdentifier>.fmu, beside the FMI 2.0 ones of `build.py`.
 
 The FMU carries what the FMI 2.0 one does (the component's sources under hht_<id>/, their
-bytecode, resources/requirements.txt) plus `fmi3_bridge.py`, the pythonfmu3 slave that
-hands every call to the component's own slave class; the entry script is one subclass of
-it. Rebuilt only when the sources, the bridge or pythonfmu3's version change; checked with
+bytecode, resources/requirements.txt) plus `fmi3_bridge.py` as the top-level module
+hht_<id>_fmi3 (the pythonfmu3 slave that hands every call to the component's own slave
+class; outside the package, so that hht_<id> has the FMI 2.0 FMU's content and shares its
+numba cache, components/common/jit.py); the entry script <id>_fmi3.py is one subclass of
+it. An FMI 2.0 and an FMI 3.0 FMU of one component in one process share the imported
+hht_<id> package (the same sources when both are built from one checkout). Rebuilt only when the sources, the bridge or pythonfmu3's version change; checked with
 fmpy's validation.
 """
 from __future__ import annotations
@@ -33,7 +36,7 @@ FMU_OPTIONS = dict(canGetAndSetFMUState=True, canSerializeFMUState=True,
 ENTRY_SCRIPT = '''"""Entry point of the {identifier} FMI 3.0 FMU (written by hht build --fmi 3)."""
 from pythonfmu3 import Fmi3Slave
 
-from {package}.fmi3_bridge import ComponentBridge
+from {package}_fmi3 import ComponentBridge
 from {package}.{folder}.fmu import {identifier} as _Component
 
 
@@ -74,21 +77,25 @@ def build_component3(component: Component, force: bool = False) -> bool:
     with tempfile.TemporaryDirectory(prefix="hht_build3_") as temporary:
         staging = Path(temporary) / "src"
         staging.mkdir()
-        script = stage(component, staging)
+        stage(component, staging).unlink()          # the FMI 2.0 entry script
         package = staging / f"hht_{identifier}"
-        shutil.copy(BRIDGE, package / BRIDGE.name)
+        bridge = staging / f"{package.name}_fmi3.py"
+        shutil.copy(BRIDGE, bridge)
+        # its own module name: an FMI 2.0 and an FMI 3.0 FMU of one component in one
+        # process (one interpreter) would otherwise import each other's entry script
+        script = staging / f"{identifier}_fmi3.py"
         script.write_text(ENTRY_SCRIPT.format(identifier=identifier, package=package.name,
                                               folder=component.folder))
         (staging / Path(BUILD_INFO).name).write_text(json.dumps({"source_hash": digest}))
         output = Path(temporary) / "out"
         try:
             fmu = FmuBuilder.build_FMU(script, dest=output, project_files=[
-                package, staging / Path(BUILD_INFO).name], **FMU_OPTIONS)
+                package, bridge, staging / Path(BUILD_INFO).name], **FMU_OPTIONS)
         except Exception as error:  # noqa: BLE001 - reported with the component's name
             raise BuildError(f"{identifier}: pythonfmu3 build failed: {error}") from error
         finally:
             for name in list(sys.modules):
-                if name == script.stem or name.startswith(f"hht_{identifier}"):
+                if name in (script.stem, bridge.stem) or name.startswith(package.name):
                     del sys.modules[name]
         add_bytecode(fmu)
         add_requirements3(fmu)

@@ -29,11 +29,15 @@ def exit_status(summary) -> int:
 
 def command_build(args) -> int:
     from .build import BuildError, build_all, compile_host_packages
-    from .build3 import build_all3
     folder = "fmus/fmi3" if args.fmi == 3 else "fmus"
+    if args.fmi == 3:
+        try:
+            from .build3 import build_all3 as build_all
+        except ImportError as error:
+            raise UserError(f"hht build --fmi 3 needs pythonfmu3 ({error}): pip install "
+                            '"pythonfmu3>=0.3.4,<0.4"') from None
     try:
-        results = (build_all3 if args.fmi == 3 else build_all)(force=args.force,
-                                                               only=args.component or None)
+        results = build_all(force=args.force, only=args.component or None)
         compile_host_packages()
     except BuildError as error:
         raise UserError(f"build failed: {error}") from None

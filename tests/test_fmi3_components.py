@@ -11,6 +11,7 @@ from fmpy import read_model_description, simulate_fmu
 
 from orchestrator.build3 import build_all3, fmu3_path
 from orchestrator.build import FMU_DIRECTORY, discover
+from orchestrator.instance import open_instance
 from orchestrator.mcap_log import read_log
 from orchestrator.run import run
 
@@ -18,6 +19,7 @@ SCENARIO = "scenarios/abduction_6dof.yaml"
 # the scenario's 0.5-s rest and the first 0.25 s of its motion
 SHORT = ["experiment.stop_time=0.75", "logging.scene=false"]
 TOLERANCE = 1e-12
+WALL_TIMES = {("/controller/outputs", "qp_solve_time")}    # measured, not computed
 
 
 @pytest.fixture(scope="module")
@@ -41,9 +43,14 @@ def channels(log) -> dict:
 def assert_same_channels(ours, theirs):
     assert ours.keys() == theirs.keys() and len(ours) > 100
     for key, (times, values) in ours.items():
+        if key in WALL_TIMES:
+            continue
         other_times, other_values = theirs[key]
         assert times.shape == other_times.shape, key
         assert np.max(np.abs(times - other_times)) <= TOLERANCE, key
+        if values.dtype.kind != "f":                # Boolean, Integer, String: equal
+            assert values.tolist() == other_values.tolist(), key
+            continue
         scale = max(1.0, float(np.max(np.abs(other_values))))
         assert np.max(np.abs(values - other_values)) <= TOLERANCE * scale, key
 
@@ -76,11 +83,26 @@ def test_fmpy_runs_an_fmi3_component_as_it_runs_the_fmi2_one(built_fmus, fmi3_fm
     outputs = [v.name for v in read_model_description(str(fmi3_fmus["MotionProfile"]))
                .modelVariables if v.causality == "output"]
     three = simulate_fmu(str(fmi3_fmus["MotionProfile"]), stop_time=1.0, step_size=0.01,
+                         output_interval=0.01,
                          start_values={"motion_start_time": 0.2}, output=outputs)
     two = simulate_fmu(str(FMU_DIRECTORY / "MotionProfile.fmu"), stop_time=1.0,
-                       step_size=0.01, start_values={"motion_start_time": 0.2}, output=outputs)
+                       step_size=0.01, output_interval=0.01,
+                       start_values={"motion_start_time": 0.2}, output=outputs)
     assert len(three) == len(two) == 101
     for name in outputs:
         scale = max(1.0, float(np.max(np.abs(two[name]))))
         assert np.max(np.abs(three[name] - two[name])) <= TOLERANCE * scale, name
     assert np.max(np.abs(three["desired_gh_angle_rate_1"])) > 0      # the motion started
+
+
+def test_an_fmi3_component_logs_its_errors_with_their_status(fmi3_fmus):
+    """The component's own message (fmi_adapter: status error, then every step discarded)
+    reaches the FMI 3.0 logger through the bridge."""
+    instance = open_instance(fmi3_fmus["CartilageContact"], "contact")
+    try:
+        instance.initialize({"aggregate_modulus": -1.0})
+        assert instance.messages == [(3, "contact: aggregate_modulus: -1.0 is below its "
+                                         "declared minimum 0.0")]
+        assert instance.stepper()(0.0, 1e-3) == 2                      # fmi3Discard
+    finally:
+        instance.close(terminate=False)
