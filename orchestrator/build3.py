@@ -7,8 +7,9 @@ hht_<id>_fmi3 (the pythonfmu3 slave that hands every call to the component's own
 class; outside the package, so that hht_<id> has the FMI 2.0 FMU's content and shares its
 numba cache, components/common/jit.py); the entry script <id>_fmi3.py is one subclass of
 it. An FMI 2.0 and an FMI 3.0 FMU of one component in one process share the imported
-hht_<id> package (the same sources when both are built from one checkout). Rebuilt only when the sources, the bridge or pythonfmu3's version change; checked with
-fmpy's validation.
+hht_<id> package (the same sources when both are built from one checkout). Rebuilt only
+when the sources, the bridge or pythonfmu3's version change; checked with fmpy's
+validation.
 """
 from __future__ import annotations
 

@@ -3,8 +3,8 @@ Fmi3Slave that holds the component's own slave (components.common.fmi_adapter's
 ComponentSlave, the FMI 2.0 class, used as a plain Python object) and hands every call on.
 
 Shipped inside each FMI 3.0 FMU by `build3.py` (as the module hht_<id>_fmi3, beside the
-component's sources). The
-variables keep their value references (both libraries number them in registration order):
+component's sources). The variables keep their value references (both libraries number
+them in registration order):
 Real -> Float64, Integer -> Int32, Boolean, String; fmi3Get/SetFloat64 go to the
 component's get_real/set_real in one call, do_step's bool becomes ok or discard, the FMU
 state is the component's (saved in memory, serialised as its exact JSON), and what the

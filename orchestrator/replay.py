@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .instance import FmuInstance
+from .instance import open_instance
 from .errors import UserError
 from .mcap_log import LogError, read_log
 from .units import display
@@ -69,7 +69,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
         times = times[:count]
         recorded_inputs = {k: v[:count] for k, v in recorded_inputs.items()}
         recorded_outputs = {k: v[:count] for k, v in recorded_outputs.items()}
-    instance = FmuInstance(path, instance_name)
+    instance = open_instance(path, instance_name)     # FMI 2.0 or 3.0
     variables = instance.variables
     missing = [n for n in recorded_inputs if n not in variables
                or variables[n].causality != "input"]
@@ -92,7 +92,9 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
     input_names = list(recorded_inputs)
     write = instance.writer(input_names)
     read = instance.reader(outputs)
-    columns = [np.array(recorded_inputs[n]) for n in input_names]
+    # Strings and Binary as recorded (numpy's bytes type would drop trailing NUL bytes)
+    columns = [recorded_inputs[n] if variables[n].type in ("String", "Binary")
+               else np.array(recorded_inputs[n]) for n in input_names]
     replayed = np.empty((len(times), len(outputs)), dtype=object)
     k = 0                                       # the sample a failure is reported at
     try:
@@ -110,19 +112,22 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> tuple[list, np.nd
         instance.close()
     differences, pairs = [], {}
     for j, name in enumerate(outputs):
-        if variables[name].type == "String":       # a mismatch counts 1
-            recorded = np.array(recorded_outputs[name], dtype=object)
-            difference = (replayed[:, j] != recorded).astype(float)
+        ours = replayed[:, j]
+        if variables[name].type in ("String", "Binary"):    # a mismatch counts 1
+            recorded = np.empty(len(times), dtype=object)
+            recorded[:] = recorded_outputs[name]
+            difference = (ours != recorded).astype(float)
             scale = 1.0
-        else:
+        else:                                   # an FMI 3.0 array: its largest difference
             recorded = np.array(recorded_outputs[name], dtype=float)
-            difference = np.abs(replayed[:, j].astype(float) - recorded)
+            ours = np.array(list(ours), dtype=float)
+            difference = np.abs(ours - recorded).reshape(len(times), -1).max(axis=1)
             scale = float(np.abs(recorded).max())
         differences.append(ChannelDifference(name, float(difference.max()),
                                              float(difference.max()) / scale if scale else
                                              float(difference.max()),
                                              getattr(variables[name], "unit", None) or "1"))
-        pairs[name] = (recorded, replayed[:, j])
+        pairs[name] = (recorded, ours)
     return differences, np.array(times), pairs, contents.state()
 
 

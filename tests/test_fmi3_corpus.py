@@ -168,3 +168,17 @@ def test_fmi3_floats_drive_the_error_indicator_and_the_rest_do_not(tmp_path, cor
         assert a_outputs["x"][-1] == pytest.approx(7.5, rel=1e-12)
         summaries.append((result.summary.accepted_steps, result.summary.rejected_steps))
     assert summaries[0] == summaries[1] and summaries[0][1] > 0
+
+
+def test_an_fmi3_instance_replays_from_its_log(tmp_path, corpus):
+    """hht replay feeds b's logged inputs (every type, Binary with trailing NUL bytes) back to
+    Types3 alone: its outputs to 1e-12 of the log's (the replay's step sizes come from the
+    logged float times, the master's from integer nanoseconds: not bit for bit)."""
+    from orchestrator.replay import replay
+    fmu = corpus["Types3"]
+    path = scenario(tmp_path, "replayed", [f"{{name: a, fmu: {fmu}}}", f"{{name: b, fmu: {fmu}}}"],
+                    ["a.x -> b.u", "a.xw -> b.w", "a.digest -> b.key", "a.label -> b.prefix",
+                     "a.out_uint64 -> b.in_uint64"], experiment="stop_time: 1.0, step: 0.01")
+    differences, _, _, _ = replay(run(path).log_path, "b", None, ())
+    assert len(differences) == 16 and max(d.max_rel for d in differences) <= 1e-12
+    assert {d.name: d.max_abs for d in differences}["digest"] == 0.0
