@@ -106,8 +106,8 @@ def git_revision() -> str:
 def versions() -> dict:
     from importlib.metadata import PackageNotFoundError, version
     result = {"python": sys.version.split()[0], "platform": platform.platform()}
-    for package in ("hht-cosim", "numpy", "scipy", "fmpy", "pythonfmu", "mcap", "cvxpy",
-                    "foxglove-sdk", "protobuf"):
+    for package in ("hht-cosim", "numpy", "scipy", "fmpy", "pythonfmu", "pythonfmu3", "mcap",
+                    "cvxpy", "foxglove-sdk", "protobuf"):
         try:
             result[package] = version(package)
         except PackageNotFoundError:
