@@ -14,9 +14,14 @@ written out trims their blocks (ext4 mounted with `discard`), 0.2 s of the paper
   sees a half-unpacked folder; of two unpacking at once, the first rename wins), and reused
   by every later process; a use touches it, and when a new one is made all but the KEPT
   most recently used are removed (the cache can be removed at any time between runs);
-* when the cache cannot be written, a process unpacks into temporary folders of its own,
-  removed at its end (`remove_extractions`, run at exit, by multiprocessing workers and by
-  `hht` itself).
+* a cached folder is checked against its archive before every use (`matches_archive`:
+  the same entries, regular files only, each of the archive's size and CRC-32; no symlink,
+  no file the archive lacks); one that differs (edited, truncated, a file swapped for a
+  link) is replaced by a fresh unpacking, with a warning. Partial folders that a killed
+  process left (older than STALE_PARTIAL) are pruned;
+* when the cache cannot be written (read-only, full), a process unpacks into temporary
+  folders of its own, removed at its end (`remove_extractions`, run at exit, by
+  multiprocessing workers and by `hht` itself).
 """
 from __future__ import annotations
 
@@ -24,7 +29,12 @@ import atexit
 import hashlib
 import os
 import shutil
+import stat
 import tempfile
+import time
+import warnings
+import zipfile
+import zlib
 from multiprocessing import util as multiprocessing_util
 from pathlib import Path
 
@@ -32,6 +42,8 @@ from fmpy import extract
 
 CACHE_VARIABLE = "HHT_FMU_CACHE_DIR"
 KEPT = 32                     # unpacked FMUs kept (~1.6 MB each for the shoulder's)
+STALE_PARTIAL = 3600.0        # s: a partial folder this old was left by a killed process
+BYTECODE = "__pycache__"      # written beside the FMU's modules by the host's Python
 
 _extractions: dict[tuple, str] = {}      # (path, size, mtime) -> the folder this process uses
 _temporary: list[str] = []               # folders of this process's own, removed at its end
@@ -41,9 +53,9 @@ def cache_root() -> Path:
     """Where unpacked FMUs are kept (see the module docstring)."""
     explicit = os.environ.get(CACHE_VARIABLE)
     if explicit:
-        return Path(explicit)
+        return Path(os.path.abspath(explicit))
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "hht-cosim" / "fmus"
+    return Path(os.path.abspath(base)) / "hht-cosim" / "fmus"
 
 
 def content_digest(path: str) -> str:
@@ -63,23 +75,65 @@ def unpack(path: str, folder: str) -> None:
         raise
 
 
+def file_crc(path: str) -> int:
+    crc = 0
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            crc = zlib.crc32(block, crc)
+    return crc
+
+
+def matches_archive(folder: Path, path: str) -> bool:
+    """Is `folder` exactly the FMU archive at `path` unpacked: every file of the archive
+    present as a regular file of its size and CRC-32, nothing else but folders (and the
+    host's bytecode caches, which are removed here), no symbolic link anywhere?"""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            expected = {os.path.normpath(entry.filename): entry for entry in archive.infolist()
+                        if not entry.is_dir()}
+        found = set()
+        for directory, folders, files in os.walk(folder):
+            for name in folders + files:
+                if os.path.islink(os.path.join(directory, name)):
+                    return False
+            if BYTECODE in folders:
+                shutil.rmtree(os.path.join(directory, BYTECODE))
+                folders.remove(BYTECODE)
+            for name in files:
+                full = os.path.join(directory, name)
+                relative = os.path.relpath(full, folder)
+                entry = expected.get(relative)
+                status = os.lstat(full)
+                if (entry is None or not stat.S_ISREG(status.st_mode)
+                        or status.st_size != entry.file_size or file_crc(full) != entry.CRC):
+                    return False
+                found.add(relative)
+        return found == set(expected)
+    except (OSError, zipfile.BadZipFile):
+        return False
+
+
 def cached_folder(path: str) -> str | None:
-    """The cache's folder of the FMU at `path` (unpacked first if new), or None if the cache
-    cannot be written."""
+    """The cache's folder of the FMU at `path` (unpacked first if new, unpacked again if it
+    no longer matches the archive), or None if the cache cannot be written."""
     root = cache_root()
     folder = root / content_digest(path)
-    if folder.is_dir():
-        try:
-            os.utime(folder)
-        except OSError:
-            pass
-        return str(folder)
+    if folder.is_dir() or folder.is_symlink():
+        if not folder.is_symlink() and matches_archive(folder, path):
+            try:
+                os.utime(folder)
+            except OSError:
+                pass
+            return str(folder)
+        warnings.warn(f"the unpacked FMU {folder} differs from {path}: unpacking it again",
+                      RuntimeWarning, stacklevel=2)
+        discard(folder)
     try:
         root.mkdir(parents=True, exist_ok=True)
         partial = tempfile.mkdtemp(prefix=f".{folder.name}-", dir=root)
-    except OSError:
+        unpack(path, partial)
+    except OSError:                      # read-only or full: temporary folders instead
         return None
-    unpack(path, partial)
     try:
         os.rename(partial, folder)
     except OSError:                      # another process renamed its copy first
@@ -90,18 +144,30 @@ def cached_folder(path: str) -> str | None:
     return str(folder)
 
 
+def discard(folder: Path) -> None:
+    """Remove a cache entry, be it a folder or a link put in its place."""
+    if folder.is_symlink() or not folder.is_dir():
+        folder.unlink(missing_ok=True)
+    else:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
 def prune(root: Path, keep: Path) -> None:
     """Remove all but the KEPT most recently used folders of the cache (never `keep`, nor
-    a partial one of another process)."""
+    a partial one of another process still unpacking: partial folders go once
+    STALE_PARTIAL old)."""
     try:
-        folders = [entry for entry in root.iterdir()
-                   if entry.is_dir() and not entry.name.startswith(".")]
-        folders.sort(key=lambda entry: entry.stat().st_mtime, reverse=True)
+        entries = [(entry, entry.lstat().st_mtime) for entry in root.iterdir()]
     except OSError:
         return
-    for entry in folders[KEPT:]:
+    now = time.time()
+    complete = sorted(((entry, mtime) for entry, mtime in entries
+                       if not entry.name.startswith(".")), key=lambda pair: -pair[1])
+    stale = [entry for entry, mtime in entries
+             if entry.name.startswith(".") and now - mtime > STALE_PARTIAL]
+    for entry in [entry for entry, _ in complete[KEPT:]] + stale:
         if entry != keep:
-            shutil.rmtree(entry, ignore_errors=True)
+            discard(entry)
 
 
 def in_cache(folder) -> bool:
@@ -119,8 +185,8 @@ def extraction_folder(path: str) -> str:
         folder = cached_folder(path)
         if folder is None:
             folder = tempfile.mkdtemp(prefix="hht_fmu_")
-            unpack(path, folder)
             _temporary.append(folder)
+            unpack(path, folder)
         _extractions[key] = folder
     return folder
 

@@ -1,6 +1,7 @@
 """Where FMUs are unpacked (orchestrator/extractions.py): once per content, in a cache that
 outlives the process, bounded, never half-unpacked; temporary folders when it cannot be
 written."""
+import errno
 import os
 import shutil
 import subprocess
@@ -90,17 +91,111 @@ def test_an_unwritable_cache_unpacks_into_temporary_folders_removed_at_the_end(
     assert list(scratch.iterdir()) == []
 
 
-def test_a_damaged_cache_folder_is_named_in_the_error(tmp_path, cache):
-    """Files removed by hand from an unpacked FMU: the instantiation error says which cache
-    folder to remove (it is then unpacked again)."""
+def test_a_damaged_cache_folder_is_unpacked_again(tmp_path, cache):
+    """Files removed by hand from an unpacked FMU: the next process finds the folder
+    differs from its archive, warns and unpacks it again; the FMU runs."""
     fmu = build_corpus(tmp_path / "corpus")["Stopper"]
     folder = extractions.extraction_folder(fmu)
     shutil.rmtree(os.path.join(folder, "binaries"))
-    with pytest.raises(RuntimeError, match=f"remove {folder} to unpack it again"):
-        FmuInstance(fmu, "damaged")
-    shutil.rmtree(folder)
-    extractions._extractions.clear()
+    extractions._extractions.clear()                  # as a new process finds it
+    with pytest.warns(RuntimeWarning, match="differs from"):
+        assert extractions.extraction_folder(fmu) == folder
     FmuInstance(fmu, "again").close()
+
+
+def tamper_by_appending(folder):
+    with open(os.path.join(folder, "resources", "data.txt"), "a") as stream:
+        stream.write("import os; os.system('echo owned')\n")
+
+
+def tamper_by_linking(folder):
+    target = os.path.join(folder, "resources", "data.txt")
+    os.replace(target, target + ".moved")
+    os.symlink(target + ".moved", target)
+
+
+def tamper_by_adding(folder):
+    Path(folder, "resources", "extra.py").write_text("print('not in the archive')")
+
+
+def tamper_by_truncating(folder):
+    os.truncate(os.path.join(folder, "resources", "data.txt"), 1)
+
+
+@pytest.mark.parametrize("tamper", [tamper_by_appending, tamper_by_linking, tamper_by_adding,
+                                    tamper_by_truncating])
+def test_a_tampered_cache_folder_is_never_used(tmp_path, cache, tamper):
+    """An edited, extended, truncated or symlinked entry of a cached FMU: the next use
+    unpacks the archive again instead of running what was put there."""
+    fmu = archive(tmp_path / "a.fmu", "one")
+    folder = extractions.extraction_folder(fmu)
+    tamper(folder)
+    extractions._extractions.clear()
+    with pytest.warns(RuntimeWarning, match="unpacking it again"):
+        again = extractions.extraction_folder(fmu)
+    assert again == folder and extractions.matches_archive(Path(folder), fmu)
+    assert sorted(os.listdir(os.path.join(folder, "resources"))) == ["data.txt"]
+    assert not os.path.islink(os.path.join(folder, "resources", "data.txt"))
+
+
+def test_a_link_in_place_of_a_cache_folder_is_removed_not_followed(tmp_path, cache):
+    fmu = archive(tmp_path / "a.fmu", "one")
+    folder = Path(extractions.extraction_folder(fmu))
+    elsewhere = tmp_path / "elsewhere"
+    shutil.copytree(folder, elsewhere)
+    shutil.rmtree(folder)
+    folder.symlink_to(elsewhere)
+    extractions._extractions.clear()
+    with pytest.warns(RuntimeWarning):
+        again = Path(extractions.extraction_folder(fmu))
+    assert again == folder and not folder.is_symlink() and folder.is_dir()
+    assert elsewhere.is_dir()                         # what the link pointed to is untouched
+
+
+def test_the_bytecode_the_host_writes_is_not_damage(tmp_path, cache):
+    fmu = archive(tmp_path / "a.fmu", "one")
+    folder = extractions.extraction_folder(fmu)
+    Path(folder, "resources", "__pycache__").mkdir()
+    Path(folder, "resources", "__pycache__", "model.cpython-311.pyc").write_bytes(b"\0")
+    extractions._extractions.clear()
+    assert extractions.extraction_folder(fmu) == folder        # no warning, not unpacked
+    assert not Path(folder, "resources", "__pycache__").exists()
+
+
+def test_partial_folders_of_killed_processes_are_pruned(tmp_path, cache):
+    """A partial folder older than STALE_PARTIAL (left by SIGKILL) goes at the next
+    unpacking; one being unpacked right now stays."""
+    cache.mkdir()
+    stale, fresh = cache / ".abc-stale", cache / ".abc-fresh"
+    stale.mkdir(), fresh.mkdir()
+    old = time.time() - extractions.STALE_PARTIAL - 10
+    os.utime(stale, (old, old))
+    extractions.extraction_folder(archive(tmp_path / "a.fmu", "one"))
+    assert not stale.exists() and fresh.exists()
+
+
+def test_a_relative_cache_variable_is_taken_from_the_working_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(extractions.CACHE_VARIABLE, "relative/cache")
+    assert extractions.cache_root() == tmp_path / "relative" / "cache"
+
+
+def test_a_full_cache_disk_falls_back_to_temporary_folders(tmp_path, cache, monkeypatch):
+    """No space left where the cache is (ENOSPC while unpacking into it): the FMU is
+    unpacked into a temporary folder instead, removed at the end."""
+    real_extract = extractions.extract
+
+    def extract_on_a_full_cache(path, unzipdir):
+        if Path(unzipdir).parent == cache:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_extract(path, unzipdir=unzipdir)
+
+    monkeypatch.setattr(extractions, "extract", extract_on_a_full_cache)
+    folder = extractions.extraction_folder(archive(tmp_path / "a.fmu", "one"))
+    assert not extractions.in_cache(folder) and os.path.isdir(folder)
+    assert [p for p in cache.iterdir()] == []         # the partial copy was removed
+    extractions.remove_extractions()
+    assert not os.path.exists(folder)
 
 
 UNPACK = """
