@@ -76,39 +76,49 @@ def unpack(path: str, folder: str) -> None:
 
 
 def file_crc(path: str) -> int:
-    crc = 0
     with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            crc = zlib.crc32(block, crc)
-    return crc
+        return zlib.crc32(stream.read())
+
+
+def entries(folder: str, prefix: str = ""):
+    """(relative path, DirEntry) of every file below `folder`; a symbolic link anywhere
+    raises LinkFound."""
+    with os.scandir(folder) as listing:
+        for entry in listing:
+            if entry.is_symlink():
+                raise LinkFound(entry.path)
+            relative = prefix + entry.name
+            if entry.is_dir():
+                yield from entries(entry.path, relative + "/")      # zip names
+            else:
+                yield relative, entry
+
+
+class LinkFound(OSError):
+    pass
 
 
 def matches_archive(folder: Path, path: str) -> bool:
     """Is `folder` exactly the FMU archive at `path` unpacked: every file of the archive
-    present as a regular file of its size and CRC-32, nothing else but folders (and the
-    host's bytecode caches, which are removed here), no symbolic link anywhere?"""
+    present as a regular file of its size and CRC-32, nothing else but folders (bytecode
+    that the host's Python wrote into a __pycache__ is removed here), no symbolic link?"""
     try:
         with zipfile.ZipFile(path) as archive:
-            expected = {os.path.normpath(entry.filename): entry for entry in archive.infolist()
+            expected = {entry.filename: entry for entry in archive.infolist()
                         if not entry.is_dir()}
-        found = set()
-        for directory, folders, files in os.walk(folder):
-            for name in folders + files:
-                if os.path.islink(os.path.join(directory, name)):
-                    return False
-            if BYTECODE in folders:
-                shutil.rmtree(os.path.join(directory, BYTECODE))
-                folders.remove(BYTECODE)
-            for name in files:
-                full = os.path.join(directory, name)
-                relative = os.path.relpath(full, folder)
-                entry = expected.get(relative)
-                status = os.lstat(full)
-                if (entry is None or not stat.S_ISREG(status.st_mode)
-                        or status.st_size != entry.file_size or file_crc(full) != entry.CRC):
-                    return False
-                found.add(relative)
-        return found == set(expected)
+        found = 0
+        for relative, file in entries(str(folder)):
+            entry = expected.get(relative)
+            if entry is None and os.path.basename(os.path.dirname(relative)) == BYTECODE:
+                os.unlink(file.path)
+                continue
+            status = file.stat(follow_symlinks=False)
+            if (entry is None or not stat.S_ISREG(status.st_mode)
+                    or status.st_size != entry.file_size
+                    or file_crc(file.path) != entry.CRC):
+                return False
+            found += 1
+        return found == len(expected)
     except (OSError, zipfile.BadZipFile):
         return False
 

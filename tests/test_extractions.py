@@ -159,7 +159,7 @@ def test_the_bytecode_the_host_writes_is_not_damage(tmp_path, cache):
     Path(folder, "resources", "__pycache__", "model.cpython-311.pyc").write_bytes(b"\0")
     extractions._extractions.clear()
     assert extractions.extraction_folder(fmu) == folder        # no warning, not unpacked
-    assert not Path(folder, "resources", "__pycache__").exists()
+    assert list(Path(folder, "resources", "__pycache__").iterdir()) == []
 
 
 def test_partial_folders_of_killed_processes_are_pruned(tmp_path, cache):
