@@ -5,11 +5,16 @@ own dispatcher statistics: a cache miss is a compilation, a hit a load from disk
 """
 import json
 import os
+import pickle
+import random
 import shutil
+import stat
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
+
+import pytest
 
 from components.common import jit
 
@@ -194,3 +199,68 @@ def test_warm_load_skips_the_registries_and_scipy_linalg(tmp_path):
     assert not loaded["registries"] and not loaded["scipy_linalg_package"]
     assert loaded["value"] == compiled["value"]
     assert loaded["later"] == compiled["later"] == 2.0 + 1.5
+
+
+def probe_with_warnings(folder: Path, cache: Path) -> tuple:
+    """`probe`, and what the process wrote to stderr."""
+    env = {name: value for name, value in os.environ.items() if name != jit.DISABLE_VARIABLE}
+    env[jit.CACHE_VARIABLE] = str(cache)
+    result = subprocess.run([sys.executable, "-c", PROBE.format(package="hht_Probe"),
+                             str(folder)], env=env, capture_output=True, text=True, check=True)
+    return json.loads(result.stdout.strip().splitlines()[-1]), result.stderr
+
+
+class Payload:
+    """A pickle that, if ever unpickled, leaves a file behind (code run from the cache)."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path.touch, (Path(self.marker),))
+
+
+def plant(entry: Path, content: bytes) -> None:
+    entry.write_bytes(content)
+
+
+@pytest.mark.parametrize("damage", ["crafted pickle", "random bytes", "truncated"])
+@pytest.mark.parametrize("kind", ["nbi", "nbc"])
+def test_a_damaged_or_planted_cache_entry_is_recompiled_never_unpickled(tmp_path, damage, kind):
+    """An index or data file replaced by a pickle that runs code, by random bytes, or cut
+    short: the kernel is compiled again with a warning, the result is right, and the
+    planted pickle never ran."""
+    folder, cache = lay_out_package(tmp_path / "extract"), tmp_path / "cache"
+    first = probe(folder, cache)
+    [entry] = Path(first["cache_path"]).glob(f"*.{kind}")
+    marker = tmp_path / "the_cache_ran_code"
+    content = {"crafted pickle": pickle.dumps(Payload(marker)),
+               "random bytes": random.Random(3).randbytes(200),
+               "truncated": entry.read_bytes()[:40]}[damage]
+    plant(entry, content)
+    again, stderr = probe_with_warnings(folder, cache)
+    assert again["value"] == 10.0 and again["misses"] == 1 and again["hits"] == 0
+    assert "compiling again" in stderr and "Traceback" not in stderr
+    assert not marker.exists()
+    third = probe(folder, cache)                       # the recompiled entry is good again
+    assert third["hits"] == 1 and third["misses"] == 0
+
+
+def test_a_cache_others_can_write_is_not_used(tmp_path):
+    """A cache root that is group- or world-writable: the kernels compile in memory (its
+    entries could have been put there by anyone), with a warning."""
+    cache = tmp_path / "shared"
+    cache.mkdir()
+    cache.chmod(0o777)
+    result, stderr = probe_with_warnings(lay_out_package(tmp_path / "extract"), cache)
+    assert result["value"] == 10.0 and result["compiled"] and result["cache_path"] is None
+    assert "writable by others" in stderr and list(cache.iterdir()) == []
+
+
+def test_a_new_cache_root_is_private_and_a_relative_one_absolute(tmp_path, monkeypatch):
+    cache = tmp_path / "made" / "here"
+    probe(lay_out_package(tmp_path / "extract"), cache)
+    assert stat.S_IMODE(cache.stat().st_mode) == 0o700
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv(jit.CACHE_VARIABLE, "relative")
+    assert jit.cache_root() == tmp_path / "relative"

@@ -13,8 +13,13 @@ it every run would recompile (~20 s). Here the cache is keyed by content instead
   `~/.cache/hht-cosim/numba`, one folder per package and content (2-7 MB); of each
   package's folders the KEPT most recently used stay, older ones are removed when a new one
   is made (the folder can also be removed at any time);
-* when that folder cannot be created or written, the kernels are compiled in memory
-  (`cache=False`): every process then pays the compilation, but runs.
+* the cache is trusted only as far as it is private: its root is made with mode 0700 and
+  used only while it belongs to this user and no one else can write it; every index and
+  data file is sealed (`SealedCacheFile`: a SHA-256 of its bytes written before them) and
+  checked before numba unpickles it. A damaged or foreign entry is removed and its kernel
+  compiled again, with a warning;
+* when that folder cannot be created or written, or is not private, the kernels are
+  compiled in memory (`cache=False`): every process then pays the compilation, but runs.
 
 Start-up of a warm process (~0.15 s less than numba's own route): a cached kernel is
 loaded without numba's registry refresh (`_load_without_refresh`) and scipy's BLAS and
@@ -33,15 +38,19 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+import pickle
 import shutil
+import stat
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 DISABLE_VARIABLE = "HHT_NO_JIT"
 CACHE_VARIABLE = "HHT_NUMBA_CACHE_DIR"
 MARK = "_hht_content_cache"           # set on the functions this module's locator serves
 KEPT = 8                              # cache folders kept per package (checkouts share it)
+SEAL = b"hht-sealed-1\n"               # a sealed cache file: SEAL, SHA-256, then numba's bytes
 
 
 def jit_disabled() -> bool:
@@ -52,19 +61,51 @@ def cache_root() -> Path:
     """Where the compiled kernels are kept (see the module docstring)."""
     explicit = os.environ.get(CACHE_VARIABLE)
     if explicit:
-        return Path(explicit)
+        return Path(os.path.abspath(explicit))
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "hht-cosim" / "numba"
+    return Path(os.path.abspath(base)) / "hht-cosim" / "numba"
 
 
 def writable(folder: Path) -> bool:
-    """Can `folder` be created and written to?"""
+    """Can `folder` be created (mode 0700) and written to?"""
     try:
-        folder.mkdir(parents=True, exist_ok=True)
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
         tempfile.TemporaryFile(dir=folder).close()
         return True
     except OSError:
         return False
+
+
+def private(folder: Path) -> bool:
+    """Is `folder` a real folder of this user's that no one else can write to?"""
+    status = os.lstat(folder)
+    return (stat.S_ISDIR(status.st_mode) and status.st_uid == os.getuid()
+            and not status.st_mode & (stat.S_IWGRP | stat.S_IWOTH))
+
+
+def unseal(path: str) -> bytes | None:
+    """The bytes numba wrote to a sealed cache file, None if it is missing; a file that is
+    not sealed or whose digest differs is removed (with a warning) and taken as missing."""
+    try:
+        with open(path, "rb") as stream:
+            content = stream.read()
+    except FileNotFoundError:
+        return None
+    start = len(SEAL) + hashlib.sha256().digest_size
+    payload = content[start:]
+    if content[:len(SEAL)] != SEAL or hashlib.sha256(payload).digest() != content[len(SEAL):start]:
+        warnings.warn(f"damaged numba cache entry {path} removed: compiling again",
+                      RuntimeWarning, stacklevel=2)
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        return None
+    return payload
+
+
+def seal(payload: bytes) -> bytes:
+    return SEAL + hashlib.sha256(payload).digest() + payload
 
 
 def package_root(source: Path) -> Path:
@@ -138,7 +179,66 @@ def _content_locator_class():
     implementation = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
     implementation._locator_classes.insert(0, ContentCacheLocator)
     _load_without_refresh(caching.Cache)
+    _seal_marked_files(caching)
     return ContentCacheLocator
+
+
+@functools.lru_cache(maxsize=None)
+def _sealed_file_class(caching):
+    """numba's IndexDataCacheFile with every file sealed (`seal`) and checked before it
+    is unpickled (`unseal`)."""
+
+    class SealedCacheFile(caching.IndexDataCacheFile):
+        def _load_index(self):
+            payload = unseal(self._index_path)
+            if payload is None:
+                return {}
+            try:
+                version, body = _split_version(payload)
+                if version != self._version:
+                    return {}
+                stamp, overloads = pickle.loads(body)
+            except Exception:  # noqa: BLE001 - sealed by us, yet unreadable: recompile
+                return {}
+            return overloads if stamp == self._source_stamp else {}
+
+        def _save_index(self, overloads):
+            payload = pickle.dumps(self._version, protocol=-1) + self._dump(
+                (self._source_stamp, overloads))
+            with self._open_for_write(self._index_path) as stream:
+                stream.write(seal(payload))
+
+        def _load_data(self, name):
+            payload = unseal(self._data_path(name))
+            if payload is None:
+                raise OSError(f"no cache entry {name}")       # numba: a miss
+            return pickle.loads(payload)
+
+        def _save_data(self, name, data):
+            with self._open_for_write(self._data_path(name)) as stream:
+                stream.write(seal(self._dump(data)))
+
+    return SealedCacheFile
+
+
+def _split_version(payload: bytes) -> tuple:
+    """(numba's version, the rest) of an index file's bytes."""
+    import io
+    stream = io.BytesIO(payload)
+    version = pickle.load(stream)
+    return version, stream.read()
+
+
+def _seal_marked_files(caching):
+    """Give the caches of marked functions sealed files (`_sealed_file_class`)."""
+    initialise = caching.Cache.__init__
+
+    def __init__(self, py_func):
+        initialise(self, py_func)
+        if getattr(py_func, MARK, False):
+            self._cache_file.__class__ = _sealed_file_class(caching)
+
+    caching.Cache.__init__ = __init__
 
 
 def _load_without_refresh(cache_class):
@@ -156,8 +256,12 @@ def _load_without_refresh(cache_class):
         if not getattr(self._py_func, MARK, False):
             return full_load(self, sig, target_context)
         rtsys.initialize(target_context)
-        with self._guard_against_spurious_io_errors():
+        try:
             return self._load_overload(sig, target_context)
+        except Exception as error:  # noqa: BLE001 - an entry numba cannot rebuild: recompile
+            warnings.warn(f"numba cache entry of {self._name} unusable ({error}): compiling "
+                          "again", RuntimeWarning, stacklevel=2)
+            return None
 
     cache_class.load_overload = load_overload
 
@@ -198,7 +302,16 @@ def preload_blas_and_lapack() -> None:
 
 @functools.lru_cache(maxsize=None)
 def caching_possible() -> bool:
-    return writable(cache_root())
+    """Can the cache root be written, and is it private (`private`)? A shared one is
+    refused with a warning: its entries could run anyone's code."""
+    root = cache_root()
+    if not writable(root):
+        return False
+    if not private(root):
+        warnings.warn(f"numba cache folder {root} is writable by others or not this user's: "
+                      "compiling in memory", RuntimeWarning, stacklevel=2)
+        return False
+    return True
 
 
 def njit(function=None, **options):
