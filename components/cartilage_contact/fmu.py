@@ -1,9 +1,8 @@
-"""CartilageContact FMU: a thin pythonfmu slave over `contact.evaluate_contact` (eq. 5).
+"""CartilageContact FMU: a thin pythonfmu slave over the eq. 5 kernels of `kernels.py`.
 
 Ports, units and names follow DESIGN §3. Every output is a direct function of the inputs
-(no internal state), so the outputs are recomputed whenever an input changes. They come
-from the compiled kernels of `kernels.py` (equal to the numpy reference to rounding); the
-pressure grid only when one of its outputs is read.
+(no internal state), so the outputs are recomputed whenever an input changes; the pressure
+grid only when one of its outputs is read.
 
 Physics faults stop the run (fmi2Error naming the cause, the value and the time, then
 fmi2Discard): the head leaving the fossa (`outside_fossa`) and the cartilage crushed past
@@ -20,8 +19,7 @@ from pythonfmu.enums import Fmi2Status
 
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from .contact import ContactParameterError, ContactParameters
-from . import kernels
-from .kernels import CompiledContact
+from .kernels import OUTPUTS, CompiledContact
 
 AXES = "xyz"
 GRID_SIZE = 9
@@ -40,16 +38,24 @@ GRID_NAMES = tuple(grid_name(i, j) for i in range(GRID_SIZE) for j in range(GRID
 GRID_SET = frozenset(GRID_NAMES)
 GRID_INPUTS = POSITION + VELOCITY + ANGULAR_VELOCITY
 GRID_INPUT_VALUES = operator.itemgetter(*GRID_INPUTS)
-STIFFNESS = tuple(f"contact_stiffness_{a}{b}" for a in AXES for b in AXES)
-DAMPING = tuple(f"contact_damping_{a}{b}" for a in AXES for b in AXES)
 HEAD_POSITION, HEAD_VELOCITY, OMEGA = (operator.itemgetter(*names) for names in (
     POSITION, VELOCITY, ANGULAR_VELOCITY))
 LINEARIZATION_POSITION = tuple(f"linearization_head_position_{a}" for a in AXES)
 LINEARIZATION_VELOCITY = tuple(f"linearization_head_velocity_{a}" for a in AXES)
-# the Real outputs in the kernels' packed order (kernels.FORCE ... CENTRE_OF_PRESSURE)
-PACKED_OUTPUTS = (*(f"contact_force_{a}" for a in AXES), *(f"contact_moment_{a}" for a in AXES),
-                  *STIFFNESS, *DAMPING, "contact_area", "peak_pressure", "peak_strain",
-                  *(f"center_of_pressure_{a}" for a in AXES))
+
+
+def output_names(field: str) -> tuple[str, ...]:
+    """The FMU variables of one field of `kernels.OUTPUTS`: a scalar, 3-vector or 3 x 3."""
+    shape = OUTPUTS[field].shape
+    if not shape:
+        return (field,)
+    if len(shape) == 1:
+        return tuple(f"{field}_{a}" for a in AXES)
+    return tuple(f"{field}_{a}{b}" for a in AXES for b in AXES)
+
+
+# the outputs in the order of the kernels' flat OUTPUTS record
+FLAT_OUTPUTS = tuple(name for field in OUTPUTS.names for name in output_names(field))
 
 
 def parameter(name, unit, description, minimum=None, maximum=None):
@@ -153,14 +159,13 @@ class CartilageContact(ComponentSlave):
 
     def compute_outputs(self, inputs):
         position, velocity = HEAD_POSITION(inputs), HEAD_VELOCITY(inputs)
-        out = self.compiled.packed_outputs(position, velocity,
-                                           OMEGA(inputs)).tolist()       # kernels' layout
-        outputs = dict(zip(PACKED_OUTPUTS, out))
+        self.compiled.evaluate(position, velocity, OMEGA(inputs))
+        outputs = dict(zip(FLAT_OUTPUTS, self.compiled.flat_outputs.tolist()))
         outputs.update(zip(LINEARIZATION_POSITION, map(float, position)))
         outputs.update(zip(LINEARIZATION_VELOCITY, map(float, velocity)))
-        outputs.update(contact_point_count=int(out[kernels.POINT_COUNT]),
-                       overcompressed=bool(out[kernels.OVERCOMPRESSED]),
-                       outside_fossa=bool(out[kernels.OUTSIDE]))
+        outputs.update(contact_point_count=int(outputs["contact_point_count"]),
+                       overcompressed=bool(outputs["overcompressed"]),
+                       outside_fossa=bool(outputs["outside_fossa"]))
         return outputs
 
     def check_faults(self, time):
