@@ -1,5 +1,6 @@
 """Compiled kernels against their numpy references, per call, in the same run, on a state
-of the paper run (tests/data/paper_run_states.npz, mid-motion)."""
+of the paper run (tests/data/paper_run_states.npz, mid-motion). The contact has no numpy
+twin (its kernels are its one implementation): benchmarks/contact.py times it."""
 from __future__ import annotations
 
 from dataclasses import replace
@@ -8,8 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
-from components.cartilage_contact.contact import ContactParameters, PressureGrid, evaluate_contact
-from components.cartilage_contact.kernels import CompiledContact
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
 from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile
@@ -26,16 +25,6 @@ def main():
     data = np.load(STATES)
     time = float(data["time"][ROW])
     rows = []
-
-    contact_in = data["contact_inputs"][ROW]
-    position, velocity, omega = contact_in[0:3], contact_in[3:6], contact_in[6:9]
-    params = ContactParameters(aggregate_modulus=2.0e6, damping_coefficient=5.0e6)
-    compiled, grid = CompiledContact(params, 0.004, 9), PressureGrid(params, 0.004, 9)
-    rows.append(("contact wrench + K, D", lambda: evaluate_contact(params, position, velocity,
-                                                                   omega),
-                 lambda: compiled(position, velocity, omega)))
-    rows.append(("pressure grid (81 points)", lambda: grid(position, velocity, omega),
-                 lambda: compiled.grid(position, velocity, omega)))
 
     geometry, inertia = arm_model({v.name: v.start for v in ARM_MODEL_PARAMETERS})
     motion = PaperMotion(geometry, AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5), -0.2, 0, True)
