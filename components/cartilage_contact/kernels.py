@@ -83,14 +83,14 @@ def cap_rule(rings: int, azimuths: int) -> tuple[np.ndarray, np.ndarray]:
     return ring_rule, azimuth_rule
 
 
-@njit(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit
 def smooth_step(x):
     """C1 Heaviside: 0 for x <= 0, 3x^2 - 2x^3 on [0, 1], 1 for x >= 1; (value, slope)."""
     t = min(max(x, 0.0), 1.0)
     return t * t * (3.0 - 2.0 * t), 6.0 * t * (1.0 - t)
 
 
-@njit(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit
 def contact_pressure(p, penetration, rate):
     """Eq. 5 at penetration u [m] and rate du/dt [m/s]: (p [Pa], dp/du, dp/d(du/dt)).
 
@@ -112,7 +112,7 @@ def contact_pressure(p, penetration, rate):
     return 0.0, 0.0, 0.0
 
 
-@njit(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit
 def cartilage_coverage(p, nx, ny, nz):
     """Cartilage fraction along the outward glenoid normal n: (c, dc/dn_x, dc/dn_y)."""
     if not nz < 0.0:
@@ -129,7 +129,7 @@ def cartilage_coverage(p, nx, ny, nz):
     return ramp, slope * scaled_x * r_g / anterior, slope * scaled_y * r_g / superior
 
 
-@njit(no_cpython_wrapper=True, no_cfunc_wrapper=True)
+@njit
 def inside_fossa(p, ex, ey, ez):
     """Is the glenoid point along unit e cartilage-covered (rim inclusive)?"""
     if ez >= 0.0:
@@ -141,7 +141,7 @@ def inside_fossa(p, ex, ey, ez):
     return (r_g * ex / anterior) ** 2 + (r_g * ey / superior) ** 2 <= 1.0
 
 
-@njit(no_cfunc_wrapper=True)
+@njit
 def evaluate(parameters, rings, azimuths, centre, velocity, omega, outputs):
     """Eq. 5 over the cap at head centre r_HH, velocity v and humerus angular velocity omega
     (relative to the scapula), with the rule of `cap_rule`, into the OUTPUTS record
@@ -265,7 +265,7 @@ def grid_points(p, spacing: float, size: int) -> np.ndarray:
     return points
 
 
-@njit(no_cfunc_wrapper=True)
+@njit
 def pressure_grid(parameters, points, centre, velocity, omega, grid):
     """Eq. 5 pressure [Pa] at the glenoid `points` (GRID_POINTS) into `grid`. The head
     surface point on a glenoid normal n is where the ray t n meets the head sphere (the
