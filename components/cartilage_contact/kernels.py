@@ -292,6 +292,12 @@ def pressure_grid(parameters, points, centre, velocity, omega, grid):
             grid[i, j] = pressure * coverage
 
 
+def vector(values) -> np.ndarray:
+    """A new C-contiguous, writable float64 array: the one argument type the kernels are
+    compiled for, whatever the caller passes (a tuple, a strided or read-only view)."""
+    return np.array(values, dtype=np.float64)
+
+
 class CompiledContact:
     """The kernels for one parameter set: the parameters, the cap's rule and the output
     buffers made once; `ContactState`s, the flat outputs and the pressure grid."""
@@ -310,9 +316,8 @@ class CompiledContact:
 
     def evaluate(self, position, velocity, omega) -> None:
         """Evaluate at the head state into `outputs` (`fields`, `flat_outputs`)."""
-        evaluate(self.parameters, self.rings, self.azimuths,
-                 np.asarray(position, dtype=np.float64), np.asarray(velocity, dtype=np.float64),
-                 np.asarray(omega, dtype=np.float64), self.outputs)
+        evaluate(self.parameters, self.rings, self.azimuths, vector(position), vector(velocity),
+                 vector(omega), self.outputs)
 
     def __call__(self, position, velocity, omega) -> ContactState:
         self.evaluate(position, velocity, omega)
@@ -329,8 +334,6 @@ class CompiledContact:
 
     def grid(self, position, velocity, omega) -> np.ndarray:
         """Pressure grid [Pa], (size, size), a copy."""
-        pressure_grid(self.parameters, self.grid_points,
-                      np.asarray(position, dtype=np.float64),
-                      np.asarray(velocity, dtype=np.float64),
-                      np.asarray(omega, dtype=np.float64), self.pressure)
+        pressure_grid(self.parameters, self.grid_points, vector(position), vector(velocity),
+                      vector(omega), self.pressure)
         return self.pressure.copy()
