@@ -54,7 +54,6 @@ PARAMETERS = np.dtype([(name, np.float64) for name in (
 # alpha_0 r_h^2 (times 2 pi / azimuths), and equally spaced azimuths beta
 RINGS = np.dtype([("node", np.float64), ("weight", np.float64)])
 AZIMUTHS = np.dtype([("cos", np.float64), ("sin", np.float64)])
-GRID_POINTS = np.dtype([("normal", np.float64, 3), ("coverage", np.float64)])
 # everything the contact outputs, named as the FMU's variables (all float64: one flat view)
 OUTPUTS = np.dtype([
     ("contact_force", np.float64, 3), ("contact_moment", np.float64, 3),
@@ -248,26 +247,26 @@ def evaluate(parameters, rings, azimuths, centre, velocity, omega, outputs):
     out["outside_fossa"] = 1.0 if outside else 0.0
 
 
-def grid_points(p, spacing: float, size: int) -> np.ndarray:
-    """The pressure grid's GRID_POINTS, (size, size): [i, j] at (x_J, y_J) = spacing x (j, i)
-    about the fossa's deepest point (rows inferior -> superior, columns posterior ->
-    anterior) on the glenoid sphere, its outward normal and cartilage coverage there
-    (coverage 0 off the sphere). Made once per parameter set (the kernel uncompiled)."""
-    points = np.zeros((size, size), GRID_POINTS)
+def grid_points(p, spacing: float, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The pressure grid's points on the glenoid sphere, [i, j] at (x_J, y_J) = spacing x
+    (j, i) about the fossa's deepest point (rows inferior -> superior, columns posterior ->
+    anterior): their outward normals (size, size, 3) and cartilage coverage (size, size;
+    0 off the sphere). Made once per parameter set (the kernel uncompiled)."""
+    normals, coverage = np.zeros((size, size, 3)), np.zeros((size, size))
     r_g = p["glenoid_radius"]
     offsets = spacing * (np.arange(size) - (size - 1) / 2.0)
     for i, y in enumerate(offsets):
         for j, x in enumerate(offsets):
             depth_sq = r_g ** 2 - x * x - y * y
             if depth_sq > 0.0:
-                normal = (x / r_g, y / r_g, -np.sqrt(depth_sq) / r_g)
-                points[i, j] = normal, cartilage_coverage.py_func(p, *normal)[0]
-    return points
+                normals[i, j] = x / r_g, y / r_g, -np.sqrt(depth_sq) / r_g
+                coverage[i, j] = cartilage_coverage.py_func(p, *normals[i, j])[0]
+    return normals, coverage
 
 
 @njit
-def pressure_grid(parameters, points, centre, velocity, omega, grid):
-    """Eq. 5 pressure [Pa] at the glenoid `points` (GRID_POINTS) into `grid`. The head
+def pressure_grid(parameters, normals, coverage, centre, velocity, omega, grid):
+    """Eq. 5 pressure [Pa] at the glenoid points of `grid_points` into `grid`. The head
     surface point on a glenoid normal n is where the ray t n meets the head sphere (the
     outer root of |t n - r_HH| = r_h), moving at U = v + omega x (t n - r_HH)."""
     p = parameters[0]
@@ -276,12 +275,10 @@ def pressure_grid(parameters, points, centre, velocity, omega, grid):
     distance_sq = cx * cx + cy * cy + cz * cz
     for i in range(grid.shape[0]):
         for j in range(grid.shape[1]):
-            point = points[i, j]
-            coverage, normal = point["coverage"], point["normal"]
-            if coverage == 0.0:
+            if coverage[i, j] == 0.0:
                 grid[i, j] = 0.0
                 continue
-            nx, ny, nz = normal[0], normal[1], normal[2]
+            nx, ny, nz = normals[i, j, 0], normals[i, j, 1], normals[i, j, 2]
             along = cx * nx + cy * ny + cz * nz
             reach = along + math.sqrt(max(along ** 2 - distance_sq + r_h ** 2, 0.0))
             armx, army, armz = reach * nx - cx, reach * ny - cy, reach * nz - cz
@@ -289,7 +286,7 @@ def pressure_grid(parameters, points, centre, velocity, omega, grid):
             uy = velocity[1] + (omega[2] * armx - omega[0] * armz)
             uz = velocity[2] + (omega[0] * army - omega[1] * armx)
             pressure, _, _ = contact_pressure(p, reach - r_g, nx * ux + ny * uy + nz * uz)
-            grid[i, j] = pressure * coverage
+            grid[i, j] = pressure * coverage[i, j]
 
 
 def vector(values) -> np.ndarray:
@@ -311,7 +308,8 @@ class CompiledContact:
         self.flat_outputs = self.outputs.view(np.float64)      # OUTPUTS' fields in order
         self.fields = {name: self.outputs[name].reshape(OUTPUTS[name].shape)   # views
                        for name in OUTPUTS.names}
-        self.grid_points = grid_points(self.parameters[0], grid_spacing, grid_size)
+        self.grid_normals, self.grid_coverage = grid_points(self.parameters[0], grid_spacing,
+                                                             grid_size)
         self.pressure = np.zeros((grid_size, grid_size))
 
     def evaluate(self, position, velocity, omega) -> None:
@@ -334,6 +332,6 @@ class CompiledContact:
 
     def grid(self, position, velocity, omega) -> np.ndarray:
         """Pressure grid [Pa], (size, size), a copy."""
-        pressure_grid(self.parameters, self.grid_points, vector(position), vector(velocity),
-                      vector(omega), self.pressure)
+        pressure_grid(self.parameters, self.grid_normals, self.grid_coverage, vector(position),
+                      vector(velocity), vector(omega), self.pressure)
         return self.pressure.copy()
