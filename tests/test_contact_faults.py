@@ -96,7 +96,7 @@ def test_below_the_limits_a_step_is_accepted(contact):
     assert step(instance) and instance.errors() == []
     state = evaluate_contact(ContactParameters(), [0.0, 0.0, -(SEAT + 0.95 * 0.00355)],
                              [0.0] * 3, [0.0] * 3)
-    # the FMU evaluates compiled kernels; the numpy reference agrees to rounding
+    # the FMU's output is eq. 5 at the input it was given (the kernel, here called directly)
     assert instance.get("contact_force_z") == pytest.approx(state.force[2], rel=1e-12)
 
 
