@@ -36,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .jit import njit
+
 DATA_FILE = Path(__file__).resolve().parent / "data" / "shoulder_model.yaml"
 BUILT_DATA_FILE = DATA_FILE.with_suffix(".json")      # inside an FMU only (orchestrator.build)
 DEGREE = math.pi / 180.0
@@ -158,24 +160,121 @@ def shoulder_geometry(glenoid_radius: float, humeral_head_radius: float) -> Shou
     )
 
 
-def softplus(x: float) -> float:
+SCAPULA_ORDER = 6        # HT and beta with their time derivatives 0..6 (the arm's Taylor order)
+
+
+def check_rhythm(rhythm: int) -> None:
+    if rhythm not in RHYTHMS:
+        raise ValueError(f"rhythm must be one of {sorted(RHYTHMS)}, got {rhythm}")
+
+
+@njit
+def softplus(x):
     """log(1 + e^x), evaluated without overflow."""
     return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
 
 
-INMAN_REST = softplus(-INMAN_START / INMAN_ROUNDING)     # so that beta(0) = 0 exactly
+@njit
+def logistic(x):
+    """1 / (1 + e^-x), evaluated without overflow."""
+    if x >= 0.0:
+        return 1.0 / (1.0 + math.exp(-x))
+    e = math.exp(x)
+    return e / (1.0 + e)
+
+
+INMAN_REST = softplus.py_func(-INMAN_START / INMAN_ROUNDING)   # beta(0) = 0 exactly
+
+
+@njit
+def rhythm_derivatives(elevation, rhythm):
+    """beta(HT) and its derivatives 1..SCAPULA_ORDER with respect to HT (module docstring).
+    INMAN: beta = w (softplus(x) - softplus(x0)) / 3, x = (HT - 30 deg) / w, so
+    d^k beta / dHT^k = sigma^(k-1)(x) / (3 w^(k-1)), sigma the logistic function; with
+    q = sigma (1 - sigma) and d = (1 - sigma) - sigma: sigma' = q, sigma'' = q d,
+    sigma''' = q (1 - 6 q), sigma'''' = q d (1 - 12 q), sigma^(5) = q (1 - 30 q + 120 q^2)
+    (1 - sigma as the logistic of -x: no cancellation where sigma ~ 1).
+    DE_GROOT_BRAND: linear."""
+    result = np.zeros(SCAPULA_ORDER + 1)
+    if rhythm == DE_GROOT_BRAND:
+        result[0], result[1] = DE_GROOT_BRAND_SLOPE * elevation, DE_GROOT_BRAND_SLOPE
+        return result
+    w = INMAN_ROUNDING
+    x = (elevation - INMAN_START) / w
+    sigma, complement = logistic(x), logistic(-x)
+    q, d = sigma * complement, complement - sigma
+    result[0] = w * (softplus(x) - INMAN_REST) / 3.0
+    result[1] = sigma / 3.0
+    result[2] = q / (3.0 * w)
+    result[3] = q * d / (3.0 * w ** 2)
+    result[4] = q * (1.0 - 6.0 * q) / (3.0 * w ** 3)
+    result[5] = q * d * (1.0 - 12.0 * q) / (3.0 * w ** 4)
+    result[6] = q * (1.0 - 30.0 * q + 120.0 * q * q) / (3.0 * w ** 5)
+    return result
 
 
 def scapula_rotation(elevation: float, rhythm: int):
     """Upward rotation beta(HT) [rad] and its first two derivatives with respect to HT."""
-    if rhythm == INMAN:
-        x = (elevation - INMAN_START) / INMAN_ROUNDING
-        sigmoid = 1.0 / (1.0 + math.exp(-x)) if x > -700.0 else 0.0
-        return (INMAN_ROUNDING * (softplus(x) - INMAN_REST) / 3.0, sigmoid / 3.0,
-                sigmoid * (1.0 - sigmoid) / (3.0 * INMAN_ROUNDING))
-    if rhythm == DE_GROOT_BRAND:
-        return DE_GROOT_BRAND_SLOPE * elevation, DE_GROOT_BRAND_SLOPE, 0.0
-    raise ValueError(f"rhythm must be one of {sorted(RHYTHMS)}, got {rhythm}")
+    check_rhythm(rhythm)
+    return tuple(rhythm_derivatives(float(elevation), rhythm)[:3].tolist())
+
+
+@njit
+def profile_derivatives(final_elevation, duration, start_time, time):
+    """HT(t) = HT_f s(tau), tau = (t - t_start) / T, s = 10 tau^3 - 15 tau^4 + 6 tau^5, and
+    its time derivatives 1..SCAPULA_ORDER, HT^(k) = HT_f s^(k)(tau) / T^k: s' = 30 tau^2
+    (1 - tau)^2, s'' = 60 tau (1 - tau)(1 - 2 tau), s''' = 60 (1 - 6 tau + 6 tau^2),
+    s'''' = 360 (2 tau - 1), s^(5) = 720, s^(6) = 0. At rest outside [t_start, t_start + T)
+    (HT = 0 before, HT_f after); the jerk jumps at both ends, and the value given at the
+    instant is the one after it (right-continuous: what a Taylor expansion over the step
+    that starts there needs)."""
+    result = np.zeros(SCAPULA_ORDER + 1)
+    tau = (time - start_time) / duration
+    if tau < 0.0:
+        return result
+    if tau >= 1.0:
+        result[0] = final_elevation
+        return result
+    shapes = (tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau),
+              30.0 * tau * tau * (1.0 - tau) ** 2,
+              60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+              60.0 * (1.0 - 6.0 * tau + 6.0 * tau * tau),
+              360.0 * (2.0 * tau - 1.0),
+              720.0)
+    for order in range(len(shapes)):
+        result[order] = final_elevation * shapes[order] / duration ** order
+    return result
+
+
+@njit
+def compose(outer, inner):
+    """f(g(t)) and its time derivatives 1..n (n = len(inner) - 1) from f and its derivatives
+    at g(t0) (`outer`) and g and its time derivatives (`inner`): Faa di Bruno's formula
+    summed as truncated Taylor series, f(g(t0 + s)) = sum_k f^(k)(g0) / k! (g(t0 + s) - g0)^k
+    (f1 g1, f2 g1^2 + f1 g2, f3 g1^3 + 3 f2 g1 g2 + f1 g3, ...)."""
+    order = len(inner) - 1
+    step = np.zeros(order + 1)                   # Taylor coefficients of g - g0
+    factorial = 1.0
+    for j in range(1, order + 1):
+        factorial *= j
+        step[j] = inner[j] / factorial
+    power, series = np.zeros(order + 1), np.zeros(order + 1)
+    power[0], series[0] = 1.0, outer[0]
+    factorial = 1.0
+    for k in range(1, order + 1):
+        for n in range(order, -1, -1):           # (g - g0)^k from (g - g0)^(k-1), downwards
+            total = 0.0
+            for i in range(n):
+                total += power[i] * step[n - i]
+            power[n] = total
+        factorial *= k
+        for n in range(k, order + 1):
+            series[n] += outer[k] / factorial * power[n]
+    factorial = 1.0
+    for n in range(1, order + 1):
+        factorial *= n
+        series[n] *= factorial
+    return series
 
 
 @dataclass(frozen=True)
@@ -191,20 +290,24 @@ class AbductionProfile:
     rhythm: int = INMAN
     start_time: float = 0.0                    # s
 
+    def elevation_derivatives(self, time: float) -> np.ndarray:
+        """HT and its time derivatives 1..SCAPULA_ORDER (`profile_derivatives`)."""
+        return profile_derivatives(float(self.final_elevation), float(self.duration),
+                                   float(self.start_time), float(time))
+
+    def scapula_derivatives(self, time: float) -> np.ndarray:
+        """beta(HT(t)) and its time derivatives 1..SCAPULA_ORDER (`compose`)."""
+        check_rhythm(self.rhythm)
+        elevation = self.elevation_derivatives(time)
+        return compose(rhythm_derivatives(elevation[0], self.rhythm), elevation)
+
     def elevation(self, time: float):
         """Thoracohumeral elevation HT and its first two time derivatives."""
-        tau = min(max((time - self.start_time) / self.duration, 0.0), 1.0)
-        shape = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
-        rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / self.duration
-        curvature = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.duration ** 2
-        return (self.final_elevation * shape, self.final_elevation * rate,
-                self.final_elevation * curvature)
+        return tuple(self.elevation_derivatives(time)[:3].tolist())
 
     def scapula(self, time: float):
         """Prescribed upward rotation beta(t) and its first two time derivatives."""
-        elevation, rate, curvature = self.elevation(time)
-        beta, slope, bend = scapula_rotation(elevation, self.rhythm)
-        return beta, slope * rate, bend * rate ** 2 + slope * curvature
+        return tuple(self.scapula_derivatives(time)[:3].tolist())
 
     def gh_elevation(self, time: float):
         """Desired GH elevation HT - beta(HT) and its first two time derivatives."""

@@ -1,6 +1,5 @@
 """MotionProfile FMU: a thin pythonfmu slave over the motion sources (`paper.PaperMotion`,
-`table_motion.TableMotion` of a `table_file.read_table`); the paper's through its compiled
-kernel (`kernels.CompiledPaperMotion`: the same bits).
+`table_motion.TableMotion` of a `table_file.read_table`).
 
 Its outputs are functions of time only (no inputs): the desired GH angles q_rd with their
 rates and accelerations (eq. 12), the thoracohumeral elevation, and the scapula's upward
@@ -86,24 +85,15 @@ class MotionProfile(ComponentSlave):
 
     def __init__(self, **kwargs):
         self.time = 0.0                     # the communication point the outputs are at
-        self.built = None                   # (parameter values, motion, outputs) last configured
+        self.built = None                   # (parameter values, motion) last configured
         super().__init__(**kwargs)
 
     def configure(self, p):
         # a restored FMU state configures again (every rollback): a table is read once
         key = tuple(sorted(p.items()))
         if self.built is None or self.built[0] != key:
-            motion = self.motion_of(p)
-            self.built = (key, motion, self.outputs_of(motion))
-        _, self.motion, self.outputs_at = self.built
-
-    @staticmethod
-    def outputs_of(motion):
-        """time -> the outputs by name: the paper's profile compiled, a table's spline."""
-        if isinstance(motion, PaperMotion):
-            from .kernels import CompiledPaperMotion      # numba only for this source
-            return CompiledPaperMotion(motion).outputs
-        return lambda time: motion(time).outputs()
+            self.built = (key, self.motion_of(p))
+        self.motion = self.built[1]
 
     @staticmethod
     def motion_of(p):
@@ -134,7 +124,7 @@ class MotionProfile(ComponentSlave):
         self.time = start_time
 
     def compute_outputs(self, inputs):
-        return self.outputs_at(self.time)
+        return self.motion.outputs(self.time)
 
     def advance(self, time, step):
         # the next communication point in integer nanoseconds, as the engine counts time

@@ -1,13 +1,14 @@
 """The paper's motion (source 0): scapular-plane abduction by the quintic profile, the
-rhythm and the axial-rotation ratio (Sarshari et al. 2017 §2.4; common.shoulder and
-common.motion, whose arithmetic is reused so that q_rd, q'_rd, q''_rd and beta, beta',
-beta'' are bit-identical to what the controller and the arm computed themselves)."""
+rhythm and the axial-rotation ratio (Sarshari et al. 2017 §2.4): q_rd, q'_rd, q''_rd of
+eq. 12 and beta with its time derivatives 1..6, all from `common.motion.desired_motion`
+(the arm's and the controller's own formulas: jets for q_rd, Faa di Bruno for beta)."""
 from __future__ import annotations
+
+import numpy as np
 
 from ..common.motion import DesiredMotion
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
-from .derivatives import compose, elevation_derivatives, rhythm_derivatives
-from .sample import SCAPULA_AT_REST, MotionSample
+from .sample import OUTPUT_NAMES, SCAPULA_AT_REST, MotionSample
 
 
 class PaperMotion:
@@ -18,21 +19,24 @@ class PaperMotion:
         self.profile, self.scapula_moves = profile, scapula_moves
         self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
 
-    def scapula(self, time: float, elevation=None) -> tuple:
-        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move);
-        `elevation`: `elevation_derivatives` at `time`, if already at hand. Orders 0-2 with
-        `AbductionProfile.scapula`'s arithmetic (the same bits)."""
+    def scapula(self, time: float) -> tuple:
+        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move)."""
         if not self.scapula_moves:
             return SCAPULA_AT_REST
-        if elevation is None:
-            elevation = elevation_derivatives(self.profile, time)
-        rhythm = rhythm_derivatives(elevation[0], self.profile.rhythm)
-        (beta, slope, bend), (_, rate, curvature) = rhythm[:3], elevation[:3]
-        higher = compose(rhythm, elevation)
-        return (beta, slope * rate, bend * rate ** 2 + slope * curvature, *higher[3:])
+        return tuple(self.profile.scapula_derivatives(time).tolist())
+
+    def values(self, time: float) -> np.ndarray:
+        """The FMU's outputs at `time` in OUTPUT_NAMES' order (q_rd, q'_rd, q''_rd, HT, beta
+        and its derivatives); ValueError where theta_2 cannot reach HT."""
+        angles, elevation, beta = self.desired.sample(time)
+        return np.concatenate((angles.ravel(), elevation[:1],
+                               beta if self.scapula_moves else SCAPULA_AT_REST))
+
+    def outputs(self, time: float) -> dict:
+        """The FMU's output values by name."""
+        return dict(zip(OUTPUT_NAMES, self.values(time).tolist()))
 
     def __call__(self, time: float) -> MotionSample:
-        angles, rates, accelerations = self.desired(time)
-        elevation = elevation_derivatives(self.profile, time)
-        return MotionSample(angles, rates, accelerations, elevation[0],
-                            self.scapula(time, elevation))
+        angles, elevation, beta = self.desired.sample(time)
+        return MotionSample(angles[0], angles[1], angles[2], float(elevation[0]),
+                            tuple(beta.tolist()) if self.scapula_moves else SCAPULA_AT_REST)

@@ -18,8 +18,8 @@ import numpy as np
 
 from ..common.motion import (DATA_SCAPULAR_PLANE, DesiredMotion, elevation_direction,
                              gh_angles_for_elevation)
-from ..common.shoulder import AbductionProfile, ShoulderGeometry, scapula_rotation
-from .derivatives import compose, rhythm_derivatives
+from ..common.shoulder import (AbductionProfile, ShoulderGeometry, check_rhythm, compose,
+                               rhythm_derivatives, scapula_rotation)
 from .sample import SCAPULA_AT_REST, MotionSample
 from .smoothing import QuinticSpline, low_pass, sample_rate
 from .table_file import GLENOHUMERAL, MotionTable, TableError
@@ -76,6 +76,7 @@ class TableMotion:
     def __init__(self, geometry: ShoulderGeometry, table: MotionTable, cutoff: float,
                  rhythm: int, scapula_moves: bool, axial_rotation_per_elevation: float,
                  plane: int):
+        check_rhythm(rhythm)
         self.rhythm, self.scapula_moves = rhythm, scapula_moves
         angles = smoothed_angles(table, cutoff)
         if table.angle_set == GLENOHUMERAL:
@@ -90,7 +91,13 @@ class TableMotion:
 
     def __call__(self, time: float) -> MotionSample:
         orders = self.spline(time)
-        elevation = tuple(float(order[3]) for order in orders)
-        scapula = (compose(rhythm_derivatives(elevation[0], self.rhythm), elevation)
+        elevation = np.array([order[3] for order in orders])
+        scapula = (tuple(compose(rhythm_derivatives(elevation[0], self.rhythm),
+                                 elevation).tolist())
                    if self.scapula_moves else SCAPULA_AT_REST)
-        return MotionSample(orders[0][:3], orders[1][:3], orders[2][:3], elevation[0], scapula)
+        return MotionSample(orders[0][:3], orders[1][:3], orders[2][:3], float(elevation[0]),
+                            scapula)
+
+    def outputs(self, time: float) -> dict:
+        """The FMU's output values by name."""
+        return self(time).outputs()
