@@ -209,6 +209,7 @@ def njit(function=None, **options):
             python_function.py_func = python_function
             return python_function
         import numba
+        register_jitables()
         preload_blas_and_lapack()
         cache = caching_possible()
         if cache:
@@ -217,3 +218,25 @@ def njit(function=None, **options):
         return numba.njit(cache=cache, **options)(python_function)
 
     return decorate if function is None else decorate(function)
+
+
+_UNREGISTERED = []                    # jitable functions defined before numba was imported
+
+
+def jitable(function):
+    """A kernel's building block: plain Python when called from Python (no compilation),
+    compiled into the calling kernel when called from an `njit` one (numba's
+    register_jitable, done when the first kernel is declared, so that a process that runs
+    no kernel does not import numba); one definition serves both. Unchanged when
+    HHT_NO_JIT=1."""
+    if not jit_disabled():
+        _UNREGISTERED.append(function)
+        if "numba" in sys.modules:
+            register_jitables()
+    return function
+
+
+def register_jitables() -> None:
+    from numba.extending import register_jitable
+    while _UNREGISTERED:
+        register_jitable(_UNREGISTERED.pop())

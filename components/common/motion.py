@@ -19,7 +19,9 @@ q'_rd and q''_rd are exact: the angles are computed on jets, (value, first, seco
 derivative) triples carried through every operation by the chain rule (second-order
 forward-mode differentiation), seeded with HT, HT', HT'' of the profile and beta, beta',
 beta'' of the rhythm, so that q' = dq/dHT HT' and q'' = d2q/dHT2 HT'^2 + dq/dHT HT''.
-The kernels (numba, `common.jit`) read a packed model whose fields `MOTION` names.
+The functions are numba building blocks (`common.jit.jitable`: plain Python when called
+from Python, compiled into a kernel that calls them, motion_profile.kernels.paper_sample);
+they read a packed model whose fields `MOTION` names.
 """
 from __future__ import annotations
 
@@ -28,7 +30,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from .jit import njit
+from .jit import jitable
 from .shoulder import (AbductionProfile, ShoulderGeometry, check_rhythm, compose,
                        profile_derivatives, rhythm_derivatives, scapula_rotation,
                        shoulder_geometry)
@@ -102,32 +104,32 @@ def motion_model(geometry: ShoulderGeometry, direction, plane: int, axial_ratio:
 
 
 # ----- jets: (value, first, second time derivative) ------------------------------------------
-@njit
+@jitable
 def jet_product(a, b):
     """(a b)' = a' b + a b', (a b)'' = a'' b + 2 a' b' + a b''."""
     return (a[0] * b[0], a[1] * b[0] + a[0] * b[1],
             a[2] * b[0] + 2.0 * a[1] * b[1] + a[0] * b[2])
 
 
-@njit
+@jitable
 def jet_sum(p, a, q, b):
     """p a + q b for numbers p, q."""
     return (p * a[0] + q * b[0], p * a[1] + q * b[1], p * a[2] + q * b[2])
 
 
-@njit
+@jitable
 def jet_function(a, value, slope, bend):
     """f(a) from f, f', f'' at a's value: f(a)' = f' a', f(a)'' = f' a'' + f'' a'^2."""
     return (value, slope * a[1], slope * a[2] + bend * a[1] * a[1])
 
 
-@njit
+@jitable
 def jet_cos_sin(a):
     c, s = math.cos(a[0]), math.sin(a[0])
     return jet_function(a, c, -s, -c), jet_function(a, s, c, -s)
 
 
-@njit
+@jitable
 def jet_atan2(y, x):
     """atan2(y, x): theta' = (x y' - y x') / r2, theta'' = (x y'' - y x'') / r2
     - 2 theta' (x x' + y y') / r2, r2 = x^2 + y^2."""
@@ -137,7 +139,7 @@ def jet_atan2(y, x):
     return (math.atan2(y[0], x[0]), slope, bend)
 
 
-@njit
+@jitable
 def gh_angle_jets(model, elevation, beta):
     """(theta_1, theta_2) jets that put the shaft at the elevation jet HT in the vertical
     plane through the model's direction d, the scapula rotated upward by the jet beta, and
@@ -169,7 +171,7 @@ def gh_angle_jets(model, elevation, beta):
     return jet_atan2(across, along), theta_2, True
 
 
-@njit
+@jitable
 def desired_angles(model, elevation, beta):
     """q_rd (row 0), q'_rd, q''_rd (rows 1, 2) of eq. 12 from the jets HT and beta, and
     whether theta_2 reaches the elevation: the vertical planes by `gh_angle_jets`, the data
@@ -189,11 +191,10 @@ def desired_angles(model, elevation, beta):
     return angles, True
 
 
-@njit
 def desired_motion(model, time):
     """At `time`: q_rd, q'_rd, q''_rd (`desired_angles`), HT and beta with their time
     derivatives 1..SCAPULA_ORDER (the profile, the rhythm composed with it), and whether
-    theta_2 reaches HT."""
+    theta_2 reaches HT (plain Python; compiled: motion_profile.kernels)."""
     elevation = profile_derivatives(model[MOTION.final_elevation], model[MOTION.duration],
                                     model[MOTION.start_time], time)
     beta = compose(rhythm_derivatives(elevation[0], model[MOTION.rhythm]), elevation)

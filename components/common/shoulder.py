@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .jit import njit
+from .jit import jitable
 
 DATA_FILE = Path(__file__).resolve().parent / "data" / "shoulder_model.yaml"
 BUILT_DATA_FILE = DATA_FILE.with_suffix(".json")      # inside an FMU only (orchestrator.build)
@@ -168,13 +168,13 @@ def check_rhythm(rhythm: int) -> None:
         raise ValueError(f"rhythm must be one of {sorted(RHYTHMS)}, got {rhythm}")
 
 
-@njit
+@jitable
 def softplus(x):
     """log(1 + e^x), evaluated without overflow."""
     return x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
 
 
-@njit
+@jitable
 def logistic(x):
     """1 / (1 + e^-x), evaluated without overflow."""
     if x >= 0.0:
@@ -183,10 +183,10 @@ def logistic(x):
     return e / (1.0 + e)
 
 
-INMAN_REST = softplus.py_func(-INMAN_START / INMAN_ROUNDING)   # beta(0) = 0 exactly
+INMAN_REST = softplus(-INMAN_START / INMAN_ROUNDING)   # beta(0) = 0 exactly
 
 
-@njit
+@jitable
 def rhythm_derivatives(elevation, rhythm):
     """beta(HT) and its derivatives 1..SCAPULA_ORDER with respect to HT (module docstring).
     INMAN: beta = w (softplus(x) - softplus(x0)) / 3, x = (HT - 30 deg) / w, so
@@ -219,7 +219,7 @@ def scapula_rotation(elevation: float, rhythm: int):
     return tuple(rhythm_derivatives(float(elevation), rhythm)[:3].tolist())
 
 
-@njit
+@jitable
 def profile_derivatives(final_elevation, duration, start_time, time):
     """HT(t) = HT_f s(tau), tau = (t - t_start) / T, s = 10 tau^3 - 15 tau^4 + 6 tau^5, and
     its time derivatives 1..SCAPULA_ORDER, HT^(k) = HT_f s^(k)(tau) / T^k: s' = 30 tau^2
@@ -246,7 +246,7 @@ def profile_derivatives(final_elevation, duration, start_time, time):
     return result
 
 
-@njit
+@jitable
 def compose(outer, inner):
     """f(g(t)) and its time derivatives 1..n (n = len(inner) - 1) from f and its derivatives
     at g(t0) (`outer`) and g and its time derivatives (`inner`): Faa di Bruno's formula

@@ -12,6 +12,10 @@ OUTPUT_NAMES = (*(f"desired_gh_angle{kind}_{k}" for kind in ("", "_rate", "_acce
                   for k in (1, 2, 3)),
                 "desired_thoracohumeral_elevation",
                 *(f"scapula_upward_rotation{suffix}" for suffix in SCAPULA_SUFFIXES))
+# where each group of outputs starts in OUTPUT_NAMES
+RATES, ACCELERATIONS, ELEVATION, SCAPULA = (OUTPUT_NAMES.index(name) for name in (
+    "desired_gh_angle_rate_1", "desired_gh_angle_acceleration_1",
+    "desired_thoracohumeral_elevation", "scapula_upward_rotation"))
 
 
 @dataclass(frozen=True)

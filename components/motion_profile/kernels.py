@@ -1,0 +1,29 @@
+"""The paper's motion compiled: one numba kernel per sample gives every output of the
+MotionProfile FMU's source 0 (`common.motion.desired_motion`, compiled into it)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..common.jit import njit
+from ..common import motion
+from ..common.shoulder import SCAPULA_ORDER
+from .sample import ELEVATION, OUTPUT_NAMES, SCAPULA
+
+desired_motion = njit(motion.desired_motion)          # compiled once, called by paper_sample
+assert ELEVATION == 9 and len(OUTPUT_NAMES) == SCAPULA + SCAPULA_ORDER + 1   # q_rd .. q''_rd
+
+
+@njit
+def paper_sample(model, time, scapula_moves):
+    """The outputs at `time` in OUTPUT_NAMES' order (beta's 0 unless `scapula_moves`), and
+    whether theta_2 reaches the elevation."""
+    angles, elevation, beta, reachable = desired_motion(model, time)
+    values = np.zeros(len(OUTPUT_NAMES))
+    for order in range(3):
+        for k in range(3):
+            values[3 * order + k] = angles[order, k]
+    values[ELEVATION] = elevation[0]
+    if scapula_moves:
+        for order in range(SCAPULA_ORDER + 1):
+            values[SCAPULA + order] = beta[order]
+    return values, reachable
