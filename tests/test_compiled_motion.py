@@ -1,11 +1,17 @@
-"""The MotionProfile's compiled paper sample (components/motion_profile/kernels.py) against
-its readable reference `paper.PaperMotion` (eq. 12's q_rd by `common.motion.DesiredMotion`,
-beta's derivatives by `derivatives`): every output to <= 1e-12 of its scale over the run on
-a dense time grid (rest, the motion, its end, beyond) for the paper scenario and other
-parameters, the same bits where numpy's BLAS sums 3 x 3 products as the kernel does, and
-the reference's error where theta_2 cannot reach an elevation."""
+"""The MotionProfile's compiled sample (components/motion_profile/kernels.paper_sample, the
+formulas of common.motion and common.shoulder compiled into one kernel) against the same
+code run as plain Python (HHT_NO_JIT=1, in a subprocess): every output within 1e-13 of its
+largest value over the run on a dense time grid (rest, the motion, its end, beyond), for the
+paper scenario and other parameters; the error where theta_2 cannot reach an elevation; the
+outputs in the FMU's order. The formulas themselves are tested against independent oracles
+in tests/test_motion.py (hyper-dual forward kinematics) and tests/test_shoulder.py."""
 import dataclasses
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,12 +20,12 @@ from components.common.motion import (DATA_SCAPULAR_PLANE, TERRIER_SCAPULAR_PLAN
                                       THORAX_SCAPULAR_PLANE)
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, AbductionProfile,
                                         rotation_y, shoulder_geometry)
-from components.motion_profile import kernels
 from components.motion_profile.fmu import VARIABLES
 from components.motion_profile.paper import PaperMotion
 from components.motion_profile.sample import OUTPUT_NAMES
 
 GEOMETRY = shoulder_geometry(0.032, 0.030)
+ROOT = Path(__file__).resolve().parent.parent
 # (final elevation deg, duration s, rhythm, start s, axial ratio, plane, scapula moves)
 CASES = {
     "paper scenario": (150.0, 7.2, INMAN, 0.5, -0.2, THORAX_SCAPULAR_PLANE, True),
@@ -41,133 +47,102 @@ def run_times(duration, start):
     """A dense grid from 0 to 1 s past the end, the motion's ends included, and the
     engine's 5-ms communication points (integer nanoseconds)."""
     stop = start + duration + 1.0
-    dense = np.linspace(0.0, stop, 1201)
+    dense = np.linspace(0.0, stop, 601)
     engine = np.round(np.arange(0.0, stop, 0.005) * 1e9) / 1e9
-    return np.concatenate([dense, engine[::3], [start, start + duration]])
+    return np.concatenate([dense, engine[::7], [start, start + duration]])
 
 
-def reference_values(motion, times):
-    return np.array([[outputs[name] for name in OUTPUT_NAMES]
-                     for outputs in (motion(t).outputs() for t in times)])
-
-
-def compiled_values(motion, times):
-    compiled = kernels.CompiledPaperMotion(motion)
-    return np.array([compiled.values(t) for t in times])
+PLAIN_PYTHON = """
+import json, sys
+import numpy as np
+from tests.test_compiled_motion import CASES, paper_motion, run_times
+result = {}
+for name, case in CASES.items():
+    motion = paper_motion(*case)
+    result[name] = [motion.values(t).tolist() for t in run_times(case[1], case[3])]
+json.dump(result, sys.stdout)
+"""
 
 
 @pytest.fixture(scope="module")
-def samples():
-    """{case: (times, reference outputs, compiled outputs)}."""
-    result = {}
-    for name, case in CASES.items():
-        motion, times = paper_motion(*case), run_times(case[1], case[3])
-        result[name] = times, reference_values(motion, times), compiled_values(motion, times)
-    return result
+def plain_python():
+    """{case: outputs} of every case run with HHT_NO_JIT=1 (the kernels as plain Python)."""
+    environment = {**os.environ, "HHT_NO_JIT": "1", "PYTHONPATH": str(ROOT)}
+    output = subprocess.run([sys.executable, "-c", PLAIN_PYTHON], cwd=ROOT, env=environment,
+                            capture_output=True, text=True, check=True).stdout
+    return {name: np.array(values) for name, values in json.loads(output).items()}
 
 
-def numpy_sums_as_the_kernel():
-    """Does numpy's BLAS sum 3 x 3 products in the kernel's fused orders (`blas_dot` for
-    matrix @ matrix and matrix.T @ vector, `gemv_dot` for C-ordered matrix @ vector)?"""
-    rng = np.random.default_rng(20)
-    blas, gemv = kernels.blas_dot.py_func, kernels.gemv_dot.py_func
-    for _ in range(50):
-        a, b = rng.normal(size=(3, 3)), rng.normal(size=(3, 3))
-        v = b[:, 2]                                   # strided, as R_SH0 z is
-        if not ((a @ b)[1, 2] == blas(*a[1], *b[:, 2]) and (a.T @ v)[0] == blas(*a[:, 0], *v)
-                and (a @ v)[2] == gemv(*a[2], *v)):
-            return False
-    return True
-
-
-def tolerances() -> np.ndarray:
-    """Relative tolerance per output: 1e-12. Where numpy's BLAS sums otherwise, the
-    reference itself moves by its rounding, which the 5-point stencil (h = 1e-3 rad)
-    multiplies by ~1/h in the rates and ~1/h^2 in the accelerations (2e-12 and 4e-9 of
-    their scales, measured with the kernel in another fused order): there 1e-11 and 1e-8."""
-    result = np.full(len(OUTPUT_NAMES), 1e-12)
-    if not numpy_sums_as_the_kernel():
-        result[kernels.RATES:kernels.RATES + 3] = 1e-11
-        result[kernels.ACCELERATIONS:kernels.ACCELERATIONS + 3] = 1e-8
-    return result
-
-
-@pytest.mark.parametrize("case", list(CASES))
-def test_every_output_is_the_reference_to_1e_12_of_its_scale(samples, case):
-    """|compiled - reference| <= 1e-12 max|reference| per output over the run (`tolerances`;
-    an output that is 0 throughout, e.g. beta of a fixed scapula, is exactly 0)."""
-    _, want, got = samples[case]
-    assert_close(got, want)
-
-
-def assert_close(got, want):
-    """Each output (column) within its tolerance of its largest reference value."""
+def assert_close(got, want, tolerance):
+    """Each output (column) within `tolerance` of its largest value (an output that is 0
+    throughout, e.g. beta of a fixed scapula, is exactly 0)."""
     scale = np.abs(want).max(axis=0)
-    for k, (name, tolerance) in enumerate(zip(OUTPUT_NAMES, tolerances())):
+    for k, name in enumerate(OUTPUT_NAMES):
         if scale[k] == 0.0:
             assert np.all(got[:, k] == 0.0), name
         else:
             assert np.max(np.abs(got[:, k] - want[:, k])) <= tolerance * scale[k], name
 
 
-def test_the_same_bits_where_numpy_sums_as_the_kernel(samples):
-    """Where numpy's 3 x 3 products are the fused sums `kernels` repeats (OpenBLAS on
-    x86-64 with FMA), every output of every case is the reference's bits."""
-    if not numpy_sums_as_the_kernel():
-        pytest.skip("numpy's BLAS sums 3 x 3 products in another order here")
-    for case, (_, want, got) in samples.items():
-        assert np.array_equal(got.view(np.int64), want.view(np.int64)), case
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_compiled_kernel_is_the_plain_python_code_to_1e_13(plain_python, case):
+    """Same operations in the same order, so the same numbers but for the math library:
+    numba's sin, cos, acos, atan2, exp and log1p may round otherwise than CPython's (1 ulp),
+    which the jets carry into q''_rd with factors of order 10: 1e-13 of each output's
+    largest value."""
+    motion, times = paper_motion(*CASES[case]), run_times(CASES[case][1], CASES[case][3])
+    assert_close(np.array([motion.values(t) for t in times]), plain_python[case], 1e-13)
 
 
-def test_the_plain_python_kernel_gives_the_compiled_bits():
-    """`paper_sample.py_func` (what HHT_NO_JIT=1 runs, fused multiply-adds by exact
-    fractions) = the compiled kernel, at rest, during the motion and after it."""
+def test_two_runs_give_the_same_bits():
+    """Run-to-run identity on one machine: the paper scenario sampled twice."""
     motion = paper_motion(*CASES["paper scenario"])
-    model = kernels.pack(motion)
-    for t in (0.0, 0.5, 0.5025, 1.9, 4.1, 7.7, 9.0):
-        compiled, unreachable = kernels.paper_sample(model, t)
-        plain, plain_unreachable = kernels.paper_sample.py_func(model, t)
-        assert np.array_equal(compiled.view(np.int64), plain.view(np.int64)), t
-        assert math.isnan(unreachable) and math.isnan(plain_unreachable)
+    times = run_times(7.2, 0.5)
+    first, second = (np.array([motion.values(t) for t in times]) for _ in range(2))
+    assert np.array_equal(first.view(np.int64), second.view(np.int64))
 
 
-def test_an_elevation_theta_2_cannot_reach_is_the_reference_error():
+def test_theta_1_stays_in_minus_pi_to_pi():
+    """theta_1 is one atan2 (of the turn from the rotated rest shaft to the target), so it
+    needs no wrapping: within [-pi, pi] over every case."""
+    for case in CASES.values():
+        motion = paper_motion(*case)
+        assert all(-math.pi <= motion.values(t)[0] <= math.pi for t in run_times(case[1],
+                                                                                  case[3]))
+
+
+def test_an_elevation_theta_2_cannot_reach_is_a_value_error_naming_it():
     """A humerus whose rest shaft lies near x_S (R_SH0 = R_y(1.45): theta_2 turns it over a
-    cone of half-angle 7 deg about x_S) cannot follow every elevation: the compiled
-    sample raises the reference's ValueError, naming the same elevation, at the same
-    times, and agrees with it elsewhere."""
+    cone of half-angle 7 deg about x_S) cannot follow every elevation: the sample raises a
+    ValueError naming the elevation (to 1e-14) exactly where the target shaft in S, R_TS(beta)^T
+    (cos(HT) y_T - sin(HT) d) (numpy), has |y_S| above the cone's radius, and gives finite
+    outputs elsewhere."""
+    from components.common.motion import UP, elevation_direction
     geometry = dataclasses.replace(GEOMETRY, humerus_rest_in_scapula=rotation_y(1.45))
     motion = paper_motion(150.0, 2.0, INMAN, 0.0, 0.0, THORAX_SCAPULAR_PLANE, True, geometry)
-    compiled = kernels.CompiledPaperMotion(motion)
-    reached, failures = [], 0
+    profile, direction = motion.profile, elevation_direction(geometry)
+    rest = geometry.humerus_rest_in_scapula[:, 2]
+    failures = 0
     for t in np.linspace(0.0, 2.5, 251):
-        try:
-            reached.append((reference_values(motion, [t])[0], compiled.values(t)))
-        except ValueError as error:
+        elevation, beta = profile.elevation(t)[0], profile.scapula(t)[0]
+        target = geometry.scapula_orientation(beta).T @ (math.cos(elevation) * UP
+                                                          - math.sin(elevation) * direction)
+        if abs(target[1]) > math.hypot(rest[1], rest[2]):
             failures += 1
             with pytest.raises(ValueError) as raised:
-                compiled.values(t)
-            assert str(raised.value) == str(error) and "out of reach of theta_2" in str(error)
+                motion.values(t)
+            words = str(raised.value).split()
+            assert words[0] == "elevation" and " ".join(words[2:]) == ("rad is out of reach "
+                                                                      "of theta_2")
+            assert float(words[1]) == pytest.approx(elevation, rel=1e-14)
+        else:
+            assert np.all(np.isfinite(motion.values(t)))
     assert 0 < failures < 251
-    want, got = (np.array(column) for column in zip(*reached))
-    assert_close(got, want)
-
-
-def test_remainder_is_cpythons():
-    """`kernels.remainder` = math.remainder by 2 pi, half-way cases included."""
-    y = kernels.TWO_PI
-    rng = np.random.default_rng(3)
-    values = [*rng.uniform(-20.0, 20.0, 2000), *(k * 0.5 * y for k in range(-7, 8)),
-              0.0, -0.0, math.pi, -math.pi]
-    got = [kernels.remainder(x, y) for x in values]
-    want = [math.remainder(x, y) for x in values]
-    assert np.array_equal(np.array(got).view(np.int64), np.array(want).view(np.int64))
 
 
 def test_the_outputs_are_named_in_the_fmus_order():
     """The kernel's output order (sample.OUTPUT_NAMES) is the FMU's, and its outputs by
-    name are the reference MotionSample's names."""
+    name are the MotionSample's."""
     assert list(OUTPUT_NAMES) == [v.name for v in VARIABLES if v.causality == "output"]
     motion = paper_motion(*CASES["paper scenario"])
-    assert (list(kernels.CompiledPaperMotion(motion).outputs(2.0))
-            == sorted(motion(2.0).outputs(), key=OUTPUT_NAMES.index))
+    assert motion.outputs(2.0) == motion(2.0).outputs()

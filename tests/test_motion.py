@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 
 from components.common.motion import (DATA_SCAPULAR_PLANE, HANGING_GH_ANGLES,
-                                      TERRIER_SCAPULAR_PLANE, UP,
+                                      TERRIER_SCAPULAR_PLANE, THORAX_SCAPULAR_PLANE, UP,
                                       DesiredMotion, elevation_direction, shaft_elevation)
 from components.common.rigid_body import ArmInertia, humerus_orientation
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, AbductionProfile,
                                         scapula_rotation, shoulder_geometry)
+from tests import hyperdual
 
 GEOMETRY = shoulder_geometry(0.032, 0.030)
 
@@ -103,3 +104,57 @@ def test_the_terrier_plane_option_is_the_vertical_plane_51_deg_anterior():
         humerus = humerus_in_thorax(motion.angles_at(elevation), elevation)
         assert humerus[:, 2] @ normal == pytest.approx(0.0, abs=1e-12)
         assert shaft_elevation(humerus) == pytest.approx(elevation, abs=1e-12)
+
+
+def rotation_y_dual(angle):
+    c, s = hyperdual.cos(angle), hyperdual.sin(angle)
+    return [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+
+
+def rotation_x_dual(angle):
+    c, s = hyperdual.cos(angle), hyperdual.sin(angle)
+    return [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]
+
+
+def apply(matrix, vector):
+    return [sum((row[k] * vector[k] for k in range(3)), hyperdual.HyperDual(0.0))
+            for row in matrix]
+
+
+def dual(jet):
+    """The hyper-dual number of x(t0 + e1 + e2) from x, x', x'' (tests/hyperdual.py)."""
+    return hyperdual.HyperDual(jet[0], jet[1], jet[1], jet[2])
+
+
+@pytest.mark.parametrize("plane", [THORAX_SCAPULAR_PLANE, TERRIER_SCAPULAR_PLANE])
+@pytest.mark.parametrize("rhythm", [INMAN, DE_GROOT_BRAND])
+def test_the_rates_and_accelerations_move_the_shaft_as_the_profile_does(plane, rhythm):
+    """The forward kinematics of q_rd, q'_rd, q''_rd (eq. 12) as hyper-dual numbers, shaft(t)
+    = R_TS0 R_y(-beta) R_y(-theta_1) R_x(theta_2) R_SH0 z with beta, beta', beta'' of the
+    profile, against the profile's cos(HT) y_T - sin(HT) d: first and second time
+    derivatives within 1e-12 of their largest value over the motion (exact up to rounding;
+    the shaft's Jacobian in theta_1, theta_2 has full rank, so this fixes q'_rd and q''_rd);
+    theta_3 = ratio x HT with its derivatives."""
+    profile = AbductionProfile(150.0 * DEGREE, 7.2, rhythm, 0.5)
+    motion = DesiredMotion(GEOMETRY, profile, -0.2, plane)
+    rest = list(GEOMETRY.humerus_rest_in_scapula[:, 2])
+    errors, scales = np.zeros(2), np.zeros(2)
+    for time in np.linspace(0.0, 8.0, 161):
+        angles, rates, accelerations = motion(time)
+        theta_1, theta_2 = (dual((angles[k], rates[k], accelerations[k])) for k in (0, 1))
+        beta, elevation = dual(profile.scapula(time)), dual(profile.elevation(time))
+        scapula = [list(row) for row in GEOMETRY.scapula_rest_in_thorax]
+        shaft = apply(scapula, apply(rotation_y_dual(-beta), apply(rotation_y_dual(-theta_1),
+                                                                   apply(rotation_x_dual(
+                                                                       theta_2), rest))))
+        target = [hyperdual.cos(elevation) * UP[k] - hyperdual.sin(elevation) *
+                  motion.direction[k] for k in range(3)]
+        for order, part in enumerate(("b", "d")):
+            got, want = (np.array(hyperdual.parts(v, part)) for v in (shaft, target))
+            errors[order] = max(errors[order], np.abs(got - want).max())
+            scales[order] = max(scales[order], np.abs(want).max())
+        np.testing.assert_allclose(hyperdual.parts(shaft, "a"), hyperdual.parts(target, "a"),
+                                   rtol=0, atol=1e-14)
+        assert (angles[2], rates[2], accelerations[2]) == pytest.approx(
+            tuple(-0.2 * v for v in profile.elevation(time)), rel=1e-15, abs=1e-300)
+    assert np.all(errors <= 1e-12 * scales), errors / scales

@@ -60,3 +60,94 @@ def test_profile_has_zero_rate_and_acceleration_at_both_ends():
         beta = lambda t: profile.scapula(t)[1]
         assert profile.scapula(time)[2] == pytest.approx(
             (beta(time + h) - beta(time - h)) / (2 * h), rel=1e-5, abs=1e-9)
+
+
+# ----- the derivatives of the rhythm, the profile and their composition against oracles -----
+def logistic_taylor(x0, order):
+    """Taylor coefficients of sigma(x0 + s) = 1 / (1 + e^-x0 e^-s) up to s^order, by the
+    reciprocal series of 1 + e^-x0 sum (-s)^n / n! (an independent route to sigma^(k))."""
+    import math
+    e = math.exp(-x0)
+    f = [1.0 + e] + [e * (-1.0) ** n / math.factorial(n) for n in range(1, order + 1)]
+    r = [1.0 / f[0]]
+    for n in range(1, order + 1):
+        r.append(-sum(f[i] * r[n - i] for i in range(1, n + 1)) / f[0])
+    return r
+
+
+def test_the_rhythms_derivatives_are_the_logistic_series_to_1e_12():
+    """beta^(k) = sigma^(k-1)(x)
+    / (3 w^(k-1)), sigma^(m) = m! a_m of `logistic_taylor`, over -0.3..2.8 rad (the rounded
+    corner at 30 deg and the straight parts): each order within 1e-12 of its largest value;
+    beta itself is the softplus difference; de Groot & Brand is linear."""
+    import math
+    from components.common.shoulder import (INMAN_REST, INMAN_ROUNDING, INMAN_START,
+                                            SCAPULA_ORDER, rhythm_derivatives)
+    w = INMAN_ROUNDING
+    elevations = np.linspace(-0.3, 2.8, 311)
+    got = np.array([rhythm_derivatives(e, INMAN) for e in elevations])
+    want = np.empty_like(got)
+    for row, e in zip(want, elevations):
+        x = (e - INMAN_START) / w
+        a = logistic_taylor(x, SCAPULA_ORDER - 1)
+        row[0] = w * (math.log1p(math.exp(x)) - INMAN_REST) / 3.0
+        row[1:] = [math.factorial(m) * a[m] / (3.0 * w ** m) for m in range(SCAPULA_ORDER)]
+    scale = np.abs(want).max(axis=0)
+    assert np.all(np.abs(got - want).max(axis=0) <= 1e-12 * scale), np.abs(got - want).max(
+        axis=0) / scale
+    linear = rhythm_derivatives(1.0, DE_GROOT_BRAND)
+    assert list(linear) == [0.396, 0.396] + [0.0] * (SCAPULA_ORDER - 1)
+
+
+def test_the_profiles_derivatives_are_the_quintics_to_1e_14():
+    """HT^(k) = HT_f s^(k)(tau) / T^k with s^(k) from numpy.polynomial's derivatives of
+    10 tau^3 - 15 tau^4 + 6 tau^5, over the motion; at rest before and after (HT_f, 0...)."""
+    from numpy.polynomial import polynomial
+    profile = AbductionProfile(150.0 * DEGREE, 7.2, INMAN, 0.5)
+    final, duration, start = profile.final_elevation, profile.duration, profile.start_time
+    quintic = (0.0, 0.0, 0.0, 10.0, -15.0, 6.0)
+    times = np.linspace(start, start + duration, 400, endpoint=False)
+    got = np.array([profile.elevation_derivatives(t) for t in times])
+    want = np.array([[final * polynomial.polyval((t - start) / duration,
+                                                 polynomial.polyder(quintic, k)) / duration ** k
+                      for k in range(7)] for t in times])
+    scale = np.abs(want).max(axis=0)
+    assert np.all(np.abs(got - want).max(axis=0) <= 1e-14 * np.maximum(scale, 1e-300))
+    assert list(profile.elevation_derivatives(0.2)) == [0.0] * 7
+    assert list(profile.elevation_derivatives(start + duration)) == [final] + [0.0] * 6
+
+
+def polynomial_derivatives(coefficients, x, count):
+    """p(x), p'(x), ..., p^(count-1)(x) of a polynomial (ascending coefficients), exactly
+    for Fractions."""
+    values, current = [], list(coefficients)
+    for _ in range(count):
+        values.append(sum(c * x ** i for i, c in enumerate(current)))
+        current = [i * c for i, c in enumerate(current)][1:] or [0]
+    return values
+
+
+def test_faa_di_bruno_is_the_derivatives_of_a_composed_polynomial_to_1e_13():
+    """compose(P^(k)(G(t0)), G^(k)(t0)) = (P o G)^(k)(t0), k = 0..6, for random polynomials P
+    and G of degree 6 with rational coefficients and t0, the oracle P o G in exact rational
+    arithmetic; within 1e-13 of the largest (P o G)^(k)(t0)."""
+    from fractions import Fraction
+    from components.common.shoulder import compose
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        outer_p, inner_p = ([Fraction(int(n), 16) for n in rng.integers(-32, 33, size=7)]
+                            for _ in range(2))
+        t0 = Fraction(int(rng.integers(-16, 17)), 16)
+        composed = [Fraction(0)]
+        for coefficient in outer_p[::-1]:                  # Horner: P(G) = (...) G + p_k
+            product = [Fraction(0)] * (len(composed) + len(inner_p) - 1)
+            for i, a in enumerate(composed):
+                for j, b in enumerate(inner_p):
+                    product[i + j] += a * b
+            product[0] += coefficient
+            composed = product
+        inner = polynomial_derivatives(inner_p, t0, 7)
+        outer = polynomial_derivatives(outer_p, inner[0], 7)
+        want = np.array([float(v) for v in polynomial_derivatives(composed, t0, 7)])
+        got = compose(np.array([float(v) for v in outer]), np.array([float(v) for v in inner]))
+        assert np.all(np.abs(got - want) <= 1e-13 * np.abs(want).max()), (got - want)
