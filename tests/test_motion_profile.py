@@ -1,5 +1,5 @@
-"""MotionProfile (components/motion_profile): the paper's profile bit-identical to what the
-arm and the controller compute (common.shoulder, common.motion), its jerk and snap (Faa di
+"""MotionProfile (components/motion_profile): the paper's profile computed by the formulas the
+arm and the controller use (common.shoulder, common.motion), its jerk and snap (Faa di
 Bruno) against finite differences and closed forms, tables (OpenSim .sto/.mot, CSV) read,
 checked, smoothed and differentiated with stated errors, and the FMU through fmpy."""
 import math
@@ -13,9 +13,9 @@ from components.common.motion import (DATA_SCAPULAR_PLANE, TERRIER_SCAPULAR_PLAN
                                       THORAX_SCAPULAR_PLANE, DesiredMotion, elevation_direction,
                                       gh_angles_for_elevation)
 from components.common.shoulder import (DE_GROOT_BRAND, DEGREE, INMAN, INMAN_ROUNDING,
-                                        INMAN_START, AbductionProfile, rotation_x, rotation_y,
-                                        rotation_z, scapula_rotation, shoulder_geometry)
-from components.motion_profile.derivatives import elevation_derivatives, rhythm_derivatives
+                                        INMAN_START, AbductionProfile, rhythm_derivatives,
+                                        rotation_x, rotation_y, rotation_z, scapula_rotation,
+                                        shoulder_geometry)
 from components.motion_profile.paper import PaperMotion
 from components.motion_profile.smoothing import CutoffError, QuinticSpline, low_pass
 from components.motion_profile.table_file import (GLENOHUMERAL, THORACOHUMERAL, TableError,
@@ -56,7 +56,7 @@ def test_rhythm_jerk_and_snap_are_the_derivatives_of_its_lower_orders():
     h = 1e-5
     for elevation in np.linspace(-0.3, 2.8, 63):
         d = rhythm_derivatives(elevation, INMAN)
-        assert d[:3] == scapula_rotation(elevation, INMAN)            # the same numbers
+        assert tuple(d[:3]) == scapula_rotation(elevation, INMAN)     # the same function
         up = rhythm_derivatives(elevation + h, INMAN)
         down = rhythm_derivatives(elevation - h, INMAN)
         scale = 1.0 / (3.0 * INMAN_ROUNDING ** 3)                      # |beta''''| <= ~scale/8
@@ -72,7 +72,7 @@ def test_rhythm_jerk_and_snap_are_the_derivatives_of_its_lower_orders():
     assert rhythm_derivatives(150.0 * DEGREE, INMAN)[3:5] == pytest.approx(
         (-math.exp(-x) / (3 * INMAN_ROUNDING ** 2), math.exp(-x) / (3 * INMAN_ROUNDING ** 3)),
         rel=1e-9)
-    assert rhythm_derivatives(1.0, DE_GROOT_BRAND)[3:] == (0.0,) * 4
+    assert list(rhythm_derivatives(1.0, DE_GROOT_BRAND)[3:]) == [0.0] * 4
 
 
 def test_quintic_jerk_and_snap_closed_form_and_finite_differences():
@@ -80,17 +80,17 @@ def test_quintic_jerk_and_snap_closed_form_and_finite_differences():
     closed-form values at tau = 0 and 1/2, central differences of the lower orders
     (h = 1e-5 s: error < 1e-8 rel.), zero at rest, right-continuous at both ends."""
     final, duration, start = PAPER.final_elevation, PAPER.duration, PAPER.start_time
-    assert elevation_derivatives(PAPER, start)[3:5] == pytest.approx(
+    assert PAPER.elevation_derivatives(start)[3:5] == pytest.approx(
         (60.0 * final / duration ** 3, -360.0 * final / duration ** 4), rel=1e-15)
-    assert elevation_derivatives(PAPER, start + duration / 2)[3:5] == pytest.approx(
+    assert PAPER.elevation_derivatives(start + duration / 2)[3:5] == pytest.approx(
         (-30.0 * final / duration ** 3, 0.0), rel=1e-15, abs=1e-15)
     for t in (0.0, 0.4999, start + duration, 9.0):
-        assert elevation_derivatives(PAPER, t)[3:] == (0.0,) * 4
+        assert list(PAPER.elevation_derivatives(t)[3:]) == [0.0] * 4
     h = 1e-5
     for t in np.linspace(start + 0.01, start + duration - 0.01, 40):
-        up, down = elevation_derivatives(PAPER, t + h), elevation_derivatives(PAPER, t - h)
-        d = elevation_derivatives(PAPER, t)
-        assert d[:3] == PAPER.elevation(t)
+        up, down = PAPER.elevation_derivatives(t + h), PAPER.elevation_derivatives(t - h)
+        d = PAPER.elevation_derivatives(t)
+        assert tuple(d[:3]) == PAPER.elevation(t)
         assert abs((up[2] - down[2]) / (2 * h) - d[3]) < 1e-8 * 60.0 * final / duration ** 3
         assert abs((up[3] - down[3]) / (2 * h) - d[4]) < 1e-8 * 360.0 * final / duration ** 4
         assert d[5:] == pytest.approx((720.0 * final / duration ** 5, 0.0), rel=1e-14)
@@ -116,22 +116,26 @@ def test_scapula_jerk_and_snap_by_faa_di_bruno_match_finite_differences(rhythm):
 @pytest.mark.parametrize("plane", [THORAX_SCAPULAR_PLANE, DATA_SCAPULAR_PLANE,
                                    TERRIER_SCAPULAR_PLANE])
 @pytest.mark.parametrize("rhythm", [INMAN, DE_GROOT_BRAND])
-def test_the_paper_source_is_bit_identical_to_the_controller_and_the_arm(plane, rhythm):
-    """q_rd, q'_rd, q''_rd = common.motion.DesiredMotion (the controller's) and beta, beta',
-    beta'' = AbductionProfile.scapula (the arm's), exactly; 0 with a fixed scapula."""
+def test_the_paper_source_is_the_desired_motion_and_the_profiles_scapula(plane, rhythm):
+    """q_rd, q'_rd, q''_rd = common.motion.DesiredMotion and beta, beta', beta'' =
+    AbductionProfile.scapula, HT = AbductionProfile.elevation: the same functions, compiled
+    in the source and run as plain Python here, so to 1e-13 of each one's largest value
+    (the math library's last bit, tests/test_compiled_motion.py); 0 with a fixed scapula."""
     profile = AbductionProfile(150.0 * DEGREE, 7.2, rhythm, 0.5)
     desired = DesiredMotion(GEOMETRY, profile, RATIO, plane)
     moving = PaperMotion(GEOMETRY, profile, RATIO, plane, True)
     fixed = PaperMotion(GEOMETRY, profile, RATIO, plane, False)
+    got, want = [], []
     for t in TIMES[::7]:
-        sample, expected = moving(t), desired(t)
-        for got, want in zip((sample.gh_angles, sample.gh_angle_rates,
-                              sample.gh_angle_accelerations), expected):
-            assert np.array_equal(got, want)
-        assert sample.scapula[:3] == profile.scapula(t)
-        assert sample.elevation == profile.elevation(t)[0]
+        sample = moving(t)
+        got.append([*sample.gh_angles, *sample.gh_angle_rates, *sample.gh_angle_accelerations,
+                    sample.elevation, *sample.scapula[:3]])
+        want.append([*np.concatenate(desired(t)), profile.elevation(t)[0], *profile.scapula(t)])
         assert fixed(t).scapula == (0.0,) * 7
         assert np.array_equal(fixed(t).gh_angles, sample.gh_angles)
+    got, want = np.array(got), np.array(want)
+    scale = np.abs(want).max(axis=0)
+    assert np.all(np.abs(got - want).max(axis=0) <= 1e-13 * scale)
 
 
 # ----- thoracohumeral angles -----------------------------------------------------------------
@@ -392,7 +396,9 @@ def test_the_fmu_gives_the_paper_source_and_a_table_to_1e_12(motion_fmu, tmp_pat
     """fmpy.simulate_fmu of MotionProfile against PaperMotion and TableMotion at the
     recorded times, which the FMU keeps in whole nanoseconds as the engine does (fmpy's
     accumulated 1.8900000000000001 s is its 1.89 s): |difference| <= 1e-12 of each output's
-    largest value."""
+    largest value (the same code on both sides, its kernel compiled in the FMU's package
+    and here: equal but for the compiler; the tolerance is 10 x the 1e-13 of
+    test_compiled_motion for the table's scipy spline and filter)."""
     paper = PaperMotion(GEOMETRY, PAPER, RATIO, THORAX_SCAPULAR_PLANE, True)
     path = paper_table(tmp_path / "paper.sto", stop=2.0)
     table = TableMotion(GEOMETRY, read_table(path, THORACOHUMERAL), 6.0, INMAN, True, RATIO,
@@ -502,17 +508,20 @@ def test_a_bad_table_stops_the_run_in_one_line(motion_fmu, tmp_path, capsys):
 
 
 def test_the_shipped_paper_table_is_what_its_script_writes(tmp_path):
-    """scenarios/motions/paper_abduction_100hz.sto is reproducible from make_tables.py, and
-    read back it is the analytic HT(t) at its samples (1e-15 rad)."""
+    """scenarios/motions/paper_abduction_100hz.sto is reproducible from make_tables.py (as
+    numbers: the same times, the same elevations to 4e-15 relative, a few ulp: the profile's
+    rounding may differ where the formula or the machine does; measured 1.0e-15), and read
+    back it is the analytic HT(t) at its samples (as closely)."""
     import importlib.util
     from pathlib import Path
     folder = Path(__file__).resolve().parent.parent / "scenarios" / "motions"
     spec = importlib.util.spec_from_file_location("make_tables", folder / "make_tables.py")
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
-    written = script.paper_abduction(tmp_path / "paper.sto")
-    shipped = folder / "paper_abduction_100hz.sto"
-    assert written.read_bytes() == shipped.read_bytes()
-    table = read_table(shipped, THORACOHUMERAL)
+    written = read_table(script.paper_abduction(tmp_path / "paper.sto"), THORACOHUMERAL)
+    table = read_table(folder / "paper_abduction_100hz.sto", THORACOHUMERAL)
+    assert np.array_equal(written.time, table.time) and list(written.angles) == ["elevation"]
+    assert np.allclose(written.angles["elevation"], table.angles["elevation"], rtol=4e-15,
+                       atol=0)
     assert np.allclose(table.angles["elevation"], [PAPER.elevation(t)[0] for t in table.time],
-                       rtol=0, atol=1e-15)
+                       rtol=4e-15, atol=0)

@@ -152,7 +152,9 @@ def test_the_papers_profile_from_its_table_drives_the_run_as_the_profile_does(tm
 
 
 def test_the_motion_tables_are_reproducible_and_start_from_the_hanging_arm(tmp_path):
-    """make_motions.py writes the shipped tables byte for byte; each motion starts at the
+    """make_motions.py writes the shipped tables (as numbers: the same times and columns, the
+    angles to 1e-13 rad; numpy's vectorised powers and products round by CPU: measured
+    6.7e-16 rad here, 3 ulp of 2.1 rad); each motion starts at the
     arm's initial pose (HANGING_GH_ANGLES, also theta_3 = 0 for the external-rotation
     reach, whose axial column starts at the hanging arm's own ISB axial rotation) and ends
     at its elevation in its plane (flexion: the shaft in the sagittal plane)."""
@@ -166,9 +168,13 @@ def test_the_motion_tables_are_reproducible_and_start_from_the_hanging_arm(tmp_p
     spec = importlib.util.spec_from_file_location("make_motions", folder / "make_motions.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    written = module.write_motions(tmp_path)
-    for path in written:
-        assert path.read_bytes() == (folder / path.name).read_bytes(), path.name
+    for path in module.write_motions(tmp_path):
+        written, shipped = (read_table(p, 0) for p in (path, folder / path.name))
+        assert np.array_equal(written.time, shipped.time), path.name
+        assert list(written.angles) == list(shipped.angles), path.name
+        for quantity, values in written.angles.items():
+            np.testing.assert_allclose(values, shipped.angles[quantity], rtol=0, atol=1e-13,
+                                       err_msg=f"{path.name}: {quantity}")
     ends = {"flexion_sagittal_100hz": (120.0, 90.0), "abduction_frontal_100hz": (120.0, 0.0),
             "abduction_external_rotation_100hz": (90.0, 0.0)}
     for name, (elevation, plane) in ends.items():
