@@ -16,15 +16,16 @@ class PaperMotion:
 
     def __init__(self, geometry: ShoulderGeometry, profile: AbductionProfile,
                  axial_rotation_per_elevation: float, plane: int, scapula_moves: bool):
+        from .kernels import paper_sample                 # numba only for this source
         self.profile, self.scapula_moves = profile, bool(scapula_moves)
         self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
+        self.sample = paper_sample
 
     def values(self, time: float) -> np.ndarray:
         """The FMU's outputs at `time` in OUTPUT_NAMES' order (q_rd, q'_rd, q''_rd, HT, beta
         and its derivatives, 0 when the scapula does not move); ValueError where theta_2
         cannot reach HT."""
-        from .kernels import paper_sample                 # numba only for this source
-        values, reachable = paper_sample(self.desired.model, float(time), self.scapula_moves)
+        values, reachable = self.sample(self.desired.model, float(time), self.scapula_moves)
         if not reachable:
             raise unreachable(values[ELEVATION])
         return values
