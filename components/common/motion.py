@@ -158,7 +158,7 @@ def gh_angle_jets(model, elevation, beta):
     target_2 = jet_sum(1.0, jet_product(cb, u2), -1.0, jet_product(sb, u0))
     radius = model[MOTION.shaft_radius]
     x = (u1[0] / radius, u1[1] / radius, u1[2] / radius)
-    if abs(x[0]) > 1.0:
+    if not abs(x[0]) < 1.0:                                  # beyond the cone (or on it)
         return x, x, False
     root = math.sqrt(1.0 - x[0] * x[0])
     theta_2 = jet_function(x, math.acos(x[0]) - model[MOTION.shaft_phase], -1.0 / root,
