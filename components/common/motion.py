@@ -173,34 +173,28 @@ def gh_angle_jets(model, elevation, beta):
 
 @jitable
 def desired_angles(model, elevation, beta):
-    """q_rd (row 0), q'_rd, q''_rd (rows 1, 2) of eq. 12 from the jets HT and beta, and
-    whether theta_2 reaches the elevation: the vertical planes by `gh_angle_jets`, the data
-    set's plane theta_1 = HT - beta, theta_2 = 0; theta_3 = ratio x HT."""
-    angles = np.zeros((3, 3))
-    if model[MOTION.plane] == DATA_SCAPULAR_PLANE:
-        first, second = jet_sum(1.0, elevation, -1.0, beta), (0.0, 0.0, 0.0)
-    else:
-        first, second, reachable = gh_angle_jets(model, elevation, beta)
-        if not reachable:
-            return angles, False
+    """The jets of theta_1, theta_2, theta_3 (q_rd, q'_rd, q''_rd of eq. 12) from the jets
+    HT and beta, and whether theta_2 reaches the elevation: the vertical planes by
+    `gh_angle_jets`, the data set's plane theta_1 = HT - beta, theta_2 = 0; theta_3 =
+    ratio x HT."""
     ratio = model[MOTION.axial_ratio]
     third = (ratio * elevation[0], ratio * elevation[1], ratio * elevation[2])
-    for order in range(3):
-        angles[order, 0], angles[order, 1], angles[order, 2] = (first[order], second[order],
-                                                                third[order])
-    return angles, True
+    if model[MOTION.plane] == DATA_SCAPULAR_PLANE:
+        return jet_sum(1.0, elevation, -1.0, beta), (0.0, 0.0, 0.0), third, True
+    first, second, reachable = gh_angle_jets(model, elevation, beta)
+    return first, second, third, reachable
 
 
 def desired_motion(model, time):
-    """At `time`: q_rd, q'_rd, q''_rd (`desired_angles`), HT and beta with their time
+    """At `time`: the jets of theta_1..3 (`desired_angles`), HT and beta with their time
     derivatives 1..SCAPULA_ORDER (the profile, the rhythm composed with it), and whether
     theta_2 reaches HT (plain Python; compiled: motion_profile.kernels)."""
     elevation = profile_derivatives(model[MOTION.final_elevation], model[MOTION.duration],
                                     model[MOTION.start_time], time)
     beta = compose(rhythm_derivatives(elevation[0], model[MOTION.rhythm]), elevation)
-    angles, reachable = desired_angles(model, (elevation[0], elevation[1], elevation[2]),
-                                       (beta[0], beta[1], beta[2]))
-    return angles, elevation, beta, reachable
+    first, second, third, reachable = desired_angles(
+        model, (elevation[0], elevation[1], elevation[2]), (beta[0], beta[1], beta[2]))
+    return first, second, third, elevation, beta, reachable
 
 
 def unreachable(elevation: float) -> ValueError:
@@ -242,18 +236,18 @@ class DesiredMotion:
     def angles_at(self, elevation: float) -> np.ndarray:
         """(theta_1, theta_2, theta_3) for a thoracohumeral elevation [rad]."""
         beta = scapula_rotation(elevation, self.profile.rhythm)[0]
-        angles, reachable = desired_angles(self.model, at_rest(elevation), at_rest(beta))
+        *angles, reachable = desired_angles(self.model, at_rest(elevation), at_rest(beta))
         if not reachable:
             raise unreachable(elevation)
-        return angles[0]
+        return np.array([angle[0] for angle in angles])
 
     def sample(self, time: float) -> tuple:
         """(q_rd, q'_rd, q''_rd as rows, HT and beta with their derivatives 0..6) at `time`
         (`desired_motion`)."""
-        angles, elevation, beta, reachable = desired_motion(self.model, float(time))
+        *angles, elevation, beta, reachable = desired_motion(self.model, float(time))
         if not reachable:
             raise unreachable(elevation[0])
-        return angles, elevation, beta
+        return np.array(angles).T, elevation, beta
 
     def __call__(self, time: float) -> tuple:
         angles = self.sample(time)[0]

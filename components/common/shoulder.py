@@ -235,14 +235,17 @@ def profile_derivatives(final_elevation, duration, start_time, time):
     if tau >= 1.0:
         result[0] = final_elevation
         return result
-    shapes = (tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau),
-              30.0 * tau * tau * (1.0 - tau) ** 2,
-              60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
-              60.0 * (1.0 - 6.0 * tau + 6.0 * tau * tau),
-              360.0 * (2.0 * tau - 1.0),
-              720.0)
-    for order in range(len(shapes)):
-        result[order] = final_elevation * shapes[order] / duration ** order
+    scale = final_elevation
+    result[0] = scale * tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
+    scale /= duration
+    result[1] = scale * 30.0 * tau * tau * (1.0 - tau) ** 2
+    scale /= duration
+    result[2] = scale * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+    scale /= duration
+    result[3] = scale * 60.0 * (1.0 - 6.0 * tau + 6.0 * tau * tau)
+    scale /= duration
+    result[4] = scale * 360.0 * (2.0 * tau - 1.0)
+    result[5] = scale / duration * 720.0
     return result
 
 
