@@ -1,13 +1,14 @@
 """The paper's motion (source 0): scapular-plane abduction by the quintic profile, the
-rhythm and the axial-rotation ratio (Sarshari et al. 2017 §2.4; common.shoulder and
-common.motion, whose arithmetic is reused so that q_rd, q'_rd, q''_rd and beta, beta',
-beta'' are bit-identical to what the controller and the arm computed themselves)."""
+rhythm and the axial-rotation ratio (Sarshari et al. 2017 §2.4): q_rd, q'_rd, q''_rd of
+eq. 12 and beta with its time derivatives 1..6 from `common.motion.desired_motion` (the
+formulas the controller and the arm use), compiled (`kernels.paper_sample`)."""
 from __future__ import annotations
 
-from ..common.motion import DesiredMotion
+import numpy as np
+
+from ..common.motion import DesiredMotion, unreachable
 from ..common.shoulder import AbductionProfile, ShoulderGeometry
-from .derivatives import compose, elevation_derivatives, rhythm_derivatives
-from .sample import SCAPULA_AT_REST, MotionSample
+from .sample import ACCELERATIONS, ELEVATION, OUTPUT_NAMES, RATES, SCAPULA, MotionSample
 
 
 class PaperMotion:
@@ -15,24 +16,30 @@ class PaperMotion:
 
     def __init__(self, geometry: ShoulderGeometry, profile: AbductionProfile,
                  axial_rotation_per_elevation: float, plane: int, scapula_moves: bool):
-        self.profile, self.scapula_moves = profile, scapula_moves
+        from .kernels import paper_sample                 # numba only for this source
+        self.profile, self.scapula_moves = profile, bool(scapula_moves)
         self.desired = DesiredMotion(geometry, profile, axial_rotation_per_elevation, plane)
+        self.sample = paper_sample
 
-    def scapula(self, time: float, elevation=None) -> tuple:
-        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move);
-        `elevation`: `elevation_derivatives` at `time`, if already at hand. Orders 0-2 with
-        `AbductionProfile.scapula`'s arithmetic (the same bits)."""
-        if not self.scapula_moves:
-            return SCAPULA_AT_REST
-        if elevation is None:
-            elevation = elevation_derivatives(self.profile, time)
-        rhythm = rhythm_derivatives(elevation[0], self.profile.rhythm)
-        (beta, slope, bend), (_, rate, curvature) = rhythm[:3], elevation[:3]
-        higher = compose(rhythm, elevation)
-        return (beta, slope * rate, bend * rate ** 2 + slope * curvature, *higher[3:])
+    def values(self, time: float) -> np.ndarray:
+        """The FMU's outputs at `time` in OUTPUT_NAMES' order (q_rd, q'_rd, q''_rd, HT, beta
+        and its derivatives, 0 when the scapula does not move); ValueError where theta_2
+        cannot reach HT."""
+        values, reachable = self.sample(self.desired.model, float(time), self.scapula_moves)
+        if not reachable:
+            raise unreachable(values[ELEVATION])
+        return values
+
+    def outputs(self, time: float) -> dict:
+        """The FMU's output values by name."""
+        return dict(zip(OUTPUT_NAMES, self.values(time).tolist()))
+
+    def scapula(self, time: float) -> tuple:
+        """beta(t) and its derivatives 1..SCAPULA_ORDER (0 when the scapula does not move)."""
+        return tuple(self.values(time)[SCAPULA:].tolist())
 
     def __call__(self, time: float) -> MotionSample:
-        angles, rates, accelerations = self.desired(time)
-        elevation = elevation_derivatives(self.profile, time)
-        return MotionSample(angles, rates, accelerations, elevation[0],
-                            self.scapula(time, elevation))
+        values = self.values(time)
+        return MotionSample(values[:RATES], values[RATES:ACCELERATIONS],
+                            values[ACCELERATIONS:ELEVATION], float(values[ELEVATION]),
+                            tuple(values[SCAPULA:].tolist()))
