@@ -27,20 +27,22 @@ from __future__ import annotations
 import json
 import platform
 import re
+import struct
 import subprocess
 import sys
 import time as clock
 import zipfile
 from pathlib import Path
 
-from mcap.stream_reader import StreamReader
-from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
+from mcap.records import Attachment, Channel, Header, Message, Metadata, Schema
 
 from foxglove import messages as fox
+from google.protobuf.message import DecodeError
 
 from .cdr import HEADER, ROS2_TYPES, Layout
 from .outputs import LIBRARY, MCAP_MAGIC
 from .master import NS, Observer
+from .mcap_reader import McapScan
 from .mcap_writer import Writer
 
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
@@ -159,7 +161,8 @@ class McapLogger(Observer):
         """The header, schemas, channels, attachments, metadata and the first messages."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream = FlushingFile(self.path)
-        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd")
+        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd",
+                             data_crc=True)
         self.writer.start(profile=PROFILE, library=LIBRARY)
         self.channels, self.adders = {}, {}   # topic -> channel id, add(time_ns, values)
         self.value_adders = {}         # (instance, "inputs" or "outputs") -> its adder
@@ -366,6 +369,10 @@ class LogError(Exception):
     """A file that is not an MCAP log at all (empty, random bytes, another format)."""
 
 
+class DamagedLog(LogError):
+    """An MCAP log some of whose records do not hold (a CRC, a length, an index)."""
+
+
 class LogContents:
     """What `read_log` found: channels, decoded messages, attachments, metadata."""
 
@@ -477,49 +484,79 @@ class ProtobufDecoder:
         return message_to_dict(self.message.FromString(data))
 
 
+# what a decoder raises for bytes that are not its message (or a schema it cannot take)
+DECODE_ERRORS = (ValueError, KeyError, TypeError, IndexError, struct.error, LogError,
+                 DecodeError)
+
+
 def read_log(path) -> LogContents:
-    """Read an MCAP log record by record, decoding our channels; a file cut short (crash,
-    SIGKILL) is read up to its last complete record and marked `truncated`; LogError if
+    """Read an MCAP log record by record, every chunk and attachment against its CRC
+    (`mcap_reader.McapScan`), decoding our channels. A file cut short (crash, SIGKILL, full
+    disk) is read up to its last complete record and marked `truncated`; DamagedLog (one
+    line, each damaged record with its time range) if anything does not hold; LogError if
     it is not an MCAP file."""
-    contents = LogContents()
-    layouts = {}
-    with open(path, "rb") as stream:
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise LogError(f"{path}: not an MCAP file (no MCAP magic at its start)")
-        stream.seek(0)
-        reader = StreamReader(stream, skip_magic=False)
-        try:
-            for record in reader.records:
-                if isinstance(record, Header):
-                    contents.library = record.library
-                elif isinstance(record, Schema):
-                    contents.schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    contents.channels[record.id] = record
-                    if record.message_encoding == "protobuf":
-                        layouts[record.id] = ProtobufDecoder(contents.schemas[record.schema_id])
-                    if record.message_encoding == "cdr" and "variables" in record.metadata:
-                        names = json.loads(record.metadata["variables"])
-                        types = json.loads(record.metadata.get("types", "null")) \
-                            or ["Real"] * len(names)
-                        layouts[record.id] = Layout(types)
-                elif isinstance(record, Message):
-                    channel = contents.channels[record.channel_id]
-                    if record.channel_id in layouts:
-                        payload = layouts[record.channel_id].decode(record.data)
-                    elif channel.message_encoding == "json":
-                        payload = json.loads(record.data)
-                    else:
-                        payload = record.data
-                    contents.messages.setdefault(channel.topic, []).append(
-                        (record.log_time, payload))
-                elif isinstance(record, Attachment):
-                    contents.attachments[record.name] = record.data
-                elif isinstance(record, Metadata):
-                    contents.metadata[record.name] = dict(record.metadata)
-                elif isinstance(record, Footer):
-                    return contents
-        except Exception:  # noqa: BLE001 - a truncated file ends in a partial record
-            pass
-    contents.truncated = True
+    data = Path(path).read_bytes()
+    if not data.startswith(MCAP_MAGIC):
+        damaged = data.endswith(MCAP_MAGIC) and len(data) > 2 * len(MCAP_MAGIC)
+        raise (DamagedLog if damaged else LogError)(
+            f"{path}: " + ("DAMAGED: the MCAP magic at its start" if damaged else
+                           "not an MCAP file (no MCAP magic at its start)"))
+    contents, layouts, scan = LogContents(), {}, McapScan(data)
+    for record in scan.records():
+        if isinstance(record, Message):
+            channel = contents.channels.get(record.channel_id)
+            if channel is None:
+                scan.note_in_chunk("message", f"of channel {record.channel_id}, which no "
+                                   "channel record defines")
+                continue
+            try:
+                payload = decode(layouts.get(record.channel_id), channel, record.data)
+            except DECODE_ERRORS as error:
+                scan.note_in_chunk(f"message on {channel.topic[:80]}", "does not decode "
+                                   f"at t = {record.log_time / NS:.6g} s "
+                                   f"({type(error).__name__})")
+                continue
+            contents.messages.setdefault(channel.topic, []).append((record.log_time, payload))
+        elif isinstance(record, Header):
+            contents.library = record.library
+        elif isinstance(record, Schema):
+            contents.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            contents.channels[record.id] = record
+            try:
+                layout = channel_layout(record, contents.schemas)
+            except DECODE_ERRORS as error:
+                scan.note_in_chunk(f"channel {record.topic[:80]}", "its schema does not "
+                                   f"load ({type(error).__name__})")
+                continue
+            if layout is not None:
+                layouts[record.id] = layout
+        elif isinstance(record, Attachment):
+            contents.attachments[record.name] = record.data
+        elif isinstance(record, Metadata):
+            contents.metadata[record.name] = dict(record.metadata)
+    if scan.damage:
+        shown = "; ".join(d.line() for d in scan.damage[:3])
+        more = f"; and {len(scan.damage) - 3} more" if len(scan.damage) > 3 else ""
+        raise DamagedLog(f"{path}: DAMAGED: {shown}{more}")
+    contents.truncated = scan.truncated
     return contents
+
+
+def channel_layout(channel, schemas):
+    """The decoder of a channel's messages: protobuf, our typed CDR, or None (JSON, raw)."""
+    if channel.message_encoding == "protobuf":
+        return ProtobufDecoder(schemas[channel.schema_id])
+    if channel.message_encoding == "cdr" and "variables" in channel.metadata:
+        names = json.loads(channel.metadata["variables"])
+        types = json.loads(channel.metadata.get("types", "null")) or ["Real"] * len(names)
+        return Layout(types)
+    return None
+
+
+def decode(layout, channel, data):
+    if layout is not None:
+        return layout.decode(data)
+    if channel.message_encoding == "json":
+        return json.loads(data)
+    return data

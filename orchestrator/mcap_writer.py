@@ -2,7 +2,8 @@
 
 It writes the records the log uses, in the order and with the bytes of the `mcap` package's
 `Writer` (1.6, defaults: chunked, every index, repeated schemas and channels, statistics,
-summary offsets, summary CRC, no data-section CRC), so that the same calls give the same
+summary offsets, summary CRC; the data-section CRC with `data_crc`, mcap's
+`enable_data_crcs`), so that the same calls give the same
 file (tests/test_mcap_writer.py compares them byte for byte); `mcap` stays the reader.
 
 Data section: Header; Schema and Channel records go into the open chunk; a Message is
@@ -56,9 +57,11 @@ def record(opcode: int, body: bytes) -> bytes:
 
 
 class Writer:
-    """Writes an MCAP file to `stream` (needs write and tell); `compression` "zstd" or ""."""
+    """Writes an MCAP file to `stream` (needs write and tell); `compression` "zstd" or "";
+    `data_crc`: the CRC of the data section in its DataEnd record (else 0, none)."""
 
-    def __init__(self, stream, chunk_size: int = 1024 * 1024, compression: str = "zstd"):
+    def __init__(self, stream, chunk_size: int = 1024 * 1024, compression: str = "zstd",
+                 data_crc: bool = False):
         if compression not in ("zstd", ""):
             raise ValueError(f"compression: 'zstd' or '', got {compression!r}")
         self.stream = stream
@@ -73,11 +76,18 @@ class Writer:
         self.message_count = self.chunk_count = 0
         self.attachment_count = self.metadata_count = 0
         self.start_time = self.end_time = 0
+        self.data_crc = 0 if data_crc else None    # of what the data section has so far
+
+    def write(self, data: bytes) -> None:
+        """Data-section bytes to the stream."""
+        if self.data_crc is not None:
+            self.data_crc = zlib.crc32(data, self.data_crc)
+        self.stream.write(data)
 
     # ----- data section ----------------------------------------------------------------------
     def start(self, profile: str = "", library: str = "") -> None:
-        self.stream.write(MAGIC)
-        self.stream.write(record(HEADER, text(profile) + text(library)))
+        self.write(MAGIC)
+        self.write(record(HEADER, text(profile) + text(library)))
 
     def register_schema(self, name: str, encoding: str, data: bytes) -> int:
         schema_id = len(self.schemas) + 1
@@ -134,7 +144,7 @@ class Writer:
         body = (U64.pack(log_time) + U64.pack(create_time) + text(name) + text(media_type)
                 + U64.pack(len(data)) + data)
         body += U32.pack(zlib.crc32(body))
-        self.stream.write(record(ATTACHMENT, body))
+        self.write(record(ATTACHMENT, body))
         self.attachment_count += 1
         self.attachment_indexes.append(record(ATTACHMENT_INDEX, struct.pack(
             "<QQQQQ", offset, OPENING.size + len(body), log_time, create_time, len(data))
@@ -143,7 +153,7 @@ class Writer:
     def add_metadata(self, name: str, data: dict) -> None:
         offset = self.stream.tell()
         metadata = record(METADATA, text(name) + string_map(data))
-        self.stream.write(metadata)
+        self.write(metadata)
         self.metadata_count += 1
         self.metadata_indexes.append(record(METADATA_INDEX, U64.pack(offset)
                                             + U64.pack(len(metadata)) + text(name)))
@@ -174,7 +184,7 @@ class Writer:
                               + struct.pack(f"<{len(pairs)}Q", *pairs))
             self.message_counts[channel_id] = (self.message_counts.get(channel_id, 0)
                                                + len(pairs) // 2)
-        self.stream.write(chunk + indexes)
+        self.write(chunk + indexes)
         self.chunk_indexes.append(record(CHUNK_INDEX, struct.pack(
             "<QQQQ", start, end, chunk_offset, len(chunk)) + U32.pack(len(index_offsets))
             + index_offsets + U64.pack(len(indexes)) + text(self.compression)
@@ -198,7 +208,7 @@ class Writer:
     def finish(self) -> None:
         """Close the last chunk, write the summary and the footer (the stream stays open)."""
         self.close_chunk()
-        self.stream.write(record(DATA_END, U32.pack(0)))
+        self.write(record(DATA_END, U32.pack(self.data_crc or 0)))
         summary_start = self.stream.tell()
         summary, offsets = bytearray(), bytearray()
         for opcode, group in ((SCHEMA, self.schemas), (CHANNEL, self.channels),

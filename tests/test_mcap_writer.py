@@ -23,19 +23,20 @@ from orchestrator.run import run
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "abduction_6dof.yaml"
 
 
-def written(writer_class, calls, chunk_size, compression):
+def written(writer_class, calls, chunk_size, compression, **options):
     stream = io.BytesIO()
-    writer = writer_class(stream, chunk_size=chunk_size, compression=compression)
+    writer = writer_class(stream, chunk_size=chunk_size, compression=compression, **options)
     for name, args, *options in calls:
         getattr(writer, name)(*args, **(options[0] if options else {}))
     return stream.getvalue()
 
 
-def assert_same_file(calls, chunk_size=256 * 1024, compressed=True):
+def assert_same_file(calls, chunk_size=256 * 1024, compressed=True, data_crc=False):
     """Our bytes are mcap's bytes; mcap's reader finds every message added."""
-    ours = written(Writer, calls, chunk_size, "zstd" if compressed else "")
+    ours = written(Writer, calls, chunk_size, "zstd" if compressed else "", data_crc=data_crc)
     theirs = written(McapWriter, calls, chunk_size,
-                     CompressionType.ZSTD if compressed else CompressionType.NONE)
+                     CompressionType.ZSTD if compressed else CompressionType.NONE,
+                     enable_data_crcs=data_crc)
     assert ours == theirs
     added = [(args[0], args[1], bytes(args[2])) for name, args, *_ in calls
              if name == "add_message"]
@@ -99,15 +100,17 @@ def test_one_message_is_mcaps_bytes():
                       ("add_message", (1, 7, b'{"a": 1}', 7)), ("finish", ())])
 
 
-@pytest.mark.parametrize("seed, messages, channels, chunk_size, compressed", [
-    (1, 400, 4, 1000, True),          # a chunk boundary every few messages
-    (2, 400, 4, 1000, False),
-    (3, 2000, 12, 64 * 1024, True),   # attachments and metadata inside open chunks
-    (4, 600, 300, 4096, True),        # channel ids above 255, many message indexes
-    (5, 50, 3, 1, True),              # one message per chunk
+@pytest.mark.parametrize("seed, messages, channels, chunk_size, compressed, data_crc", [
+    (1, 400, 4, 1000, True, False),          # a chunk boundary every few messages
+    (2, 400, 4, 1000, False, True),
+    (3, 2000, 12, 64 * 1024, True, True),    # attachments and metadata inside open chunks
+    (4, 600, 300, 4096, True, False),        # channel ids above 255, many message indexes
+    (5, 50, 3, 1, True, True),               # one message per chunk
 ])
-def test_random_calls_are_mcaps_bytes(seed, messages, channels, chunk_size, compressed):
-    data = assert_same_file(random_calls(seed, messages, channels), chunk_size, compressed)
+def test_random_calls_are_mcaps_bytes(seed, messages, channels, chunk_size, compressed,
+                                      data_crc):
+    data = assert_same_file(random_calls(seed, messages, channels), chunk_size, compressed,
+                            data_crc)
     summary = make_reader(io.BytesIO(data)).get_summary()
     assert len(summary.chunk_indexes) > (1 if chunk_size < 10_000 else 0)
 
@@ -190,8 +193,8 @@ def test_a_real_runs_log_is_the_file_mcaps_writer_makes_of_the_same_calls(
     names = {name for name, *_ in writer.calls}
     assert {"add_attachment", "add_metadata", "register_channel", "finish"} <= names
     assert sum(name == "add_message" for name, *_ in writer.calls) > 500
-    assert written(McapWriter, writer.calls, 256 * 1024, CompressionType.ZSTD) == \
-        path.read_bytes()
+    assert written(McapWriter, writer.calls, 256 * 1024, CompressionType.ZSTD,
+                   enable_data_crcs=True) == path.read_bytes()
 
 
 class FullDisk(mcap_log.FlushingFile):
