@@ -20,7 +20,9 @@ The file is written by `mcap_writer.Writer` (the bytes mcap's Writer would write
 same calls; the `mcap` package reads). Chunks of 256 kB are handed to the OS as soon as
 they are complete: after a crash or a SIGKILL the file is readable up to the last
 complete chunk (`read_log` stops there); a write that fails (a full disk) fails the run,
-the file kept as the OS has it.
+the file kept as the OS has it. `read_log` checks every CRC (the chunks', the
+attachments', the summary's and the data section's, which the writer stores) and index
+on the way (`mcap_reader.py`) and refuses a damaged log (DamagedLog).
 """
 from __future__ import annotations
 

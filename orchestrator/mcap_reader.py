@@ -37,6 +37,7 @@ from .outputs import LIBRARY
 DATA_OPCODES = {HEADER, SCHEMA, CHANNEL, MESSAGE, CHUNK, MESSAGE_INDEX, ATTACHMENT, METADATA,
                 DATA_END}
 FOOTER_SIZE = OPENING.size + 20                  # summary start, offset start, CRC
+MESSAGE_FIELDS = struct.Struct("<HIQQ")           # channel id, sequence, log, publish time
 
 
 class Malformed(ValueError):
@@ -463,8 +464,14 @@ class McapScan:
             cursor = Cursor(records, position + OPENING.size, position + OPENING.size + length)
             if cursor.end > len(records):
                 raise Malformed("a record inside it runs past its end")
-            if opcode == MESSAGE:
-                message = parse_message(cursor)
+            if opcode == MESSAGE:                         # the hot path: no Cursor
+                if length < MESSAGE_FIELDS.size:
+                    raise Malformed(f"a message record of {length} bytes")
+                channel_id, sequence, log_time, publish_time = MESSAGE_FIELDS.unpack_from(
+                    records, position + OPENING.size)
+                message = Message(channel_id=channel_id, sequence=sequence, log_time=log_time,
+                                  publish_time=publish_time, data=records[
+                                      position + OPENING.size + MESSAGE_FIELDS.size:cursor.end])
                 entries.setdefault(message.channel_id, []).extend((message.log_time, position))
                 inner.append(message)
             elif opcode == SCHEMA:
