@@ -240,11 +240,25 @@ def command_export_ssp(args) -> int:
 
 
 def command_sweep(args) -> int:
+    """Exit 0 when every point finished, 1 when one failed or was lost, 130/143 when a
+    signal stopped the sweep (what finished is kept)."""
     from .sweep import run_sweep
-    table, rows = run_sweep(args.sweep, args.scheduler, args.dask_workers)
-    failed = sum(1 for r in rows if r.get("status") != "finished")
-    print(f"{len(rows)} points ({failed} failed): {table}")
-    return 0
+    require_file(args.sweep, "sweep file")
+    outcome = run_sweep(args.sweep, args.scheduler, args.dask_workers)
+    lost = f", {outcome.missing} lost (a rerun computes them)" if outcome.missing else ""
+    print(f"{len(outcome.rows)} points ({outcome.failed} failed{lost}): {outcome.table}")
+    return 1 if outcome.failed or outcome.missing else 0
+
+
+def positive_count(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"a whole number >= 1, got {text[:40]!r}")
+    return value
 
 
 EPILOG = """exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 interrupted
@@ -340,7 +354,7 @@ def parser(extensions=(), description="hht-cosim: an FMI 2.0 co-simulation engin
     sweep = commands.add_parser("sweep", help="run a scenario over many parameter points")
     sweep.add_argument("sweep")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
-    sweep.add_argument("--dask-workers", type=int, metavar="N",
+    sweep.add_argument("--dask-workers", type=positive_count, metavar="N",
                        help="start a local Dask cluster of N worker processes")
     sweep.set_defaults(run=command_sweep)
 
@@ -361,8 +375,8 @@ def main(argv=None, extensions=(), **texts) -> int:
     except UserError as error:
         print(f"hht: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt as error:
-        number = error.number if isinstance(error, SignalExit) else signal.SIGINT
+    except KeyboardInterrupt as error:       # SignalExit, a sweep's SweepInterrupted
+        number = getattr(error, "number", signal.SIGINT)
         print(f"hht: interrupted ({signal.Signals(number).name})", file=sys.stderr)
         return 128 + number
     except BrokenPipeError:              # `hht inspect LOG | head`: the reader left

@@ -1,129 +1,65 @@
 """`hht sweep SWEEP.yaml`: one scenario run over many parameter points.
 
-A sweep file names a base scenario, parameter axes (lists, ranges; a full grid, or seeded
-random / Latin-hypercube samples over bounds), fixed overrides, the metrics to collect
-(a metric set by name, plugins.py, e.g. the shoulder's `report`; or `{channel: inst.var,
-stat: min|max|mean|final|at_time|at}`, `at` taking the sample where channel `x` is nearest to
-`value`, both in display units) and whether to keep each run's MCAP. Every
-point is one `run(scenario, overrides)`; its identity is the sha256 of its resolved
-scenario, so a rerun skips the points already in the results table (resume). A failed run
-is a row with its error. Points run on a local process pool (one process per core: the
-FMUs share one Python interpreter per process) or on Dask (`--scheduler ADDRESS` or
-`--dask-workers N`), through the same concurrent.futures interface.
+A sweep file (`sweep_file.py`: its schema and checks) names a base scenario, parameter
+axes (lists, ranges; a full grid, or seeded random / Latin-hypercube samples over bounds),
+fixed overrides, the metrics to collect (a metric set by name, plugins.py, e.g. the
+shoulder's `report`; or `{channel: inst.var, stat: min|max|mean|final|at_time|at}`, `at`
+taking the sample where channel `x` is nearest to `value`, both in display units) and
+whether to keep each run's MCAP. Before the first point runs, every point's scenario is
+loaded (a bad value is exit 2), two points that are the same run are refused, and each
+channel metric is checked against the scenario's logged outputs. A point's identity is
+the sha256 of its resolved scenario; every finished or failed point is kept at once in its
+own file (`sweep_store.py`), so a rerun computes only the points without one (an
+interrupted point has none). SIGINT or SIGTERM stops the sweep: the points not started are
+cancelled, the running ones interrupted (their workers' runs take the signal), what
+finished is kept, and the sweep exits 130 or 143. Points run on a local process pool (one
+process per core: the FMUs share one Python interpreter per process) or on Dask
+(`--scheduler ADDRESS` or `--dask-workers N`), through the same concurrent.futures
+interface.
 """
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
-import math
 import multiprocessing
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import CancelledError, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from . import plugins, yaml_input
+from . import plugins
 from .progress import PointsProgress
 from .units import display, suffixed
 from .scenario import ScenarioError, load_scenario
+from .yaml_input import cut, shorten
+from .sweep_file import Sweep, load_sweep
+from .sweep_store import PointStore, folder_problem
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the sweep (what finished is kept)."""
+
+    def __init__(self, number):
+        super().__init__(signal.Signals(number).name)
+        self.number = number
+
 
 @dataclass
-class Sweep:
-    path: Path
-    name: str
-    base: Path
-    points: list                 # [{parameter: value}]
-    overrides: list
-    metrics: list
-    keep_logs: bool
-    output: Path
+class SweepOutcome:
+    table: Path
+    rows: list                   # this sweep's rows, in point order
+    missing: int                 # its points without a row (a worker died)
 
-
-def error(path, field, message):
-    return ScenarioError(f"{path}: {field}: {message}")
-
-
-def axis_values(path, index, axis):
-    if "values" in axis:
-        return list(axis["values"])
-    if "range" in axis:
-        spec = axis["range"]
-        return [float(v) for v in np.linspace(spec["start"], spec["stop"], int(spec["num"]))]
-    raise error(path, f"axes[{index}]", "needs 'values', 'range' or (for sampling) 'bounds'")
-
-
-def sample_points(path, axes, sampling):
-    names = [a["parameter"] for a in axes]
-    kind = sampling.get("kind", "grid")
-    if kind == "grid":
-        grids = [axis_values(path, i, a) for i, a in enumerate(axes)]
-        mesh = np.meshgrid(*[np.arange(len(g)) for g in grids], indexing="ij")
-        return [{n: grids[k][int(i)] for k, (n, i) in enumerate(zip(names, combo))}
-                for combo in zip(*[m.ravel() for m in mesh])]
-    rng = np.random.default_rng(sampling.get("seed", 0))
-    count = int(sampling.get("samples", 8))
-    for i, axis in enumerate(axes):
-        if "bounds" not in axis:
-            raise error(path, f"axes[{i}].bounds", f"needed for sampling kind {kind!r}")
-    if kind == "random":
-        unit = rng.random((count, len(axes)))
-    elif kind == "latin-hypercube":
-        unit = np.column_stack([(rng.permutation(count) + rng.random(count)) / count
-                                for _ in axes])
-    else:
-        raise error(path, "sampling.kind", f"one of grid, random, latin-hypercube; got {kind!r}")
-    return [{a["parameter"]: float(a["bounds"][0] + u * (a["bounds"][1] - a["bounds"][0]))
-             for a, u in zip(axes, row)} for row in unit]
-
-
-def load_sweep(path) -> Sweep:
-    path = Path(path)
-    _, data, _ = yaml_input.read(path, "sweep")
-    if not isinstance(data, dict):
-        raise error(path, "(top)", "a sweep must be a mapping")
-    for field in ("base", "axes"):
-        if field not in data:
-            raise error(path, field, "is required")
-    base = (path.parent / data["base"]).resolve()
-    points = sample_points(path, data["axes"], data.get("sampling", {}))
-    output = Path(data.get("output", Path("logs") / "sweeps" / data.get("name", path.stem)))
-    return Sweep(path, data.get("name", path.stem), base, points, list(data.get("overrides", [])),
-                 metric_specs(path, data.get("metrics", [])), bool(data.get("keep_logs", False)),
-                 output)
-
-
-STATS = {"min": (), "max": (), "mean": (), "final": (), "at_time": ("time",),
-         "at": ("x", "value")}
-
-
-def metric_specs(path, specs) -> list:
-    """The sweep's `metrics`, checked: installed metric sets by name, channel statistics
-    with the fields their stat needs."""
-    if not isinstance(specs, list):
-        raise error(path, "metrics", "a list of metric-set names or {channel, stat} mappings")
-    for index, spec in enumerate(specs):
-        if isinstance(spec, str):
-            problem = plugins.unknown("metrics", spec)
-            if problem:
-                raise error(path, f"metrics[{index}]", problem)
-            continue
-        if not isinstance(spec, dict) or "channel" not in spec or "." not in str(spec["channel"]):
-            raise error(path, f"metrics[{index}]", "needs channel: INSTANCE.VARIABLE")
-        stat = spec.get("stat", "max")
-        if stat not in STATS:
-            raise error(path, f"metrics[{index}].stat", f"one of {', '.join(STATS)}; got "
-                        f"{stat!r}")
-        for field in STATS[stat]:
-            if field not in spec:
-                raise error(path, f"metrics[{index}].{field}", f"needed for stat {stat}")
-    return list(specs)
+    @property
+    def failed(self) -> int:
+        return sum(1 for row in self.rows if row.get("status") != "finished")
 
 
 def point_overrides(sweep: Sweep, point: dict) -> list:
@@ -131,11 +67,60 @@ def point_overrides(sweep: Sweep, point: dict) -> list:
 
 
 def point_hash(sweep: Sweep, point: dict) -> str:
-    scenario = load_scenario(sweep.base, point_overrides(sweep, point))
+    return scenario_hash(load_scenario(sweep.base, point_overrides(sweep, point)))
+
+
+def scenario_hash(scenario) -> str:
+    """A point's identity: the sha256 of its resolved scenario but for where it logs."""
     resolved = dict(scenario.resolved)
     resolved.pop("logging", None)
     text = json.dumps(resolved, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def plan(sweep: Sweep) -> list[str]:
+    """Every point's hash, its scenario loaded and checked (ScenarioError naming the
+    point); refused before anything runs: two points that are the same run, a channel
+    metric that is not a logged output of the scenario."""
+    digests, first = [], {}
+    for index, point in enumerate(sweep.points):
+        try:
+            scenario = load_scenario(sweep.base, point_overrides(sweep, point))
+        except ScenarioError as error:
+            raise ScenarioError(f"{sweep.path}: point {index} ({describe(point)}): "
+                                f"{error}") from None
+        digest = scenario_hash(scenario)
+        if digest in first:
+            raise sweep.located.error(["axes"], f"points {first[digest]} and {index} are the "
+                                      f"same run ({describe(point)})")
+        first[digest] = index
+        digests.append(digest)
+        if index == 0:
+            check_metrics(sweep, scenario)
+    return digests
+
+
+def describe(point: dict) -> str:
+    return cut(", ".join(f"{name}={value!r}" for name, value in point.items()), 160)
+
+
+def check_metrics(sweep: Sweep, scenario) -> None:
+    """Each channel metric's channel (and `x`) is a logged output of the scenario."""
+    logged = scenario.logged_variables()
+    for index, spec in enumerate(sweep.metrics):
+        for field in ("channel", "x") if isinstance(spec, dict) else ():
+            if field not in spec:
+                continue
+            instance, variable = spec[field].split(".", 1)
+            if instance not in logged:
+                raise sweep.located.error(["metrics", index, field], f"no instance "
+                                          f"{shorten(instance)} in {sweep.base.name} "
+                                          f"(instances: {', '.join(logged)})")
+            outputs = logged[instance]["outputs"]
+            if variable not in outputs:
+                raise sweep.located.error(["metrics", index, field], f"{shorten(variable)} "
+                                          f"is not a logged output of {instance} (its logged "
+                                          f"outputs: {cut(', '.join(outputs), 200)})")
 
 
 def output_units(log, instance) -> dict:
@@ -193,36 +178,27 @@ def run_point(task) -> dict:
                     name, value = channel_metric(log, spec)
                     row[name] = value
     except Exception as problem:  # noqa: BLE001 - a failed point is a row, not the end
-        row["status"], row["error"] = "failed", f"{type(problem).__name__}: {problem}"
+        text = str(problem).replace(str(log_path), f"the point's log {log_path.name}")
+        row["status"], row["error"] = "failed", f"{type(problem).__name__}: {text}"
     finally:
         shutil.rmtree(folder, ignore_errors=True)
     row["wall_time"] = time.perf_counter() - start
     return row
 
 
-def read_rows(table: Path) -> list[dict]:
-    if not table.exists():
-        return []
-    with open(table, newline="") as stream:
-        return list(csv.DictReader(stream))
-
-
-def write_rows(table: Path, rows: list[dict]):
-    columns = []
-    for row in rows:
-        columns += [k for k in row if k not in columns]
-    with open(table, "w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=columns)
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
-
-
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+def ignore_signals():
+    """A worker's SIGINT and SIGTERM outside a run (a run takes them between its steps and
+    ends `interrupted`): a point being read or set up finishes."""
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, signal.SIG_IGN)
+
+
 def executor_for(scheduler=None, dask_workers=None, workers=None):
-    """(executor, closer): a process pool, or a Dask client's concurrent.futures executor.
+    """(executor, closer, worker process ids): a process pool, or a Dask client's
+    concurrent.futures executor.
 
     Workers are fresh (spawned) processes with single-threaded BLAS: one run per core, and
     no BLAS threads fighting over the same cores (measured: 2 forked workers with default
@@ -236,7 +212,11 @@ def executor_for(scheduler=None, dask_workers=None, workers=None):
             raise ScenarioError("--dask-workers/--scheduler need Dask: pip install -e "
                                 "'.[dask]' (or run without them: a local process pool)") from None
         if scheduler:
-            client = Client(scheduler)
+            try:
+                client = Client(scheduler, timeout=10)
+            except (OSError, TimeoutError, ValueError) as error:
+                raise ScenarioError(f"--scheduler {cut(scheduler)}: cannot connect "
+                                    f"({cut(str(error), 160)})") from None
             cluster = None
         else:
             cluster = LocalCluster(n_workers=dask_workers, threads_per_worker=1, processes=True,
@@ -247,61 +227,119 @@ def executor_for(scheduler=None, dask_workers=None, workers=None):
             client.close()
             if cluster is not None:
                 cluster.close()
-        return client.get_executor(pure=False), close
+        return client.get_executor(pure=False), close, list
     pool = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
-                               mp_context=multiprocessing.get_context("spawn"))
-    return pool, lambda: pool.shutdown()
+                               mp_context=multiprocessing.get_context("spawn"),
+                               initializer=ignore_signals)
+    # the pool's processes (its _processes: pid -> process, there since Python 3.2)
+    return (pool, lambda: pool.shutdown(cancel_futures=True),
+            lambda: list(getattr(pool, "_processes", None) or {}))
 
 
 def run_sweep(path, scheduler=None, dask_workers=None, stream=sys.stderr,
-              workers=None) -> tuple[Path, list]:
+              workers=None) -> SweepOutcome:
+    """Run the points that have no file yet, keeping each as it ends; SweepInterrupted
+    after SIGINT or SIGTERM, what finished kept."""
     from .build import build_all
     sweep = load_sweep(path)
+    problem = folder_problem(sweep.output)
+    if problem:
+        raise sweep.located.error(["output"], problem)
+    digests = plan(sweep)
     build_all()                                       # once, before any worker starts
-    sweep.output.mkdir(parents=True, exist_ok=True)
-    table = sweep.output / "results.csv"
-    rows = read_rows(table)
-    done = {row["hash"] for row in rows}
-    digests = [point_hash(sweep, point) for point in sweep.points]
-    tasks = [(sweep, point, digest) for point, digest in zip(sweep.points, digests)
-             if digest not in done]
+    try:
+        store = PointStore(sweep.output)
+    except OSError as error:
+        raise sweep.located.error(["output"], f"cannot create {sweep.output} "
+                                  f"({error.strerror})") from None
+    done = store.done()
+    tasks = [(index, (sweep, point, digest)) for index, (point, digest)
+             in enumerate(zip(sweep.points, digests)) if digest not in done]
     stream.write(f"{sweep.name}: {len(sweep.points)} points, {len(sweep.points) - len(tasks)} "
                  f"already done, {len(tasks)} to run\n")
-    if tasks:
-        executor, close = executor_for(scheduler, dask_workers, workers)
-        progress = PointsProgress(sweep.name, len(sweep.points), len(sweep.points) - len(tasks),
-                                  stream)
-        try:
-            futures = [executor.submit(run_point, task) for task in tasks]
-            for future in as_completed(futures):
-                rows.append(future.result())
-                write_rows(table, rows)                # every finished point is kept
-                progress.point(rows[-1]["status"])
-        finally:
-            progress.close()
-            close()
-    order = {digest: k for k, digest in enumerate(digests)}
-    rows.sort(key=lambda r: order.get(r["hash"], math.inf))
-    write_rows(table, rows)
+    received = run_tasks(sweep, store, tasks, stream,
+                         executor_for(scheduler, dask_workers,
+                                      min(len(tasks), workers or os.cpu_count() or 1))
+                         if tasks else None)
+    kept = {row["hash"]: row for row in store.rows()}
+    rows = [kept[digest] for digest in digests if digest in kept]
+    if received:
+        stream.write(f"{sweep.name}: interrupted by {signal.Signals(received).name}: "
+                     f"{len(rows)} of {len(digests)} points kept; a rerun computes the other "
+                     f"{len(digests) - len(rows)}\n")
+        raise SweepInterrupted(received)
+    table = store.join()
     plot_axes(sweep, rows)
-    return table, rows
+    return SweepOutcome(table, rows, len(digests) - len(rows))
 
+
+def run_tasks(sweep, store, tasks, stream, executor) -> int:
+    """Run (index, task) pairs on `executor` (executor, closer, worker ids), keeping each
+    row that ends finished or failed; the signal number that stopped them, or 0."""
+    if not tasks:
+        return 0
+    pool, close, worker_ids = executor
+    progress = PointsProgress(sweep.name, len(sweep.points), len(sweep.points) - len(tasks),
+                              stream)
+    futures, received = {}, []
+
+    def stop(number, frame):
+        if received:
+            return
+        received.append(number)
+        for future in futures:
+            future.cancel()
+        for worker in worker_ids():              # a SIGTERM sent to this process only
+            try:
+                os.kill(worker, number)
+            except OSError:
+                pass
+    handlers = {number: signal.signal(number, stop)
+                for number in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        for index, task in tasks:
+            if received:
+                break
+            futures[pool.submit(run_point, task)] = index
+        for future in as_completed(futures):
+            try:
+                row = future.result()
+            except CancelledError:
+                continue
+            except Exception as error:  # noqa: BLE001 - the worker died (BrokenProcessPool)
+                stream.write(f"{sweep.name}: point {futures[future]} lost "
+                             f"({type(error).__name__}: {cut(str(error), 160)}); a rerun "
+                             "computes it\n")
+                continue
+            if row["status"] == "interrupted":    # not done: a rerun computes it
+                continue
+            store.add(sweep.name, futures[future], row)
+            progress.point(row["status"])
+    finally:
+        for number, handler in handlers.items():
+            signal.signal(number, handler)
+        progress.close()
+        close()
+    return received[0] if received else 0
 
 def plot_axes(sweep: Sweep, rows: list):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    axes = list(sweep.points[0]) if sweep.points else []
-    numeric = [k for k in (rows[0] if rows else {}) if k not in ("hash", "status", "error",
-                                                                   "wall_time", *axes)]
+    axes = list(sweep.points[0])
+    finished = [r for r in rows if r.get("status") == "finished"]
+    numeric = []
+    for row in finished:
+        numeric += [k for k, v in row.items() if k not in ("hash", "wall_time", *axes)
+                    and k not in numeric and is_number(v)]
     for axis in axes:
         shown = numeric[:6]
-        if not shown:
+        if not shown or not any(is_number(r.get(axis)) for r in finished):
             continue
         figure, panels = plt.subplots(len(shown), 1, figsize=(6, 2 * len(shown)), squeeze=False)
         for panel, metric in zip(panels[:, 0], shown):
-            pairs = [(float(r[axis]), float(r[metric])) for r in rows
-                     if r.get(metric) not in (None, "") and r.get("status") == "finished"]
+            pairs = [(r[axis], r[metric]) for r in finished
+                     if is_number(r.get(axis)) and is_number(r.get(metric))]
             if pairs:
                 panel.plot(*zip(*pairs), "o")
             panel.set_ylabel(metric, fontsize=7)
@@ -310,3 +348,7 @@ def plot_axes(sweep: Sweep, rows: list):
         figure.savefig(sweep.output / f"axis_{axis.replace('.', '_')}.png", dpi=90)
         plt.close(figure)
 
+
+
+def is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)

@@ -43,8 +43,8 @@ def table(path):
 
 
 def test_local_pool_dask_and_single_runs_give_the_same_table(tmp_path, fmus):
-    local, _ = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "local"))
-    dask, _ = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "dask"), dask_workers=2)
+    local = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "local")).table
+    dask = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "dask"), dask_workers=2).table
     rows = table(local)
     assert len(rows) == 8 and all(r["status"] == "finished" for r in rows)
     assert rows == table(dask)
@@ -83,7 +83,7 @@ def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
 
 
 def test_a_failing_point_is_a_row_with_its_error(tmp_path, fmus):
-    _, rows = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "failing", masses="[0.0, 1.0]"))
+    rows = run_sweep(sweep_file(tmp_path, fmus, tmp_path / "failing", masses="[0.0, 1.0]")).rows
     failed = [r for r in rows if r["status"] != "finished"]
     assert len(failed) == 4 and all(r["error"] for r in failed)
     assert all(float(r["m2.mass"]) == 0.0 for r in failed)

@@ -1,0 +1,110 @@
+"""Where a sweep keeps its points: one file per point, the results table joined from them.
+
+`<output>/points/<hash>.json` holds one finished (or failed) point's row, written by the
+sweep's own process (the one writer; its workers only return rows) atomically (a
+temporary file renamed over it) as soon as the point is done, so a killed sweep keeps
+every point it finished and a rerun computes only those without a file. After each point
+`<output>/results.csv` is joined from every point file in the folder, under an exclusive
+lock (`<output>/.lock`, flock) and renamed into place: two sweeps into one folder keep all
+their rows, a reader never sees half a table. A folder whose results.csv no sweep wrote
+(no points/ beside it) is refused, never overwritten.
+"""
+from __future__ import annotations
+
+import csv
+import fcntl
+import json
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+TABLE, POINTS, LOCK = "results.csv", "points", ".lock"
+
+
+def folder_problem(folder: Path) -> str | None:
+    """Why the sweep cannot keep its points in `folder`, or None."""
+    table, points = folder / TABLE, folder / POINTS
+    if folder.exists() and not folder.is_dir():
+        return f"{folder} exists and is not a folder"
+    if table.exists() or table.is_symlink():
+        if table.is_symlink() or not table.is_file():
+            return f"{table} is not a file"
+        if not points.is_dir():
+            return (f"{folder} holds a {TABLE} no sweep of hht wrote (no {POINTS}/ folder "
+                    "beside it); name another output")
+    if points.exists() and (points.is_symlink() or not points.is_dir()):
+        return f"{points} is not a folder"
+    return None
+
+
+class PointStore:
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self.points = self.folder / POINTS
+        self.table = self.folder / TABLE
+        self.points.mkdir(parents=True, exist_ok=True)
+
+    def done(self) -> set[str]:
+        """The hashes of the points that have their file."""
+        return {path.stem for path in self.points.glob("*.json")}
+
+    def add(self, sweep_name: str, index: int, row: dict) -> None:
+        """Keep one point's row (atomically), then rejoin the table."""
+        text = json.dumps({"sweep": sweep_name, "index": index, "row": row})
+        write_atomically(self.points / f"{row['hash']}.json", text)
+        self.join()
+
+    def rows(self) -> list[dict]:
+        """Every point's row in the folder, by sweep name and point index (a file that
+        does not read as a point is left out: its point runs again)."""
+        found = []
+        for path in self.points.glob("*.json"):
+            try:
+                item = json.loads(path.read_text())
+                found.append(((str(item["sweep"]), int(item["index"])), dict(item["row"])))
+            except (OSError, ValueError, KeyError, TypeError):
+                continue
+        return [row for _, row in sorted(found, key=lambda pair: pair[0])]
+
+    def join(self) -> Path:
+        """results.csv from every point file, under the folder's lock."""
+        with self.locked():
+            rows = self.rows()
+            columns = []
+            for row in rows:
+                columns += [k for k in row if k not in columns]
+            with atomic_file(self.table) as stream:
+                writer = csv.DictWriter(stream, fieldnames=columns)
+                writer.writeheader()
+                for row in rows:
+                    writer.writerow({k: repr(v) if isinstance(v, float) else v
+                                     for k, v in row.items()})
+        return self.table
+
+    @contextmanager
+    def locked(self):
+        with open(self.folder / LOCK, "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+@contextmanager
+def atomic_file(path: Path):
+    """A text file written beside `path` and renamed over it once complete."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(handle, "w", newline="") as stream:
+            yield stream
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def write_atomically(path: Path, text: str) -> None:
+    with atomic_file(path) as stream:
+        stream.write(text)
