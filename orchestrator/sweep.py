@@ -38,7 +38,7 @@ from . import plugins
 from .progress import PointsProgress
 from .units import display, suffixed
 from .scenario import ScenarioError, load_scenario
-from .yaml_input import cut, shorten
+from .yaml_input import cut
 from .sweep_file import Sweep, load_sweep
 from .sweep_store import PointStore, folder_problem
 
@@ -71,11 +71,20 @@ def point_hash(sweep: Sweep, point: dict) -> str:
 
 
 def scenario_hash(scenario) -> str:
-    """A point's identity: the sha256 of its resolved scenario but for where it logs."""
+    """A point's identity: the sha256 of its resolved scenario but for where it logs, its
+    numbers as floats (1 and 1.0 are the same run)."""
     resolved = dict(scenario.resolved)
     resolved.pop("logging", None)
-    text = json.dumps(resolved, sort_keys=True, default=str)
+    text = json.dumps(as_floats(resolved), sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def as_floats(data):
+    if isinstance(data, dict):
+        return {key: as_floats(value) for key, value in data.items()}
+    if isinstance(data, list):
+        return [as_floats(value) for value in data]
+    return float(data) if isinstance(data, int) and not isinstance(data, bool) else data
 
 
 def plan(sweep: Sweep) -> list[str]:
@@ -114,11 +123,11 @@ def check_metrics(sweep: Sweep, scenario) -> None:
             instance, variable = spec[field].split(".", 1)
             if instance not in logged:
                 raise sweep.located.error(["metrics", index, field], f"no instance "
-                                          f"{shorten(instance)} in {sweep.base.name} "
+                                          f"{cut(instance)} in {sweep.base.name} "
                                           f"(instances: {', '.join(logged)})")
             outputs = logged[instance]["outputs"]
             if variable not in outputs:
-                raise sweep.located.error(["metrics", index, field], f"{shorten(variable)} "
+                raise sweep.located.error(["metrics", index, field], f"{cut(variable)} "
                                           f"is not a logged output of {instance} (its logged "
                                           f"outputs: {cut(', '.join(outputs), 200)})")
 
@@ -236,11 +245,12 @@ def executor_for(scheduler=None, dask_workers=None, workers=None):
             lambda: list(getattr(pool, "_processes", None) or {}))
 
 
-def run_sweep(path, scheduler=None, dask_workers=None, stream=sys.stderr,
+def run_sweep(path, scheduler=None, dask_workers=None, stream=None,
               workers=None) -> SweepOutcome:
     """Run the points that have no file yet, keeping each as it ends; SweepInterrupted
-    after SIGINT or SIGTERM, what finished kept."""
+    after SIGINT or SIGTERM, what finished kept. Progress to `stream` (stderr)."""
     from .build import build_all
+    stream = stream or sys.stderr
     sweep = load_sweep(path)
     problem = folder_problem(sweep.output)
     if problem:

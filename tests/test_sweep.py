@@ -19,15 +19,16 @@ def fmus(tmp_path_factory):
     return build_test_fmus(tmp_path_factory.mktemp("sweep_fmus"))
 
 
-def sweep_file(folder, fmus, output, stop=0.2, masses="[1.0, 2.0]", step=0.001):
+def sweep_file(folder, fmus, output, stop=0.2, masses="[1.0, 2.0]", step=0.001,
+               dampings="[0.1, 0.2, 0.3, 0.4]", name="test"):
     two_mass_scenario(folder, fmus, f"step: {step}", name="base", stop=stop)
-    path = folder / "sweep.yaml"
+    path = folder / f"{name}.yaml"
     path.write_text(f"""
-name: test
+name: {name}
 base: base.yaml
 axes:
   - {{parameter: m2.mass, values: {masses}}}
-  - {{parameter: m2.damping, values: [0.1, 0.2, 0.3, 0.4]}}
+  - {{parameter: m2.damping, values: {dampings}}}
 metrics:
   - {{channel: m1.position, stat: max}}
   - {{channel: m1.position, stat: final}}
