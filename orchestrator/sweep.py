@@ -259,9 +259,9 @@ def run_sweep(path, scheduler=None, dask_workers=None, stream=None,
     build_all()                                       # once, before any worker starts
     try:
         store = PointStore(sweep.output)
-    except OSError as error:
-        raise sweep.located.error(["output"], f"cannot create {sweep.output} "
-                                  f"({error.strerror})") from None
+    except (OSError, ValueError) as error:
+        raise sweep.located.error(["output"], f"cannot create {cut(str(sweep.output))} "
+                                  f"({getattr(error, 'strerror', None) or error})") from None
     done = store.done()
     tasks = [(index, (sweep, point, digest)) for index, (point, digest)
              in enumerate(zip(sweep.points, digests)) if digest not in done]

@@ -20,6 +20,8 @@ from .scenario import _Located, number_problem, schema_message
 
 MAX_POINTS = 10_000            # points of one sweep (a grid's product, samples, a range's num)
 NUMBER = {"type": "number"}
+PATH = {"type": "string", "minLength": 1, "maxLength": 4096, "pattern": "^[^\x00-\x1f\x7f]+$",
+        "description": "PATH (no control characters)"}
 METRIC = {
     "type": "object", "required": ["channel"], "additionalProperties": False,
     "properties": {
@@ -57,8 +59,7 @@ SWEEP_SCHEMA = {
     "properties": {
         "name": {"type": "string", "pattern": r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$",
                  "description": "letters, digits, _ . - (at most 64)"},
-        "base": {"type": "string", "minLength": 1, "description": "the scenario, relative "
-                 "to this file's folder"},
+        "base": PATH,                   # the scenario, relative to this file's folder
         "axes": {"type": "array", "minItems": 1, "maxItems": 32, "items": AXIS},
         "sampling": {"type": "object", "additionalProperties": False, "properties": {
             "kind": {"enum": ["grid", "random", "latin-hypercube"]},
@@ -67,7 +68,7 @@ SWEEP_SCHEMA = {
         "overrides": {"type": "array", "maxItems": 1000, "items": {"type": "string"}},
         "metrics": {"type": "array", "maxItems": 1000},
         "keep_logs": {"type": "boolean"},
-        "output": {"type": "string", "minLength": 1, "description": "the results' folder"},
+        "output": PATH,                 # the results' folder
     },
 }
 

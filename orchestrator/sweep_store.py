@@ -19,11 +19,21 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
+from .yaml_input import cut
+
 TABLE, POINTS, LOCK = "results.csv", "points", ".lock"
 
 
 def folder_problem(folder: Path) -> str | None:
     """Why the sweep cannot keep its points in `folder`, or None."""
+    try:
+        return kind_problem(folder)
+    except (OSError, ValueError) as error:           # a name too long, a NUL byte, ...
+        reason = getattr(error, "strerror", None) or error
+        return f"{cut(str(folder))}: not a usable folder ({reason})"
+
+
+def kind_problem(folder: Path) -> str | None:
     table, points = folder / TABLE, folder / POINTS
     if folder.exists() and not folder.is_dir():
         return f"{folder} exists and is not a folder"

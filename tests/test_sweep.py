@@ -58,29 +58,31 @@ def test_local_pool_dask_and_single_runs_give_the_same_table(tmp_path, fmus):
 
 
 def test_a_killed_sweep_reruns_only_the_missing_points(tmp_path, fmus):
-    path = sweep_file(tmp_path, fmus, tmp_path / "resumed", stop=4.0, step=0.0002)
-    results = tmp_path / "resumed" / "results.csv"
+    """SIGKILL to the sweep and its workers: every point with its file is kept (written
+    before the table is joined from them), the rerun computes exactly the others."""
+    path = sweep_file(tmp_path, fmus, tmp_path / "resumed", stop=1.5)
+    points = tmp_path / "resumed" / "points"
     # killed processes cannot remove their FMU extraction folders: they go to tmp_path
     process = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                start_new_session=True,
                                env={**os.environ, "TMPDIR": str(tmp_path)})
     deadline = time.time() + 120
-    while time.time() < deadline and (not results.exists() or len(table(results)) < 2):
-        time.sleep(0.2)
+    while time.time() < deadline and len(list(points.glob("*.json"))) < 2:
+        time.sleep(0.1)
     os.killpg(process.pid, signal.SIGKILL)        # the sweep and its worker processes
     process.wait()
-    first = table(results)
+    first = {p.stem: json.loads(p.read_text())["row"] for p in points.glob("*.json")}
     assert 2 <= len(first) < 8
     completed = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(path)],
                                capture_output=True, text=True)
     assert completed.returncode == 0
     assert f"{len(first)} already done, {8 - len(first)} to run" in completed.stderr
     assert "test: 8/8 points" in completed.stderr          # progress counts the resumed
-    final = table(results)
+    final = table(tmp_path / "resumed" / "results.csv")
     assert len(final) == 8 and len({r["hash"] for r in final}) == 8
-    kept = {r["hash"]: r for r in first}
-    assert all(kept[r["hash"]] == r for r in final if r["hash"] in kept)
+    assert all(r["wall_time"] == repr(first[r["hash"]]["wall_time"]) for r in
+               csv.DictReader(open(tmp_path / "resumed" / "results.csv")) if r["hash"] in first)
 
 
 def test_a_failing_point_is_a_row_with_its_error(tmp_path, fmus):

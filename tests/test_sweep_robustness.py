@@ -87,6 +87,8 @@ def one_line(error) -> str:
     ("axes: [{parameter: m2.mass, values: [1]}]\nname: ../up", "name", "letters, digits"),
     ("axes: [{parameter: m2.mass, values: [1]}]\nkeep_log: true", "keep_log",
      "unknown field"),
+    ('axes: [{parameter: m2.mass, values: [1]}]\noutput: "out\\0"', "output",
+     "no control characters"),
 ])
 def test_a_sweep_files_mistake_is_one_line_naming_file_and_field(base, text, field,
                                                                   fragment):
