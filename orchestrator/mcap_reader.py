@@ -391,7 +391,7 @@ class McapScan:
             if offset not in self.attachments_read and not self.noted(offset):
                 self.note(offset, "attachment", "not found where the summary's attachment "
                           "index says")
-        if crc and not self.damage and zlib.crc32(self.data[:position]) != crc:
+        if crc and not self.damage and zlib.crc32(memoryview(self.data)[:position]) != crc:
             self.note(position, "data section", "its CRC does not match: damage outside the "
                       "chunks and attachments (the header, a metadata record or a message "
                       "index)", 0, self.last_end_ns)
@@ -421,7 +421,7 @@ class McapScan:
             crc = cursor.number(U32)
             if index is None:
                 span = [start, finish]
-                if self.known_offsets:
+                if self.chunk_indexes:
                     raise Malformed("not in the summary's chunk index")
             elif (start, finish, cursor.end - position) != (index.start_ns, index.end_ns,
                                                              index.length):
@@ -520,7 +520,7 @@ class McapScan:
             if self.strict and cursor.left():
                 raise Malformed(f"{cursor.left()} bytes after its CRC")
             length = self.attachment_indexes.get(position)
-            if self.known_offsets and length != cursor.end - position:
+            if self.attachment_indexes and length != cursor.end - position:
                 raise Malformed("its place or length disagree with the summary's attachment "
                                 "index")
             computed = zlib.crc32(self.data[position + OPENING.size:covered])
