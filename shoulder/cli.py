@@ -91,9 +91,16 @@ def command_compare_muscles(args) -> int:
     from .figures import plot_hht_compared, plot_moment_arms_compared
     for path in (args.default_log, args.seth_log):
         require_file(path, "log")
+    from orchestrator.mcap_log import LogError
     folder = Path(args.output)
     folder.mkdir(parents=True, exist_ok=True)
-    print(f"wrote {plot_hht_compared([('EPFL VHP set', args.default_log), ('Seth 2019 set', args.seth_log)], folder / 'fig4_hht_muscle_sets.png')}")
+    try:
+        figure = plot_hht_compared([('EPFL VHP set', args.default_log),
+                                    ('Seth 2019 set', args.seth_log)],
+                                   folder / 'fig4_hht_muscle_sets.png')
+    except (ValueError, LogError) as error:      # not a log, a damaged one, no arm
+        raise UserError(str(error)) from None
+    print(f"wrote {figure}")
     print(f"wrote {plot_moment_arms_compared(folder / 'moment_arms_muscle_sets.png')}")
     return 0
 

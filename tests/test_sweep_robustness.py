@@ -50,6 +50,7 @@ def one_line(error) -> str:
     ("axes: {parameter: m2.mass}", "axes", "must be array"),
     ("axes: []", "axes", "at least 1"),
     ("axes: [{values: [1]}]", "axes[0].parameter", "is required"),
+    ("axes: [{parameter: m2.mass, values: []}]", "axes[0].values", "at least 1"),
     ("axes: [{parameter: 3, values: [1]}]", "axes[0].parameter", "must be string"),
     ("axes: [{parameter: mass, values: [1]}]", "axes[0].parameter", "INSTANCE.PARAMETER"),
     ("axes: [{parameter: m2.mass, bounds: [1]}]\nsampling: {kind: random}",
