@@ -27,7 +27,7 @@ metrics: [report]
 output: {Path(folder) / "out"}
 """)
         start = time.perf_counter()
-        table, _ = run_sweep(sweep, stream=io.StringIO(), workers=WORKERS)
+        table = run_sweep(sweep, stream=io.StringIO(), workers=WORKERS).table
         total = time.perf_counter() - start
         with open(table, newline="") as stream:
             rows = list(csv.DictReader(stream))
