@@ -28,7 +28,8 @@ import signal
 import sys
 import tempfile
 import time
-from concurrent.futures import CancelledError, ProcessPoolExecutor, as_completed
+from concurrent.futures import (FIRST_COMPLETED, CancelledError, ProcessPoolExecutor,
+                                wait)
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -293,17 +294,22 @@ def run_tasks(sweep, store, tasks, stream, executor) -> int:
                               stream)
     futures, received = {}, []
 
+    def forward(number):
+        """The signal to the workers (a SIGTERM sent to this process only; a point a
+        worker had already queued, started after the first one)."""
+        for worker in worker_ids():
+            try:
+                os.kill(worker, number)
+            except OSError:
+                pass
+
     def stop(number, frame):
         if received:
             return
         received.append(number)
         for future in futures:
             future.cancel()
-        for worker in worker_ids():              # a SIGTERM sent to this process only
-            try:
-                os.kill(worker, number)
-            except OSError:
-                pass
+        forward(number)
     handlers = {number: signal.signal(number, stop)
                 for number in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -311,26 +317,35 @@ def run_tasks(sweep, store, tasks, stream, executor) -> int:
             if received:
                 break
             futures[pool.submit(run_point, task)] = index
-        for future in as_completed(futures):
-            try:
-                row = future.result()
-            except CancelledError:
-                continue
-            except Exception as error:  # noqa: BLE001 - the worker died (BrokenProcessPool)
-                stream.write(f"{sweep.name}: point {futures[future]} lost "
-                             f"({type(error).__name__}: {cut(str(error), 160)}); a rerun "
-                             "computes it\n")
-                continue
-            if row["status"] == "interrupted":    # not done: a rerun computes it
-                continue
-            store.add(sweep.name, futures[future], row)
-            progress.point(row["status"])
+        pending = set(futures)
+        while pending:
+            ended, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            if received:
+                forward(received[0])
+            for future in ended:
+                keep(sweep, store, progress, future, futures[future], stream)
     finally:
         for number, handler in handlers.items():
             signal.signal(number, handler)
         progress.close()
         close()
     return received[0] if received else 0
+
+def keep(sweep, store, progress, future, index, stream) -> None:
+    """A point's row into its file if the point finished or failed (an interrupted,
+    cancelled or lost point is not done: a rerun computes it)."""
+    try:
+        row = future.result()
+    except CancelledError:
+        return
+    except Exception as error:  # noqa: BLE001 - the worker died (BrokenProcessPool)
+        stream.write(f"{sweep.name}: point {index} lost ({type(error).__name__}: "
+                     f"{cut(str(error), 160)}); a rerun computes it\n")
+        return
+    if row["status"] != "interrupted":
+        store.add(sweep.name, index, row)
+        progress.point(row["status"])
+
 
 def plot_axes(sweep: Sweep, rows: list):
     import matplotlib
