@@ -6,7 +6,7 @@ Channels
   uint8[] for Binary, fixed-size arrays; `cdr.py`), units
   in the schema's comments and, with the FMI types, in the channel metadata; CDR
   little-endian: ~1 us to encode an all-Real message with struct, readable by Foxglove and
-  by `read_log` below;
+  by `read_log` (log_reader.py);
 * /master/step, /master/rejected           h, error indicator, accepted, wall time;
 * /log (foxglove.Log: the run's start and end, every FMU message), and, when asked for,
   /scene (foxglove.SceneUpdate) and /tf (foxglove.FrameTransform) from `scene.py`: protobuf
@@ -21,7 +21,9 @@ The file is written by `mcap_writer.Writer` (the bytes mcap's Writer would write
 same calls; the `mcap` package reads). Chunks of 256 kB are handed to the OS as soon as
 they are complete: after a crash or a SIGKILL the file is readable up to the last
 complete chunk (`read_log` stops there); a write that fails (a full disk) fails the run,
-the file kept as the OS has it.
+the file kept as the OS has it. `read_log` (log_reader.py) checks every CRC (the
+chunks', the attachments', the summary's and the data section's, which the writer stores)
+and index on the way and refuses a damaged log (DamagedLog).
 """
 from __future__ import annotations
 
@@ -34,16 +36,15 @@ import time as clock
 import zipfile
 from pathlib import Path
 
-from mcap.stream_reader import StreamReader
-from mcap.records import Attachment, Channel, Footer, Header, Message, Metadata, Schema
-
 from foxglove import messages as fox
 
 from .cdr import HEADER, Layout, ros2_type
 from .fmi_types import log_type
-from .outputs import LIBRARY, MCAP_MAGIC
+from .outputs import LIBRARY
 from .master import NS, Observer
 from .mcap_writer import Writer
+# the reading side, where the log's readers have always imported it from
+from .log_reader import DamagedLog, LogContents, LogError, message_to_dict, read_log  # noqa: F401
 
 STEP_FIELDS = ("time", "step_size", "error_indicator", "accepted", "wall_time")
 STEP_UNITS = ("s", "s", "1", "1", "s")
@@ -162,7 +163,8 @@ class McapLogger(Observer):
         """The header, schemas, channels, attachments, metadata and the first messages."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.stream = FlushingFile(self.path)
-        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd")
+        self.writer = Writer(self.stream, chunk_size=256 * 1024, compression="zstd",
+                             data_crc=True)
         self.writer.start(profile=PROFILE, library=LIBRARY)
         self.channels, self.adders = {}, {}   # topic -> channel id, add(time_ns, values)
         self.value_adders = {}         # (instance, "inputs" or "outputs") -> its adder
@@ -363,166 +365,3 @@ class McapLogger(Observer):
         self.writer.finish()
         self.stream.close()
         self.writer = None
-
-
-class LogError(Exception):
-    """A file that is not an MCAP log at all (empty, random bytes, another format)."""
-
-
-class LogContents:
-    """What `read_log` found: channels, decoded messages, attachments, metadata."""
-
-    def __init__(self):
-        self.schemas, self.channels = {}, {}
-        self.messages = {}            # topic -> list of (log_time, payload)
-        self.attachments, self.metadata = {}, {}
-        self.library = ""             # the writer named in the MCAP header
-        self.truncated = False
-
-    def series(self, topic):
-        """(times [s], {variable: values}) of a typed FMI-variable channel."""
-        channel = next(c for c in self.channels.values() if c.topic == topic)
-        names = json.loads(channel.metadata["variables"])
-        rows = self.messages.get(topic, [])
-        times = [t / NS for t, _ in rows]
-        return times, {name: [row[k] for _, row in rows] for k, name in enumerate(names)}
-
-    def parameters(self, instance: str) -> dict:
-        """{name: value} of an instance's parameters in the run: the scenario's values over
-        the start values of its modelDescription (both attached to the log)."""
-        from xml.etree import ElementTree
-        values = {}
-        xml = self.attachments.get(f"{instance}/modelDescription.xml")
-        if xml:
-            for variable in ElementTree.fromstring(xml).iter("ScalarVariable"):
-                if variable.get("causality") != "parameter" or not len(variable):
-                    continue
-                typed, start = variable[0], variable[0].get("start")
-                if start is not None:
-                    values[variable.get("name")] = (
-                        start == "true" if typed.tag == "Boolean" else
-                        float(start) if typed.tag == "Real" else
-                        int(start) if typed.tag in ("Integer", "Enumeration") else start)
-        resolved = json.loads(self.attachments.get("scenario.resolved.json", b"{}") or b"{}")
-        for component in resolved.get("components", []):
-            if component.get("name") == instance:
-                values.update(component.get("parameters", {}))
-        return values
-
-    def roles(self) -> dict:
-        """{role: instance} of the run's instances that declared a role (scenario `role:`)."""
-        resolved = json.loads(self.attachments.get("scenario.resolved.json", b"{}") or b"{}")
-        return {c["role"]: c["name"] for c in resolved.get("components", []) if c.get("role")}
-
-    @property
-    def ours(self) -> bool:
-        """Was the log written by this project's logger (the MCAP header's library)?"""
-        return self.library == LIBRARY
-
-    def time_range(self):
-        """(first, last) log time [s] over every message, or None if there is none."""
-        times = [rows[k][0] for rows in self.messages.values() for k in (0, -1) if rows]
-        return (min(times) / NS, max(times) / NS) if times else None
-
-    @property
-    def status(self) -> str:
-        """The run's status from its summary; "running" if the log ends before it."""
-        return self.metadata.get("summary", {}).get("status", "running")
-
-    def state(self) -> str:
-        """One line on how complete the log is (every tool prints it)."""
-        span = self.time_range()
-        readable = f"{span[0]:.6g}-{span[1]:.6g} s" if span else "no messages"
-        if self.truncated:
-            return f"TRUNCATED: cut short, readable up to the last complete record ({readable})"
-        return f"complete, run {self.status} ({readable})"
-
-
-TIME_TYPES = ("google.protobuf.Timestamp", "google.protobuf.Duration")
-
-
-def message_to_dict(message) -> dict:
-    """A protobuf message as Foxglove shows it: every field under its .proto name, enums as
-    integers, google.protobuf.Timestamp and Duration as {sec, nsec}."""
-    if message.DESCRIPTOR.full_name in TIME_TYPES:
-        return {"sec": message.seconds, "nsec": message.nanos}
-    result = {}
-    for field in message.DESCRIPTOR.fields:
-        value = getattr(message, field.name)
-        if field.message_type is None:
-            result[field.name] = list(value) if field.is_repeated else value
-        elif field.is_repeated:
-            result[field.name] = [message_to_dict(item) for item in value]
-        else:
-            result[field.name] = message_to_dict(value)
-    return result
-
-
-class ProtobufDecoder:
-    """Decodes a protobuf channel's messages into dicts (`message_to_dict`) from the
-    FileDescriptorSet in its Schema record."""
-
-    def __init__(self, schema):
-        from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
-        files = list(descriptor_pb2.FileDescriptorSet.FromString(schema.data).file)
-        pool, added = descriptor_pool.DescriptorPool(), set()
-        while files:                                  # dependencies before dependants
-            ready = [f for f in files if set(f.dependency) <= added]
-            if not ready:
-                raise LogError(f"schema {schema.name}: unresolved protobuf imports")
-            for item in ready:
-                pool.Add(item)
-                added.add(item.name)
-                files.remove(item)
-        self.message = message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
-
-    def decode(self, data) -> dict:
-        return message_to_dict(self.message.FromString(data))
-
-
-def read_log(path) -> LogContents:
-    """Read an MCAP log record by record, decoding our channels; a file cut short (crash,
-    SIGKILL) is read up to its last complete record and marked `truncated`; LogError if
-    it is not an MCAP file."""
-    contents = LogContents()
-    layouts = {}
-    with open(path, "rb") as stream:
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise LogError(f"{path}: not an MCAP file (no MCAP magic at its start)")
-        stream.seek(0)
-        reader = StreamReader(stream, skip_magic=False)
-        try:
-            for record in reader.records:
-                if isinstance(record, Header):
-                    contents.library = record.library
-                elif isinstance(record, Schema):
-                    contents.schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    contents.channels[record.id] = record
-                    if record.message_encoding == "protobuf":
-                        layouts[record.id] = ProtobufDecoder(contents.schemas[record.schema_id])
-                    if record.message_encoding == "cdr" and "variables" in record.metadata:
-                        names = json.loads(record.metadata["variables"])
-                        types = json.loads(record.metadata.get("types", "null")) \
-                            or ["Real"] * len(names)
-                        layouts[record.id] = Layout(types)
-                elif isinstance(record, Message):
-                    channel = contents.channels[record.channel_id]
-                    if record.channel_id in layouts:
-                        payload = layouts[record.channel_id].decode(record.data)
-                    elif channel.message_encoding == "json":
-                        payload = json.loads(record.data)
-                    else:
-                        payload = record.data
-                    contents.messages.setdefault(channel.topic, []).append(
-                        (record.log_time, payload))
-                elif isinstance(record, Attachment):
-                    contents.attachments[record.name] = record.data
-                elif isinstance(record, Metadata):
-                    contents.metadata[record.name] = dict(record.metadata)
-                elif isinstance(record, Footer):
-                    return contents
-        except Exception:  # noqa: BLE001 - a truncated file ends in a partial record
-            pass
-    contents.truncated = True
-    return contents
