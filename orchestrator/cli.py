@@ -217,7 +217,8 @@ def command_replay(args) -> int:
     require_file(args.log, "log")
     if not args.tolerance >= 0.0:
         raise UserError(f"--tolerance: a relative difference >= 0, got {args.tolerance}")
-    differences, times, pairs, state = replay(args.log, args.component, args.fmu, args.set or ())
+    differences, times, pairs, state, inexact = replay(args.log, args.component, args.fmu,
+                                                        args.set or ())
     print(f"{args.log}: {state}")
     print(f"{'output':34s} {'unit':7s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
@@ -226,7 +227,7 @@ def command_replay(args) -> int:
     plot(times, pairs, differences, figure)
     identical = sum(1 for d in differences if d.max_abs == 0.0)
     print(f"{identical} of {len(differences)} outputs bit-identical; plot: {figure}")
-    passed, line = verdict(differences, args.tolerance, args.ignore or ())
+    passed, line = verdict(differences, args.tolerance, args.ignore or (), inexact)
     print(line)
     return 0 if passed else 1
 

@@ -18,7 +18,10 @@ Time is integer nanoseconds and the stop time is hit exactly. Algorithms (scenar
 Coupling: Gauss-Seidel (each instance steps with the newest outputs of those before it in
 `graph.stepping_order`) or Jacobi (every instance steps with the values of time t).
 Observers hear of accepted steps, rejected attempts and rollbacks; rejected attempts never
-enter the main series.
+enter the main series. Each accepted step carries its instances' fmi2DoStep calls
+(`InstanceStep`: the communication point and step size passed, and the inputs set inside
+the step, those fed by instances that stepped before in Gauss-Seidel order), so that a
+replay (replay.py) drives one instance as the master did.
 
 How a run ends (`RunSummary.status`): "finished" at stop_time; "terminated" when an FMU
 ends the simulation early (fmi2Discard with fmi2Terminated, FMI 2.0 §4.2.3: the run stops
@@ -105,6 +108,17 @@ def group(connections, key) -> dict:
 
 
 @dataclass
+class InstanceStep:
+    """One fmi2DoStep of an instance inside an accepted step: its own communication point
+    and step (a sampled instance's step may span several of the master's), and the values
+    of `Master.inputs_set_in_step[instance]` as they were set for it."""
+    instance: str
+    time_ns: int
+    step_ns: int
+    inputs: list
+
+
+@dataclass
 class StepRecord:
     time_ns: int          # start of the step
     step_ns: int
@@ -112,6 +126,7 @@ class StepRecord:
     accepted: bool
     wall_time: float      # seconds spent on the attempt
     kind: str = "step"    # "step", "rejected", "discarded", "richardson-probe"
+    instance_steps: list = field(default_factory=list)   # [InstanceStep] of an accepted one
 
 
 @dataclass
@@ -158,20 +173,23 @@ class Transfer:
     inputs with it)."""
 
     __slots__ = ("source", "target", "read", "write", "versions", "seen", "invalidates",
-                 "outputs", "inputs")
+                 "outputs", "inputs", "input_names", "values")
 
     def __init__(self, source, target, read, write, versions, outputs, inputs):
         self.source, self.target, self.read, self.write = source, target, read, write
         self.versions, self.seen = versions, None
         self.outputs, self.inputs = list(outputs), set(inputs)     # the variables it moves
+        self.input_names = list(inputs)                            # ... in order
         self.invalidates = ()
+        self.values = None             # what it set last, in the order of `outputs`
 
     def __call__(self):
         versions = self.versions
         if versions[self.source] == self.seen:
             return
         self.seen = versions[self.source]
-        self.write(self.read())
+        self.values = self.read()
+        self.write(self.values)
         for reader in self.invalidates:
             reader.seen = None
 
@@ -209,6 +227,15 @@ class Master:
         # are sampled at that period while the others step variably in between (variable)
         self.periods = {c.name: c.step_multiple * base_ns for c in scenario.components
                         if c.step_multiple > 1}
+        # Gauss-Seidel: the inputs an instance is given inside a step, from the instances
+        # stepped before it (the others keep their values of the step's start)
+        earlier = {name: set(self.order[:k]) for k, name in enumerate(self.order)}
+        jacobi = self.experiment["coupling"] == "jacobi"
+        self.inputs_set_in_step = {
+            c.name: [] if jacobi else [k.input for k in scenario.connections
+                                       if k.target == c.name and k.source in earlier[c.name]]
+            for c in scenario.components}
+        self.pending_steps: list[InstanceStep] = []    # the fmi2DoStep calls of this step
         levels = sorted(set(self.exchange_levels.values()))
         self.exchange_plan = [[c for c in scenario.connections if self.exchange_levels[c] == lv]
                               for lv in levels]
@@ -288,6 +315,12 @@ class Master:
                                          for transfer in level if transfer.target == name]
                                   for name in self.order}
         self.link_transfers()
+        # where each of `inputs_set_in_step` is found: (transfer, position in its values)
+        where = {(transfer.target, name): (transfer, k) for transfer in self.transfers
+                 for k, name in enumerate(transfer.input_names)}
+        self.set_in_step = {name: [where[name, input_name]
+                                   for input_name in self.inputs_set_in_step[name]]
+                            for name in self.order}
         # what the error indicator watches: the connections `experiment.watch` names, but
         # not those of sampled instances (piecewise constant by design, their jumps are
         # not coupling errors)
@@ -371,6 +404,8 @@ class Master:
                 continue
             if not jacobi:
                 self.exchange(self.inbound_transfers[name])
+            self.pending_steps.append(InstanceStep(name, time_ns, own, [
+                transfer.values[k] for transfer, k in self.set_in_step[name]]))
             if not self.step_instance(name, time_ns, own):
                 return False
         self.exchange()
@@ -397,6 +432,7 @@ class Master:
             self.instances[name].fmu.setFMUstate(state)
         for transfer in self.transfers:
             transfer.forget()
+        self.pending_steps.clear()             # the attempt is undone
 
     def free_states(self, states):
         for name, state in states.items():
@@ -486,6 +522,7 @@ class Master:
         """Redo the step that an FMU ended part-way, with every instance, up to the time
         it ended at (the instances stepped before it in this step went further)."""
         self.restore_states(states)
+        self.notify("rollback", self.time_ns, ending.time_ns - self.time_ns)
         try:
             self.step_all(self.time_ns, ending.time_ns - self.time_ns)
         except SimulationTerminated:
@@ -510,6 +547,10 @@ class Master:
     def accept(self, record, values=None):
         self.summary.accepted_steps += 1
         self.time_ns = record.time_ns + record.step_ns
+        # the fmi2DoStep calls that started in it (Richardson accepts two halves at once)
+        ended = sum(1 for call in self.pending_steps if call.time_ns < self.time_ns)
+        record.instance_steps = self.pending_steps[:ended]
+        del self.pending_steps[:ended]
         self.notify("step", record, values if values is not None else self.snapshot())
         self.check_interrupt()
 

@@ -7,6 +7,7 @@ Channels
   little-endian: ~1 us to encode an all-Real message with struct, readable by Foxglove and
   by `read_log` (log_reader.py);
 * /master/step, /master/rejected           h, error indicator, accepted, wall time;
+* /<instance>/step                         its fmi2DoStep calls (`step_calls.py`);
 * /log (foxglove.Log: the run's start and end, every FMU message), and, when asked for,
   /scene (foxglove.SceneUpdate) and /tf (foxglove.FrameTransform) from `scene.py`: protobuf
   with the foxglove-sdk's schemas (FileDescriptorSets), /log encoded by the SDK's message
@@ -41,6 +42,7 @@ from .cdr import HEADER, ROS2_TYPES, Layout
 from .outputs import LIBRARY
 from .master import NS, Observer
 from .mcap_writer import Writer
+from . import step_calls
 # the reading side, where the log's readers have always imported it from
 from .log_reader import DamagedLog, LogContents, LogError, message_to_dict, read_log  # noqa: F401
 
@@ -185,6 +187,7 @@ class McapLogger(Observer):
                                                     "types": json.dumps(types)})
                 self.add_layout(topic, Layout(types))
                 self.value_adders[spec.name, kind] = self.adders[topic]
+        step_calls.register(self, master)
         step_schema = self.writer.register_schema(
             "hht_cosim/msg/MasterStep", "ros2msg",
             ros2_schema("master step", STEP_FIELDS, STEP_UNITS, STEP_FIELDS))
@@ -302,6 +305,7 @@ class McapLogger(Observer):
         end = record.time_ns + record.step_ns
         self.last_ns = end
         self.steps_seen += 1
+        step_calls.write(self, record)
         if record.kind != "initial" and (self.steps_seen - 1) % self.decimation:
             self.skipped = (end, record, values)      # written at finish if it is the last
             return
