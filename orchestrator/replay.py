@@ -15,8 +15,8 @@ logged at the step's start. So the replay, for each logged sample t_k-1 -> t_k:
   its sample instants, over its own period (the controller's step_multiple).
 The verdict: every output's max |replayed - recorded| / max |recorded| within the stated
 tolerance (default 0: bit-identical), outputs matching --ignore left out, and so are the
-outputs that measure wall time (WALL_CLOCK_OUTPUTS, by FMU model: the controller's
-qp_solve_time), their largest difference stated. A log that cannot drive the instance
+outputs that measure wall time (declared by a description that begins "Wall time", as the
+controller's qp_solve_time's does), their largest difference stated. A log that cannot drive the instance
 exactly (decimated, or without the step channel) is replayed sample to sample and the
 verdict says why it is not exact.
 """
@@ -40,9 +40,14 @@ from .units import display
 from .scenario import number_problem, parameter_value_problem, parse_override
 from .yaml_input import cut, shorten
 
-# Outputs that measure the host's wall time, by modelName: never equal run to run, so
-# never judged (their difference is printed)
-WALL_CLOCK_OUTPUTS = {"MuscleController": ("qp_solve_time",)}
+# An output measures the host's wall time when its modelDescription description begins so
+# (FMI 2.0 has no attribute for it; docs/architecture.md §3): never equal run to run, never
+# judged (its difference is printed)
+WALL_TIME_DESCRIPTION = "wall time"
+
+
+def measures_wall_time(variable) -> bool:
+    return (variable.description or "").lower().startswith(WALL_TIME_DESCRIPTION)
 
 
 class ReplayError(UserError):
@@ -55,7 +60,7 @@ class ChannelDifference:
     max_abs: float        # in the output's SI unit
     max_rel: float        # max |difference| / max |recorded| over the channel
     unit: str = "1"
-    wall_clock: bool = False     # a wall time (WALL_CLOCK_OUTPUTS): not judged
+    wall_clock: bool = False     # a wall time (`measures_wall_time`): not judged
 
 
 class Replay(NamedTuple):
@@ -182,7 +187,6 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> Replay:
                           + ("; ".join(instance.errors()) or str(error))) from None
     finally:
         instance.close()
-    wall_clock = WALL_CLOCK_OUTPUTS.get(instance.description.modelName, ())
     differences, pairs = [], {}
     for j, name in enumerate(outputs):
         if variables[name].type == "String":       # a mismatch counts 1
@@ -197,7 +201,7 @@ def replay(log_path, instance_name, fmu=None, overrides=()) -> Replay:
                                              float(difference.max()) / scale if scale else
                                              float(difference.max()),
                                              getattr(variables[name], "unit", None) or "1",
-                                             name in wall_clock))
+                                             measures_wall_time(variables[name])))
         pairs[name] = (recorded, replayed[:, j])
     return Replay(differences, np.array(sample_ns) / NS, pairs, contents.state(), inexact)
 

@@ -114,7 +114,9 @@ def test_rollback_leaves_states_and_log_as_if_the_attempt_never_happened(tmp_pat
     logger = McapLogger(direct.logging["output"], direct)
     Master(direct, [logger], algorithm=lambda master: Scheduled(master, steps)).run()
     again = read_log(direct.logging["output"])
-    for topic in ("/m1/outputs", "/m2/outputs", "/m1/inputs", "/m2/inputs"):
+    # the recorded fmi2DoStep calls (hht replay's) are those of the accepted steps only
+    for topic in ("/m1/outputs", "/m2/outputs", "/m1/inputs", "/m2/inputs", "/m1/step",
+                  "/m2/step"):
         assert again.messages[topic] == log.messages[topic]
     assert len(log.messages["/master/rejected"]) == varied.summary.rejected_steps
 
