@@ -8,10 +8,11 @@ differs from the one recorded inside the existing FMU. The Python files are ship
 their bytecode (`add_bytecode`). The result is checked with fmpy's validation; a failure
 names the component and the cause.
 
-What an FMU needs at run time is what its slave class declares (`REQUIREMENTS`, written into
-the modelDescription's VendorAnnotations): `resources/requirements.txt` lists it, the file
-`pythonfmu deploy` installs. YAML data files travel as exact JSON copies (no YAML parser in
-the host), and an ImportError in the host names the missing module and the pip line.
+What an FMU needs at run time is derived from the modules packed into it (fmu_requirements)
+and written into its entry class (`REQUIREMENTS`, checked at fmi2Instantiate), the
+modelDescription's description and VendorAnnotations, and `resources/requirements.txt`,
+the file `pythonfmu deploy` installs. YAML data files travel as exact JSON copies (no YAML
+parser in the host).
 """
 from __future__ import annotations
 
@@ -35,6 +36,8 @@ import yaml
 from fmpy.validation import validate_fmu
 from pythonfmu import FmuBuilder
 
+from . import fmu_requirements
+from .fmu_requirements import fmu_needs, project_bounds, python_requirement
 from .outputs import LIBRARY as VENDOR_TOOL
 
 REPOSITORY = Path(__file__).resolve().parent.parent
@@ -53,45 +56,39 @@ FMU_OPTIONS = dict(canGetAndSetFMUstate=True, canSerializeFMUstate=True,
 # reads freed memory ("module 'numpy.polynomial' has no attribute ..."). Each instance of
 # the entry class puts the reference back.
 #
-# A module the host's Python lacks makes pythonfmu's fmi2Instantiate fail, and pythonfmu passes
-# the exception to the FMI logger only when debug logging is on (fmpy then says "Failed to
-# instantiate model" and nothing else). The entry script writes the module's name and the
-# pip line to stderr, and raises them as the ImportError pythonfmu logs.
+# What the FMU needs (REQUIREMENTS: (module, pip line) pairs derived from the packed modules,
+# orchestrator/fmu_requirements.py) is checked at fmi2Instantiate, before any of it is imported:
+# unmet, the instantiation fails (NULL) with the module and the pip line sent to the host's
+# logger at its default level (common/host_log.py) or, where that cannot be reached, stderr.
+# The same happens when the component itself cannot be imported.
 ENTRY_SCRIPT = '''"""Entry point of the {identifier} FMU (written by hht build)."""
+from {package}.common.host_requirements import refuse_unless_met
 
-
-def _missing_module(error):
-    """The message naming the module the host lacks and what to install."""
-    import re
-    import sys
-    from pathlib import Path
-    requirements = Path(__file__).with_name("requirements.txt")
-    lines = requirements.read_text().split() if requirements.exists() else []
-    module = (error.name or "").split(".")[0]
-    wanted = [line for line in lines if re.match("[A-Za-z0-9_.-]*", line).group() == module
-              ] or lines
-    # no single quotes: pythonfmu logs the repr of the ImportError
-    return (f"{identifier} FMU: the host Python ({{sys.prefix}}) lacks the module "
-            f"{{module or error}}; install what the FMU needs: pip install "
-            + " ".join(f'"{{line}}"' for line in wanted)
-            + " (all of them: resources/requirements.txt in the FMU, or pythonfmu deploy -f "
-            "{identifier}.fmu)")
-
+REQUIREMENTS = {requirements!r}
+PYTHON = {python!r}
 
 try:
     from {package}.{folder}.fmu import {identifier} as _Slave
-except ImportError as _error:
-    import sys as _sys
-    _message = _missing_module(_error)
-    print(_message, file=_sys.stderr, flush=True)
-    raise ImportError(_message, name=_error.name) from _error
+    _import_error = None
+except ImportError as _error:            # refuse_unless_met names what is missing
+    from pythonfmu import Fmi2Slave
+
+    class _Slave(Fmi2Slave):             # not abstract: its __init__ refuses to instantiate
+        def do_step(self, current_time, step_size):
+            return False
+
+    _import_error = _error
 
 _namespace_references = []
 
 
 class {identifier}(_Slave):
+    REQUIREMENTS = REQUIREMENTS
+    PYTHON = PYTHON
+
     def __init__(self, **kwargs):
         _namespace_references.append(globals())  # balances pythonfmu's findClass
+        refuse_unless_met("{identifier}", REQUIREMENTS, kwargs, _import_error)
         super().__init__(**kwargs)
 '''
 
@@ -148,7 +145,8 @@ def source_folders(component: Component) -> list[Path]:
 
 
 def source_hash(component: Component) -> str:
-    """SHA-256 over pythonfmu's version, this file and the component's source folders
+    """SHA-256 over pythonfmu's version, this file, fmu_requirements and the project's
+    version bounds (what the requirements are made of) and the component's source folders
     (the shared package first, hashed once per process: every FMU starts with it)."""
     shared, own = source_folders(component)
     digest = shared_prefix_digest(shared).copy()
@@ -160,6 +158,8 @@ def source_hash(component: Component) -> str:
 def shared_prefix_digest(shared: Path):
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
     digest.update(Path(__file__).read_bytes())
+    digest.update(Path(fmu_requirements.__file__).read_bytes())
+    digest.update(json.dumps([project_bounds(), python_requirement()]).encode())
     hash_folder(digest, shared)
     return digest
 
@@ -180,7 +180,8 @@ def recorded_hash(fmu: Path) -> str | None:
 
 
 def stage(component: Component, staging: Path) -> Path:
-    """Lay out the FMU's Python sources under hht_<id>/ plus a one-line entry script."""
+    """Lay out the FMU's Python sources under hht_<id>/ plus the entry script, which carries
+    what they need (fmu_needs)."""
     package = staging / f"hht_{component.model_identifier}"
     package.mkdir()
     (package / "__init__.py").write_text(f'"""{component.model_identifier} FMU sources."""\n')
@@ -190,9 +191,12 @@ def stage(component: Component, staging: Path) -> Path:
     for data in package.glob("*/data/*.yaml"):     # exact JSON copies (common.shoulder)
         data.with_suffix(".json").write_text(json.dumps(yaml.safe_load(data.read_text(
             encoding="utf-8"))), encoding="utf-8")
+    needs = fmu_needs(package, f"{component.folder}.fmu")
     script = staging / f"{component.model_identifier}.py"
-    script.write_text(ENTRY_SCRIPT.format(identifier=component.model_identifier,
-                                          package=package.name, folder=component.folder))
+    script.write_text(ENTRY_SCRIPT.format(
+        identifier=component.model_identifier, package=package.name, folder=component.folder,
+        requirements=tuple((need.module, need.requirement) for need in needs),
+        python=python_requirement()))
     return script
 
 

@@ -8,10 +8,13 @@ from fmpy.validation import validate_fmu
 
 from components.common.fmi_adapter import Variable
 
-FMUS = ("ArmDynamics", "CartilageContact", "MuscleController", "MotionProfile")
-NEEDS = {"ArmDynamics": ["numpy>=1.26"], "CartilageContact": ["numpy>=1.26"],
-         "MuscleController": ["numpy>=1.26", "daqp>=0.5"],
-         "MotionProfile": ["numpy>=1.26", "scipy>=1.11"]}
+FMUS = ("ArmDynamics", "CartilageContact", "MuscleController", "MotionProfile", "HandLoad")
+# what each FMU's packed modules import (the compiled kernels: numba, through llvmlite, with
+# scipy's BLAS and LAPACK; the static optimisation: daqp), as pip lines with the project's
+# bounds (llvmlite's: numba's own)
+COMPILED = ("llvmlite", "numba", "numpy", "scipy")
+MODULES = {"ArmDynamics": COMPILED, "CartilageContact": COMPILED, "MotionProfile": COMPILED,
+           "MuscleController": ("daqp",) + COMPILED, "HandLoad": ("numpy",)}
 
 
 def read(fmu, name):
@@ -70,12 +73,25 @@ def test_default_experiment_is_the_paper_run(described):
                                                  else 0.0025)
 
 
+def expected_lines(name):
+    import importlib.metadata
+
+    from orchestrator.fmu_requirements import project_bounds
+    bounds = project_bounds()
+    llvmlite = next(line for line in importlib.metadata.requires("numba")
+                    if line.startswith("llvmlite"))
+    return [bounds.get(module, llvmlite) for module in MODULES[name]]
+
+
 def test_requirements_are_stated_in_the_description_and_the_resources(described):
     name, fmu, root = described
+    needs = expected_lines(name)
     annotated = root.find("VendorAnnotations/Tool[@name='hht-cosim']/Requirements")
-    assert annotated.text.split() == NEEDS[name]
-    assert read(fmu, "resources/requirements.txt").decode().split() == NEEDS[name]
-    assert all(line in root.get("description") for line in NEEDS[name])
+    assert annotated.text.split() == needs
+    assert annotated.get("modules").split() == list(MODULES[name])
+    assert annotated.get("python") == ">=3.10"
+    assert read(fmu, "resources/requirements.txt").decode().split() == needs
+    assert all(line in root.get("description") for line in needs)
     names = set(zipfile.ZipFile(fmu).namelist())
     if name != "CartilageContact":       # the shoulder data, as JSON next to its YAML source
         assert f"resources/hht_{name}/common/data/shoulder_model.json" in names

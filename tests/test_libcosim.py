@@ -195,3 +195,34 @@ def test_the_coupled_trio_in_libcosim_agrees_over_the_motion(tmp_path, built_fmu
     ours = np.column_stack([series[n] for n in outputs])[1:]
     assert np.abs(theirs - ours)[:, :3].max() < 0.02e-3 * 0.05   # 1 um
     assert np.abs(theirs - ours)[:, 3].max() < 1e-5              # rad
+
+
+def test_libcosim_shows_a_missing_module_at_its_default_log_level(built_fmus, tmp_path):
+    """A host Python without daqp (hidden in a fresh process): libcosim's instantiation of
+    MuscleController fails, and libcosim's log at level warning (the level its users set)
+    shows the FMU's error naming the module and the pip line. (libcosim 0.0.6 then dies of a
+    segmentation fault on the NULL instance, as it does for any failed fmi2Instantiate: the
+    same without our logging route; it never adds the slave.)"""
+    import subprocess
+    import sys
+    script = tmp_path / "load.py"
+    script.write_text(f"""
+import sys
+sys.modules["daqp"] = None                  # as if not installed
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+log_output_level(CosimLogLevel.WARNING)
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimSlave import CosimLocalSlave
+execution = CosimExecution.from_step_size(step_size=1_000_000)
+slave = CosimLocalSlave(fmu_path={str(built_fmus / "MuscleController.fmu")!r},
+                        instance_name="controller")
+print("slave index:", execution.add_local_slave(local_slave=slave), flush=True)
+""")
+    completed = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                               timeout=600)
+    output = completed.stdout + completed.stderr
+    assert "slave index:" not in output and completed.returncode != 0
+    logged = [line for line in output.splitlines() if "[error]" in line
+              and "MuscleController FMU" in line]
+    assert logged and "no module named daqp" in logged[0], output
+    assert 'pip install "daqp>=0.5"' in logged[0]

@@ -42,6 +42,8 @@ from pythonfmu import (Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integ
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
+from .host_log import HostLogger
+
 # The FMI type of a Variable, declared (`Variable.type`); "Real" unless declared otherwise.
 TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean, "String": String}
 # Declared types of String variables (TypeDefinitions SimpleType of String): a FilePath is
@@ -171,9 +173,10 @@ class ComponentSlave(Fmi2Slave):
     """Base of every hht-cosim FMU; subclasses set VARIABLES and the three hooks."""
 
     VARIABLES: tuple = ()
-    # Python packages the FMU needs in its host (pip requirement lines; pythonfmu itself
-    # travels inside the FMU)
-    REQUIREMENTS: tuple = ("numpy>=1.26",)
+    # what the FMU needs in its host's Python: (module, pip line) pairs, set on the FMU's
+    # entry class by hht build from the modules packed into it (pythonfmu travels inside)
+    REQUIREMENTS: tuple = ()
+    PYTHON = ""                # the Python versions it runs on (hht build: requires-python)
     # Do the outputs at the start time follow every input (a held sample taken from the
     # inputs in initialization mode), not only the ones they depend on directly?
     INITIAL_OUTPUTS_READ_EVERY_INPUT = False
@@ -191,6 +194,8 @@ class ComponentSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        # warnings and errors reach the host's logger even with its debug logging off
+        self.host_logger = HostLogger.of(kwargs.get("logger"), self.instance_name)
         self.modelName = type(self).__name__
         self.values = {v.name: v.start for v in self.VARIABLES}
         self.input_names = [v.name for v in self.VARIABLES if v.causality == "input"]
@@ -356,6 +361,15 @@ class ComponentSlave(Fmi2Slave):
         self.values.update(self.compute_outputs(self.input_values()))
         self.outputs_stale = False
 
+    def log(self, msg, status=Fmi2Status.ok, category=None, debug=None):
+        """pythonfmu's log, except that a warning or an error goes to the host's logger
+        directly when the host's debug logging is off (pythonfmu would drop it)."""
+        host = self.host_logger
+        if host is not None and status >= Fmi2Status.warning and not host.debug_logging:
+            host.log(status, category or f"logStatus{status.name.capitalize()}", msg)
+        else:
+            super().log(msg, status, category)
+
     def _fail(self, message: str):
         self.failure = message
         self.log(message, Fmi2Status.error)
@@ -443,13 +457,16 @@ class ComponentSlave(Fmi2Slave):
     # ----- modelDescription.xml ---------------------------------------------------------
     def to_xml(self, model_options=dict()) -> Element:
         root = super().to_xml(model_options)
-        needs = (f"Needs Python >= 3.10 with {', '.join(self.REQUIREMENTS)} "
+        lines = [line for _, line in self.REQUIREMENTS]
+        needs = (f"Needs Python {self.PYTHON} with {', '.join(lines)} "
                  "(resources/requirements.txt)")
         summary = type(self).description
         root.set("description", f"{summary}. {needs}" if summary else needs)
         annotations = Element("VendorAnnotations")
         tool = SubElement(SubElement(annotations, "Tool", name=VENDOR_TOOL), "Requirements")
-        tool.text = "\n".join(self.REQUIREMENTS)
+        tool.text = "\n".join(lines)
+        tool.set("python", self.PYTHON)
+        tool.set("modules", " ".join(module for module, _ in self.REQUIREMENTS))
         root.insert(list(root).index(root.find("ModelVariables")), annotations)
         declared = {v.name: v for v in self.VARIABLES}
         units = sorted({v.unit for v in self.VARIABLES if v.kind is Real})

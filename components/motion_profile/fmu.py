@@ -80,7 +80,6 @@ class MotionProfile(ComponentSlave):
     """The desired motion of the arm and the scapula, as functions of time."""
 
     VARIABLES = VARIABLES
-    REQUIREMENTS = ("numpy>=1.26", "scipy>=1.11")
     ADVANCE_READS_OUTPUTS = False           # a step only moves the time
     description = "Desired arm and scapula motion (Sarshari et al. 2017 §2.4)"
 

@@ -91,7 +91,6 @@ class MuscleController(ComponentSlave):
     """Computed-torque feedforward + PD feedback with a static optimisation of 11 muscles."""
 
     VARIABLES = VARIABLES
-    REQUIREMENTS = ("numpy>=1.26", "daqp>=0.5")
     INITIAL_OUTPUTS_READ_EVERY_INPUT = True     # the held sample at the start time
     description = "Muscle controller of Sarshari et al. 2017 (eqs. 9-13)"
     # sampled every 5 ms in the paper's run (step_multiple 2 x 2.5 ms)
