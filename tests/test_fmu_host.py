@@ -31,16 +31,19 @@ def simulate(fmu, environment, tmp_path):
                           timeout=120)
 
 
-def test_a_missing_module_is_named_with_the_pip_line(built_fmus, tmp_path):
+def test_a_module_that_fails_to_import_is_named_with_the_pip_line(built_fmus, tmp_path):
     """fmpy said only "Failed to instantiate model" (pythonfmu logs the exception only with
-    debug logging on): stderr now names the module and what to install."""
+    debug logging on): fmpy's log at its default level (stdout) now names the module and
+    what to install. (A daqp that is found but fails to import: tests/test_bare_host.py has
+    the modules that are not there at all.)"""
     result = simulate(built_fmus / "MuscleController.fmu", host_without("daqp", tmp_path),
                       tmp_path)
     assert result.returncode != 0
     assert "Failed to instantiate model" in result.stderr
-    assert ("MuscleController FMU: the host Python" in result.stderr
-            and 'lacks the module daqp; install what the FMU needs: pip install "daqp>=0.5"'
-            in result.stderr), result.stderr
+    logged = [line for line in result.stdout.splitlines()
+              if line.startswith("[ERROR] MuscleController FMU: the host Python")]
+    assert len(logged) == 1, result.stdout
+    assert "No module named 'daqp'" in logged[0] and 'pip install "daqp>=0.5"' in logged[0]
 
 
 def test_the_missing_module_reaches_the_fmi_logger_with_debug_logging(built_fmus, tmp_path):
@@ -57,8 +60,7 @@ def test_the_missing_module_reaches_the_fmi_logger_with_debug_logging(built_fmus
     result = subprocess.run([sys.executable, "-c", script], env=host_without("daqp", tmp_path),
                             cwd=tmp_path, capture_output=True, text=True, timeout=120)
     logged = result.stdout.split("LOGGED:", 1)[1]
-    assert 'lacks the module daqp; install what the FMU needs: pip install "daqp>=0.5"' \
-        in logged, logged
+    assert "No module named 'daqp'" in logged and 'pip install "daqp>=0.5"' in logged, logged
 
 
 @pytest.mark.parametrize("name, module", [("ArmDynamics", "yaml"),
