@@ -45,6 +45,10 @@ ET.register_namespace("ssc", SSC)
 ET.register_namespace("ssv", SSV)
 ET.register_namespace("hht", HHT)
 SSD_ENTRY = "SystemStructure.ssd"
+# the name of every component's inline ParameterSet: SSP 1.0 applies each component's
+# bindings whatever their name (libcosim does), Ecos applies only the sets of the name its
+# init(parameter_set=...) is given, so one shared name makes the whole system one choice
+PARAMETER_SET = "initialValues"
 MAX_SSD_BYTES = 16_000_000
 BASE_UNIT_FIELDS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad", "factor", "offset")
 EXPERIMENT_FIELDS = {"algorithm": str, "coupling": str, "step": float, "min_step": float,
@@ -137,7 +141,7 @@ def system_structure(scenario) -> bytes:
             binding = ET.SubElement(bindings, tag(SSD, "ParameterBinding"))
             values = ET.SubElement(binding, tag(SSD, "ParameterValues"))
             parameter_set = ET.SubElement(values, tag(SSV, "ParameterSet"), version="1.0",
-                                          name=f"{spec.name}_parameters")
+                                          name=PARAMETER_SET)
             parameters = ET.SubElement(parameter_set, tag(SSV, "Parameters"))
             for name, value in spec.parameters.items():
                 parameter = ET.SubElement(parameters, tag(SSV, "Parameter"), name=name)
