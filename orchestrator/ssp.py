@@ -18,6 +18,7 @@ folder that is removed when the run ends (`ssp_scenario`, a context manager).
 """
 from __future__ import annotations
 
+import io
 import posixpath
 import stat
 import tempfile
@@ -32,7 +33,7 @@ import yaml
 
 from .archives import open_archive
 from .errors import ScenarioError
-from .scenario import Scenario, load_scenario, scenario_from_data
+from .scenario import Scenario, is_file_path, load_scenario, scenario_from_data
 from .yaml_input import cut, shorten
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -45,6 +46,7 @@ ET.register_namespace("ssc", SSC)
 ET.register_namespace("ssv", SSV)
 ET.register_namespace("hht", HHT)
 SSD_ENTRY = "SystemStructure.ssd"
+FILES = "resources/files"      # a scenario's files (FilePath parameters): FILES/<component>/
 # the name of every component's inline ParameterSet: SSP 1.0 applies each component's
 # bindings whatever their name (libcosim does), Ecos applies only the sets of the name its
 # init(parameter_set=...) is given, so one shared name makes the whole system one choice
@@ -111,7 +113,23 @@ def write_experiment(root, scenario):
                       value=str(spec.step_multiple))
 
 
-def system_structure(scenario) -> bytes:
+def packed_files(scenario) -> dict:
+    """{(component, parameter): (file on disk, its member path in the SSP)} of every
+    FilePath parameter set to a file (a motion table, a muscle file)."""
+    packed = {}
+    for spec in scenario.components:
+        for variable in spec.description.modelVariables:
+            value = spec.parameters.get(variable.name)
+            if variable.causality == "parameter" and is_file_path(variable) and value:
+                packed[spec.name, variable.name] = (Path(value),
+                                                    f"{FILES}/{spec.name}/{Path(value).name}")
+    return packed
+
+
+def system_structure(scenario, packed=None) -> bytes:
+    """SystemStructure.ssd; a FilePath parameter of `packed` is written as its member path
+    in the SSP (relative)."""
+    packed = packed or {}
     root = ET.Element(tag(SSD, "SystemStructureDescription"), version="1.0", name=scenario.name)
     system = ET.SubElement(root, tag(SSD, "System"), name=scenario.name)
     elements = ET.SubElement(system, tag(SSD, "Elements"))
@@ -144,6 +162,7 @@ def system_structure(scenario) -> bytes:
                                           name=PARAMETER_SET)
             parameters = ET.SubElement(parameter_set, tag(SSV, "Parameters"))
             for name, value in spec.parameters.items():
+                value = packed[spec.name, name][1] if (spec.name, name) in packed else value
                 parameter = ET.SubElement(parameters, tag(SSV, "Parameter"), name=name)
                 variable = variables[name]
                 if variable.type == "Enumeration":
@@ -174,17 +193,46 @@ def system_structure(scenario) -> bytes:
 
 
 def export_ssp(scenario_path, output, overrides=()) -> Path:
+    """The scenario as an SSP: SystemStructure.ssd, every FMU under resources/, and every
+    file a FilePath parameter names under FILES/<component>/, the parameter set to that
+    relative path. The file is also packed into the component's FMU copy at the same path
+    (below the FMU's root), where the FMU finds a relative file path in any master
+    (components.common.fmi_adapter: against its own root); our reader resolves it against
+    the SSP."""
     scenario = load_scenario(scenario_path, overrides)
+    packed = packed_files(scenario)
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(output, "w", zipfile.ZIP_DEFLATED) as archive:
-        entry = zipfile.ZipInfo(SSD_ENTRY, date_time=(1980, 1, 1, 0, 0, 0))
-        entry.external_attr = (stat.S_IFREG | 0o644) << 16
-        entry.compress_type = zipfile.ZIP_DEFLATED
-        archive.writestr(entry, system_structure(scenario))
+        write_entry(archive, SSD_ENTRY, system_structure(scenario, packed))
         for spec in scenario.components:
-            archive.write(spec.fmu, f"resources/{spec.name}.fmu")
+            files = {member: source for (component, _), (source, member) in packed.items()
+                     if component == spec.name}
+            write_entry(archive, f"resources/{spec.name}.fmu",
+                        fmu_with_files(spec.fmu, files) if files else Path(spec.fmu).read_bytes())
+            for member, source in files.items():
+                write_entry(archive, member, source.read_bytes())
     return output
+
+
+def write_entry(archive, name: str, data: bytes) -> None:
+    entry = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+    entry.external_attr = (stat.S_IFREG | 0o644) << 16
+    entry.compress_type = zipfile.ZIP_DEFLATED
+    archive.writestr(entry, data)
+
+
+def fmu_with_files(fmu, files: dict) -> bytes:
+    """The FMU's archive with `files` ({member path: file}) added."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(fmu) as source, zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) \
+            as copy:
+        for info in source.infolist():
+            if info.filename not in files:
+                copy.writestr(info, source.read(info))
+        for member, path in files.items():
+            write_entry(copy, member, Path(path).read_bytes())
+    return buffer.getvalue()
 
 
 def is_ssp(path) -> bool:
@@ -269,8 +317,18 @@ class _Reader:
                 convert = {"Real": float, "Integer": int, "String": str}.get(kind)
                 if convert is None:
                     raise self.fail(f"parameter {shorten(name)}: type {shorten(kind)} unsupported")
-                parameters[name] = self.attribute(value_node, "value", convert)
+                parameters[name] = self.packed_file(self.attribute(value_node, "value", convert))
         return parameters
+
+    def packed_file(self, value):
+        """A value naming a file packed under FILES: the path it is unpacked to, else the
+        value as it is."""
+        if not isinstance(value, str) or not value.startswith(f"{FILES}/"):
+            return value
+        member = posixpath.normpath(value)
+        if member not in self.archive.namelist():
+            raise self.fail(f"file {shorten(value)} is not in the archive")
+        return str(Path(self.archive.extract(member, self.folder)))
 
     def experiment(self, root) -> tuple[dict, dict]:
         """(experiment, {component: step_multiple}) from DefaultExperiment + annotation."""

@@ -297,10 +297,21 @@ def test_every_fmi_type_goes_through_the_ssp_and_reruns_identically(tmp_path):
         assert ssp_log.series(topic) == yaml_log.series(topic), topic
 
 
-def test_a_file_path_parameter_goes_through_the_ssp_as_an_absolute_path(tmp_path):
-    """MotionProfile's table_file (String, declared type FilePath) relative in the YAML: the
-    SSP binds the absolute path the scenario resolved, validates, and reruns identically."""
+def test_a_file_path_parameter_is_packed_into_the_ssp_and_found_by_any_master(tmp_path,
+                                                                            monkeypatch):
+    """MotionProfile's table_file (String, declared type FilePath), relative in the YAML: the
+    SSP packs the table under resources/files/motion/ (and into its copy of the FMU at the
+    same path) and binds that relative path; with the original table gone and another
+    working folder, our master and libcosim both read the packed table and give the YAML
+    run's motion."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+
+    from fmpy import read_model_description
+
     from components.motion_profile.table_file import write_opensim_table
+    from orchestrator.build import FMU_DIRECTORY
     (tmp_path / "motions").mkdir()
     table = write_opensim_table(tmp_path / "motions" / "ramp.sto", np.arange(20) * 0.05,
                                 {"elevation": np.linspace(0.0, 0.5, 20)})
@@ -313,13 +324,39 @@ def test_a_file_path_parameter_goes_through_the_ssp_as_an_absolute_path(tmp_path
         experiment: {{stop_time: 1.0, step: 0.05}}
         logging: {{output: {tmp_path / 'motion.mcap'}}}
         """))
+    assert main(["run", str(path), "--quiet"]) == 0
     archive = export_ssp(path, tmp_path / "motion.ssp")
     text, _ = ssd_of(archive)
     assert [str(e) for e in ssd_schema().iter_errors(text.decode())] == []
     bound = {p.get("name"): p[0].get("value") for p in ET.fromstring(text).iter(
         "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}Parameter")}
-    assert bound["table_file"] == str(table)
-    assert main(["run", str(path), "--quiet"]) == 0
+    member = "resources/files/motion/ramp.sto"
+    assert bound["table_file"] == member
+    with zipfile.ZipFile(archive) as ssp:
+        assert ssp.read(member) == table.read_bytes()
+        with zipfile.ZipFile(ssp.open("resources/motion.fmu")) as fmu:
+            assert fmu.read(member) == table.read_bytes()
+    table.unlink()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
     assert main(["run", str(archive), "--quiet", "--out", str(tmp_path / "ssp.mcap")]) == 0
     yaml_log, ssp_log = read_log(tmp_path / "motion.mcap"), read_log(tmp_path / "ssp.mcap")
     assert ssp_log.series("/motion/outputs") == yaml_log.series("/motion/outputs")
+
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(archive), step_size=50_000_000)   # 0.05 s
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    motion = execution.slave_index_from_instance_name("motion")
+    reference = next(v.valueReference for v in read_model_description(
+        str(FMU_DIRECTORY / "MotionProfile.fmu")).modelVariables
+                     if v.name == "desired_gh_angle_1")
+    times, series = yaml_log.series("/motion/outputs")
+    theirs = []
+    for _ in range(19):
+        execution.step()
+        theirs.append(observer.last_real_values(motion, [reference])[0])
+    ours = np.asarray(series["desired_gh_angle_1"])[1:20]
+    assert np.ptp(ours) > 0.1                                   # the ramp, not a default
+    np.testing.assert_allclose(theirs, ours, rtol=1e-12, atol=0)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import operator
 
 import numpy as np
+from pythonfmu.enums import Fmi2Status
 
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
@@ -68,6 +69,10 @@ ZERO3 = np.zeros(3)
 # per slot: force, moment, stiffness (row-major), damping, head position, head velocity
 LOAD_INPUT_NAMES = tuple(port.name for k in LOADS for port in load_inputs(k))
 LOAD_INPUTS = operator.itemgetter(*LOAD_INPUT_NAMES)
+# the wrenches and Jacobians alone (0 when nothing is connected; the head ports start at
+# the seated head)
+LOAD_WRENCHES = operator.itemgetter(*(name for name in LOAD_INPUT_NAMES
+                                      if "_head_" not in name))
 
 VARIABLES = (
     *(port for k in LOADS for port in load_inputs(k)),
@@ -116,6 +121,15 @@ VARIABLES = (
     parameter("integrator", 0, "1", "Sub-step method: " + ", ".join(
         f"{k} = {v}" for k, v in enumerate(INTEGRATORS)), 0, len(INTEGRATORS) - 1, "Integer"),
 )
+
+
+# The arm alone in a host (no load connected) in 6-DOF: nothing holds the head in the
+# joint (paper eq. 5's contact is another FMU), so it falls with the arm under gravity.
+UNLOADED_WARNING = (
+    "{instance}: no load on the humerus at t = {time} s (every load_<k>_* input is 0) and "
+    "the translations are free: nothing holds the head in the joint, it falls under gravity "
+    "(metres in seconds). Connect a contact (CartilageContact -> load_2_*) or set "
+    "translations_locked = true to run the arm alone (docs/other-tools.md)")
 
 
 class ArmDynamics(ComponentSlave):
@@ -172,6 +186,10 @@ class ArmDynamics(ComponentSlave):
     def advance(self, time, step):
         inputs = self.input_values()
         plant = self.plant
+        if not self.stepped and not self.settings.translations_locked \
+                and not any(LOAD_WRENCHES(inputs)):
+            self.log(UNLOADED_WARNING.format(instance=self.instance_name, time=time),
+                     Fmi2Status.warning)
         plant.scapula = self.scapula(inputs)
         if plant.compiled:                    # the slots combined by a kernel (the same sums)
             loads = plant.kernels.step_loads(np.array(LOAD_INPUTS(inputs)).reshape(

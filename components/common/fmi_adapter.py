@@ -32,6 +32,7 @@ import json
 import math
 import operator
 import traceback
+from pathlib import Path
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Optional
@@ -391,7 +392,19 @@ class ComponentSlave(Fmi2Slave):
         for variable in self.VARIABLES:
             if variable.causality == "parameter":
                 check_declared_range(variable, parameters[variable.name])
+                if variable.declared_type == "FilePath" and parameters[variable.name]:
+                    parameters[variable.name] = self.file_path(parameters[variable.name])
         self.configure(parameters)
+
+    def file_path(self, value: str) -> str:
+        """A FilePath parameter's file: as given when it names one (absolute, or relative
+        to the working folder), else relative to the FMU's own root (the folder of its
+        resources/): an SSP packs a scenario's files into its FMUs there
+        (orchestrator.ssp.export_ssp)."""
+        if Path(value).is_absolute() or Path(value).is_file() or not self.resources:
+            return value
+        packed = Path(self.resources).parent / value
+        return str(packed) if packed.is_file() else value
 
     def _setup(self):
         self._configure_from_parameters()
