@@ -12,7 +12,8 @@ What an FMU needs at run time is derived from the modules packed into it (fmu_re
 and written into its entry class (`REQUIREMENTS`, checked at fmi2Instantiate), the
 modelDescription's description and VendorAnnotations, and `resources/requirements.txt`,
 the file `pythonfmu deploy` installs. YAML data files travel as exact JSON copies (no YAML
-parser in the host).
+parser in the host). The linux64 binary is freed of pythonfmu 0.7's use-after-free at
+process exit (unload_hook).
 """
 from __future__ import annotations
 
@@ -36,9 +37,10 @@ import yaml
 from fmpy.validation import validate_fmu
 from pythonfmu import FmuBuilder
 
-from . import fmu_requirements
+from . import fmu_requirements, unload_hook
 from .fmu_requirements import fmu_needs, project_bounds, python_requirement
 from .outputs import LIBRARY as VENDOR_TOOL
+from .unload_hook import without_unload_hook
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 COMPONENTS = REPOSITORY / "components"
@@ -159,6 +161,7 @@ def shared_prefix_digest(shared: Path):
     digest = hashlib.sha256(f"pythonfmu {pythonfmu.__version__}\n".encode())
     digest.update(Path(__file__).read_bytes())
     digest.update(Path(fmu_requirements.__file__).read_bytes())
+    digest.update(Path(unload_hook.__file__).read_bytes())
     digest.update(json.dumps([project_bounds(), python_requirement()]).encode())
     hash_folder(digest, shared)
     return digest
@@ -236,6 +239,21 @@ def add_bytecode(fmu: Path) -> None:
                 archive.write(compiled, importlib.util.cache_from_source(name))
 
 
+def remove_unload_hook(fmu: Path, identifier: str) -> None:
+    """The FMU's linux64 binary without pythonfmu's use-after-free at exit (unload_hook);
+    left as it is when it is not the binary the patch expects."""
+    name = f"binaries/linux64/{identifier}.so"
+    with zipfile.ZipFile(fmu) as archive:
+        members = [(info, archive.read(info)) for info in archive.infolist()]
+    patched = {info.filename: without_unload_hook(data) for info, data in members
+               if info.filename == name}
+    if not patched.get(name):
+        return
+    with zipfile.ZipFile(fmu, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for info, data in members:
+            archive.writestr(info, patched.get(info.filename) or data)
+
+
 def build_component(component: Component, force: bool = False) -> bool:
     """Build one FMU if its sources changed; return True when it was (re)built."""
     digest = source_hash(component)
@@ -258,6 +276,7 @@ def build_component(component: Component, force: bool = False) -> bool:
                              f"{error}") from error
         else:
             add_bytecode(output)
+            remove_unload_hook(output, component.model_identifier)
         finally:
             for name in list(sys.modules):
                 if name == script.stem or name.startswith(f"hht_{component.model_identifier}"):

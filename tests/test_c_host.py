@@ -2,7 +2,9 @@
 instantiate, set up, initialize, step, terminate, free, unload, exit, 20 times each in
 fresh processes, as a C tool (the FMU compliance checker, OMSimulator's CLI) runs it.
 pythonfmu's binary does not link libpython (it takes the host's): a C host preloads it
-(docs/other-tools.md), as here."""
+(docs/other-tools.md), as here. Before orchestrator/unload_hook.py every FMU but HandLoad
+aborted at exit (pythonfmu's use-after-free: MotionProfile 20 of 20 runs, MuscleController
+5 of 5)."""
 import os
 import shutil
 import subprocess
@@ -39,18 +41,32 @@ def unpacked(fmu, folder):
     return root.get("guid"), step
 
 
-@pytest.mark.parametrize("identifier", [c.model_identifier for c in discover()])
-def test_every_fmu_runs_and_exits_cleanly_in_a_c_host_20_times(host, built_fmus, tmp_path,
-                                                               identifier):
-    guid, step = unpacked(built_fmus / f"{identifier}.fmu", tmp_path)
+def run_host(host, fmu, folder, runs=1):
+    """The C host's runs of `fmu` (unpacked into `folder`), each in a fresh process, one
+    at a time as they are asked for."""
+    guid, step = unpacked(fmu, folder)
+    identifier = fmu.stem
     environment = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     environment.update(LD_PRELOAD=str(LIBPYTHON),
                        PYTHONPATH=sysconfig.get_paths()["purelib"])
-    command = [str(host), str(tmp_path / "binaries" / "linux64" / f"{identifier}.so"),
-               (tmp_path / "resources").as_uri(), guid, identifier, str(STEPS), step]
-    for run in range(1, RUNS + 1):
-        completed = subprocess.run(command, env=environment, capture_output=True, text=True,
-                                   timeout=600)
+    command = [str(host), str(folder / "binaries" / "linux64" / f"{identifier}.so"),
+               (folder / "resources").as_uri(), guid, identifier, str(STEPS), step]
+    return (subprocess.run(command, env=environment, capture_output=True, text=True,
+                           timeout=600) for _ in range(runs))
+
+
+@pytest.mark.parametrize("identifier", [c.model_identifier for c in discover()])
+def test_every_fmi_call_of_the_life_cycle_succeeds_in_a_c_host(host, built_fmus, tmp_path,
+                                                               identifier):
+    completed, = run_host(host, built_fmus / f"{identifier}.fmu", tmp_path)
+    assert "done: status 0" in completed.stdout, completed.stdout[-500:] + completed.stderr
+
+
+@pytest.mark.parametrize("identifier", [c.model_identifier for c in discover()])
+def test_every_fmu_exits_cleanly_from_a_c_host_20_times(host, built_fmus, tmp_path,
+                                                        identifier):
+    runs = run_host(host, built_fmus / f"{identifier}.fmu", tmp_path, RUNS)
+    for run, completed in enumerate(runs, start=1):
         assert "done: status 0" in completed.stdout, completed.stdout[-500:]   # every call OK
         assert completed.returncode == 0, (f"run {run} of {RUNS}: exit {completed.returncode}"
                                            f" after the FMU was unloaded: "
