@@ -1,4 +1,6 @@
 """`hht build`: rebuild only on change, build info recorded, errors name the component."""
+from pathlib import Path
+
 import pytest
 
 from orchestrator.build import (BuildError, Component, build_all, build_component, discover,
@@ -45,3 +47,40 @@ def test_fmu_ships_bytecode_valid_after_extraction(built_fmus, tmp_path):
     assert len(ours) >= 8
     assert all("__pycache__" in line and line.endswith(".pyc'") for line in ours), ours
     assert "# wrote" not in result.stderr
+
+
+def test_the_linux_binary_no_longer_calls_the_unload_hook_at_exit(built_fmus):
+    """pythonfmu's shipped binary has onLibraryUnload in .fini_array (a use-after-free at
+    exit, orchestrator/unload_hook.py); the built FMU's has fmi2GetTypesPlatform there."""
+    import struct
+    import zipfile
+
+    import pythonfmu
+
+    from orchestrator.unload_hook import (HARMLESS, SHT_DYNSYM, SHT_FINI_ARRAY, SHT_RELA,
+                                          SHT_SYMTAB, UNLOAD_HOOK,
+                                          sections, symbol_values, without_unload_hook)
+    shipped = (Path(pythonfmu.__file__).parent / "resources" / "binaries" / "linux64"
+               / "libpythonfmu-export.so").read_bytes()
+
+    def fini_targets(image):
+        table = sections(image)
+        values = {}
+        for section in table:
+            if section[0] in (SHT_SYMTAB, SHT_DYNSYM):
+                values.update(symbol_values(image, section, table[section[3]],
+                                            (UNLOAD_HOOK, HARMLESS)))
+        fini = next(s for s in table if s[0] == SHT_FINI_ARRAY)
+        names = {value: name for name, value in values.items()}
+        return [names.get(addend) for kind, offset, size, _, entsize, _ in table
+                if kind == SHT_RELA for target, _, addend in
+                (struct.unpack_from("<QQq", image, start)
+                 for start in range(offset, offset + size, entsize))
+                if fini[5] <= target < fini[5] + fini[2]]
+
+    assert UNLOAD_HOOK in fini_targets(shipped)
+    with zipfile.ZipFile(built_fmus / "ArmDynamics.fmu") as archive:
+        built = archive.read("binaries/linux64/ArmDynamics.so")
+    assert UNLOAD_HOOK not in fini_targets(built) and HARMLESS in fini_targets(built)
+    assert len(built) == len(shipped) and without_unload_hook(built) is None  # done once
+    assert without_unload_hook(b"not an ELF image") is None
