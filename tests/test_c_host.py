@@ -3,8 +3,7 @@ instantiate, set up, initialize, step, terminate, free, unload, exit, 20 times e
 fresh processes, as a C tool (the FMU compliance checker, OMSimulator's CLI) runs it.
 pythonfmu's binary does not link libpython (it takes the host's): a C host preloads it
 (docs/other-tools.md), as here. Before orchestrator/unload_hook.py every FMU but HandLoad
-aborted at exit (pythonfmu's use-after-free: MotionProfile 20 of 20 runs, MuscleController
-5 of 5)."""
+aborted at exit (pythonfmu's use-after-free: 20 of 20 runs each)."""
 import os
 import shutil
 import subprocess
