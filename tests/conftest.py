@@ -18,6 +18,8 @@ NUMERICAL = {
 def pytest_configure(config):
     config.addinivalue_line("markers", "numerical: a physics test run again with another "
                             "BLAS kernel (tests/test_other_blas.py)")
+    config.addinivalue_line("markers", "slow: a long end-to-end test, left out of the "
+                            "default run (`pytest -m slow` runs them; README)")
 
 
 def pytest_collection_modifyitems(items):

@@ -59,7 +59,10 @@ def test_every_fmi_call_of_the_life_cycle_succeeds_in_a_c_host(host, built_fmus,
                                                                identifier):
     completed, = run_host(host, built_fmus / f"{identifier}.fmu", tmp_path)
     assert "done: status 0" in completed.stdout, completed.stdout[-500:] + completed.stderr
+    assert completed.returncode == 0, completed.stderr.strip()[-300:]       # a clean exit
 
+
+@pytest.mark.slow
 
 @pytest.mark.parametrize("identifier", [c.model_identifier for c in discover()])
 def test_every_fmu_exits_cleanly_from_a_c_host_20_times(host, built_fmus, tmp_path,
