@@ -17,9 +17,12 @@ import time as clock
 from scipy.integrate import solve_ivp
 
 from components.arm_dynamics.fmu import ArmDynamics
+from components.arm_dynamics import kernels
 from components.arm_dynamics.plant import StepLoads
 from components.cartilage_contact.contact import evaluate_contact
 from components.cartilage_contact.fmu import CartilageContact
+from components.common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, POSITION,
+                                             SCAPULA_ORDER, VELOCITY, outputs, set_scapula)
 from components.motion_profile.fmu import MotionProfile
 from components.muscle_controller.fmu import MuscleController
 
@@ -35,28 +38,22 @@ CLASSES = {MOTION: MotionProfile, ARM: ArmDynamics, CONTACT: CartilageContact,
 RELATIVE_TOLERANCE, ABSOLUTE_TOLERANCE = 1e-9, 1e-12
 
 
-class ExactContactLoads(StepLoads):
-    """Muscle wrench held; contact wrench of eq. 5 at the current state."""
+def exact_derivative(plant, contact, motion, muscle_force, muscle_moment):
+    """f(t, y) of the arm (`kernels.derivative`) with the muscle wrench held, the contact
+    wrench of eq. 5 at the current state and the scapula's beta, beta', beta'' of the
+    motion's physics at t (the model's Taylor polynomial of order 2 about t)."""
+    model = plant.model.copy()
+    loads = StepLoads(held_force=muscle_force, held_moment=muscle_moment).packed()
 
-    def __init__(self, contact, muscle_force, muscle_moment):
-        super().__init__(held_force=muscle_force, held_moment=muscle_moment)
-        self.parameters = contact
-
-    def linear_wrench(self, position, velocity, kinematics=None):
-        state = evaluate_contact(self.parameters, position, velocity,
-                                 kinematics.relative_angular_velocity_in_joint)
-        return state.force, state.moment
-
-
-class ExactScapula:
-    """The scapula's beta, beta', beta'' of the motion's physics at any time (what
-    `plant.ArmPlant.scapula` needs)."""
-
-    def __init__(self, motion):
-        self.motion = motion
-
-    def at(self, time):
-        return self.motion(time).scapula[:3]
+    def derivative(time, state):
+        set_scapula(model, time, (*motion(time).scapula[:3], *(0.0,) * (SCAPULA_ORDER - 2)))
+        relative_omega = outputs(model, time, state)[0]
+        wrench = evaluate_contact(contact, state[POSITION:POSITION + 3],
+                                  state[VELOCITY:VELOCITY + 3], relative_omega)
+        loads[LINEAR_FORCE:LINEAR_FORCE + 3] = wrench.force
+        loads[LINEAR_MOMENT:LINEAR_MOMENT + 3] = wrench.moment
+        return kernels.derivative(model, loads, time, state)
+    return derivative
 
 
 class MonolithicRun:
@@ -143,9 +140,8 @@ class MonolithicRun:
                 command = controller.command
                 self.summary.component_time[self.specs[CONTROLLER].name] += (
                     clock.perf_counter() - start)
-                loads = ExactContactLoads(contact, command.force, command.moment)
-                plant.scapula = ExactScapula(motion.motion)
-                derivative = plant.derivative(loads)
+                derivative = exact_derivative(plant, contact, motion.motion, command.force,
+                                              command.moment)
                 start = clock.perf_counter()
                 solution = solve_ivp(derivative, (self.time_ns / NS, end_ns / NS), plant.state,
                                      method="DOP853", rtol=RELATIVE_TOLERANCE,

@@ -1,10 +1,9 @@
 """ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
 
-The sub-steps run through the compiled kernels (`kernels.py`; the numpy `plant` and
-`integrator` are their reference). Inputs: LOAD_SLOTS external loads on the humerus
+The sub-steps run through the kernels (`kernels`, `integrator`). Inputs: LOAD_SLOTS external loads on the humerus
 (`load_<k>_*`: the muscles, the contact, any other load component), each a wrench in J with
 its Jacobians when its source gives them (DESIGN §3; left unconnected the Jacobians read 0
-and the wrench is held; `plant.StepLoads.combine`), and the scapula's upward rotation with
+and the wrench is held; `kernels.step_loads`), and the scapula's upward rotation with
 its first six derivatives (the MotionProfile's; over a step the Taylor polynomial about
 its start, `plant.ScapulaMotion`; left unconnected the scapula rests). Outputs depend on
 the state only, except the 3-DOF joint reaction, which depends on the held forces.
@@ -15,11 +14,13 @@ import operator
 
 import numpy as np
 
+from ..common.arm_equations import ANGLE_RATES, ANGLES, POSITION, STATE_SIZE
 from ..common.arm_model import ARM_MODEL_PARAMETERS, arm_model, parameter
 from ..common.fmi_adapter import ComponentError, ComponentSlave, Variable, vector
 from ..common.motion import HANGING_GH_ANGLES, shaft_elevation
 from .integrator import IntegrationError
-from .plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads, Wrench
+from .kernels import SLOT_SIZE, step_loads
+from .plant import ArmPlant, PlantSettings, ScapulaMotion
 
 AXES = "xyz"
 INTEGRATORS = ("rkf45", "rosenbrock23")
@@ -131,39 +132,27 @@ class ArmDynamics(ComponentSlave):
         self.settings = PlantSettings(geometry, inertia,
                                       bool(p["translations_locked"]), p["relative_tolerance"],
                                       p["absolute_tolerance"], p["max_substep"],
-                                      INTEGRATORS[p["integrator"]], compiled=True)
+                                      INTEGRATORS[p["integrator"]])
         self.seated = geometry.seated_head_in_joint
         if not self.settings.translations_locked:
             # the one output that follows inputs, the 3-DOF joint reaction, is 0 in 6-DOF:
             # no input change makes the outputs stale (the declared dependencies stay an
             # upper bound, as FMI 2.0 allows)
             self.feedthrough_inputs = frozenset()
-        state = np.zeros(12)
-        state[:3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]
-        state[6:9] = [p[f"initial_gh_angle_rate_{k}"] for k in (1, 2, 3)]
-        state[3:6] = self.seated
+        state = np.zeros(STATE_SIZE)
+        state[ANGLES:ANGLES + 3] = [p[f"initial_gh_angle_{k}"] for k in (1, 2, 3)]
+        state[ANGLE_RATES:ANGLE_RATES + 3] = [p[f"initial_gh_angle_rate_{k}"] for k in (1, 2, 3)]
+        state[POSITION:POSITION + 3] = self.seated
         if not self.settings.translations_locked:
-            state[3:6] += [p[f"initial_hht_{a}"] for a in AXES]
+            state[POSITION:POSITION + 3] += [p[f"initial_hht_{a}"] for a in AXES]
         self.plant = ArmPlant(self.settings, state)
         self.point_from_inputs = np.array([bool(p[f"load_{k}_point_from_inputs"])
                                            for k in LOADS])
 
-    def loads(self, inputs) -> StepLoads:
-        """The step's loads from the load slots; a slot whose wrench and Jacobians are all
-        zero (unconnected) is left out."""
-        rows = np.array(LOAD_INPUTS(inputs)).reshape(LOAD_SLOTS, -1)
-        state = self.plant.state
-        wrenches = []
-        for k, row in zip(LOADS, rows):
-            if not row[:24].any():
-                continue
-            if self.point_from_inputs[k - 1]:
-                point, rate = row[24:27], row[27:30]
-            else:
-                point, rate = state[3:6].copy(), state[9:12].copy()
-            wrenches.append(Wrench(row[0:3], row[3:6], row[6:15].reshape(3, 3),
-                                   row[15:24].reshape(3, 3), point, rate))
-        return StepLoads.combine(wrenches)
+    def loads(self, inputs) -> np.ndarray:
+        """The step's loads array from the load slots (`kernels.step_loads`)."""
+        return step_loads(np.array(LOAD_INPUTS(inputs)).reshape(LOAD_SLOTS, SLOT_SIZE),
+                          self.plant.state, self.point_from_inputs)
 
     def scapula(self, inputs) -> ScapulaMotion:
         """The scapula's motion from now on, from the inputs (Taylor about the plant's time)."""
@@ -173,13 +162,8 @@ class ArmDynamics(ComponentSlave):
         inputs = self.input_values()
         plant = self.plant
         plant.scapula = self.scapula(inputs)
-        if plant.compiled:                    # the slots combined by a kernel (the same sums)
-            loads = plant.kernels.step_loads(np.array(LOAD_INPUTS(inputs)).reshape(
-                LOAD_SLOTS, -1), plant.state, self.point_from_inputs)
-        else:
-            loads = self.loads(inputs)
         try:
-            plant.advance(step, loads)
+            plant.advance(step, self.loads(inputs))
         except IntegrationError as error:
             raise ComponentError("state", str(error)) from None
 
@@ -192,7 +176,7 @@ class ArmDynamics(ComponentSlave):
         reaction = (plant.reaction(self.loads(inputs)) if self.settings.translations_locked
                     else ZERO3)
         outputs = dict(zip(STATE_OUTPUTS, state.tolist()))
-        outputs.update(zip(OFFSET_OUTPUTS, (state[3:6] - self.seated).tolist()))
+        outputs.update(zip(OFFSET_OUTPUTS, (state[POSITION:POSITION + 3] - self.seated).tolist()))
         outputs.update(zip(OMEGA_OUTPUTS, relative_omega.tolist()))
         outputs.update(zip(REACTION_OUTPUTS, reaction.tolist()))
         outputs.update(thoracohumeral_elevation=shaft_elevation(humerus),

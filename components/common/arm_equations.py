@@ -1,12 +1,20 @@
-"""The arm's equations of motion compiled (paper eqs. 1-4, 6): M, Q - h and the maps of
-the contact wrench at (t, q, q'), shared by the arm's sub-steps and the controller's
-feedforward (numba kernels).
+"""The arm's equations of motion (paper eqs. 1-4, 6; derivation in docs/arm_dynamics.md):
+the reference implementation, numba kernels shared by the arm's sub-steps and the
+controller's feedforward (`HHT_NO_JIT=1` runs them as plain Python).
 
-The same arithmetic as the numpy reference (`rigid_body`, `shoulder`, `arm_dynamics.plant`),
-which stays the readable definition and the tests' oracle: results agree to rounding. The
-model is packed once into one float array (`pack`), with a slot for the scapula's motion
-over the current step that the plant fills per step (`set_scapula`: the Taylor polynomial
-of `arm_dynamics.plant.ScapulaMotion`), a step's loads into another (`pack_loads`).
+One rigid body (the extended arm) with generalised coordinates q = (theta_1..3, r_HH in J)
+on a scapula that moves as a prescribed base. With the Jacobians J_c (COM velocity), J_w
+(angular velocity) and J_p (HH velocity), all in T,
+
+    M(q) q'' + h(t, q, q') = Q,    M = m J_c^T J_c + J_w^T I_T J_w,
+    h = m J_c^T (b_c - g) + J_w^T (I_T b_w + w x I_T w),   Q = J_p^T F + J_w^T M_HH,
+
+(Kane's form of Lagrange's eq. 1 with the generalised force of eq. 3), b_c and b_w the
+COM and angular accelerations at q'' = 0 (Coriolis, centrifugal and base-motion terms).
+
+The model (geometry, inertia, the scapula's motion over the current step) is packed once
+into one float array (`pack`, layout MODEL_*), a step's loads into another (LOADS_*), the
+state y = (q, q') is STATE_*; each layout is generated from its fields' sizes (`layout`).
 """
 from __future__ import annotations
 
@@ -14,35 +22,48 @@ import math
 
 import numpy as np
 
-from .blas_order import column_major_product, dot_product, product, row_major_product
 from .jit import njit
 
-# packed model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (S), AC (T), upward axis (T),
-# inertia, the scapula's motion over the step (its start t0, then beta^(0..6) at t0), flags
-SCAPULA_REST, HUMERUS_REST, JOINT_AXES, LEVER, PIVOT, UPWARD = 0, 9, 18, 27, 30, 33
-MASS, COM_DISTANCE, INERTIA, GRAVITY = 36, 37, 38, 41
-SCAPULA_ORDER = 6                       # arm_dynamics.plant.SCAPULA_ORDER
-SCAPULA_START, SCAPULA_DERIVATIVES, LOCKED = 42, 43, 43 + SCAPULA_ORDER + 1
-MODEL_SIZE = LOCKED + 1
-FACTORIALS = (1.0, 1.0, 2.0, 6.0, 24.0, 120.0, 720.0)
-# packed loads: muscle F, M, contact F, M, K, D (row-major), r0, v0, coupled
+
+def layout(*sizes) -> tuple:
+    """The start of each of consecutive fields of `sizes` in a packed array, then its size."""
+    starts = [0]
+    for size in sizes:
+        starts.append(starts[-1] + size)
+    return tuple(starts)
+
+
+SCAPULA_ORDER = 6              # beta and its derivatives up to the 6th at the step's start
+# the model: R_TS0, R_SH0, R_SJ (row-major 3 x 3), o_J - AC (in S), AC (T), the upward axis
+# (T), m, the COM's distance from HH, the principal inertia, g, the scapula's motion over
+# the step (its start t0, then beta^(0..6) at t0), translations locked (0 or 1)
+(SCAPULA_REST, HUMERUS_REST, JOINT_AXES, LEVER, PIVOT, UPWARD, MASS, COM_DISTANCE, INERTIA,
+ GRAVITY, SCAPULA_START, SCAPULA_DERIVATIVES, LOCKED, MODEL_SIZE) = layout(
+    9, 9, 9, 3, 3, 3, 1, 1, 3, 1, 1, SCAPULA_ORDER + 1, 1)
+# a step's loads (in J): the held force and moment (muscles), the linearised wrench F0, M0
+# at the head state (r0, v0) with K = dF/dr, D = dF/dv (row-major), coupled (K or D != 0)
 (HELD_FORCE, HELD_MOMENT, LINEAR_FORCE, LINEAR_MOMENT, STIFFNESS, DAMPING, POINT, RATE,
- COUPLED, LOADS_SIZE) = 0, 3, 6, 9, 12, 21, 30, 33, 36, 37
+ COUPLED, LOADS_SIZE) = layout(3, 3, 3, 3, 9, 9, 3, 3, 1)
+# the state y = (q, q'): theta_1..3, r_HH in J, their rates
+ANGLES, POSITION, ANGLE_RATES, VELOCITY, STATE_SIZE = layout(3, 3, 3, 3)
+FACTORIALS = tuple(float(math.factorial(k)) for k in range(SCAPULA_ORDER + 1))
 
 
 def pack(geometry, inertia, translations_locked: bool = False) -> np.ndarray:
     """The arm model (`shoulder.ShoulderGeometry`, `rigid_body.ArmInertia`) as the kernels'
     model array, the scapula at rest."""
     model = np.zeros(MODEL_SIZE)
-    model[SCAPULA_REST:SCAPULA_REST + 9] = geometry.scapula_rest_in_thorax.ravel()
-    model[HUMERUS_REST:HUMERUS_REST + 9] = geometry.humerus_rest_in_scapula.ravel()
-    model[JOINT_AXES:JOINT_AXES + 9] = geometry.joint_axes_in_scapula.ravel()
-    model[LEVER:LEVER + 3] = geometry.joint_origin_from_pivot
-    model[PIVOT:PIVOT + 3] = geometry.pivot_in_thorax
-    model[UPWARD:UPWARD + 3] = geometry.upward_axis_in_thorax
-    model[MASS], model[COM_DISTANCE] = inertia.mass, inertia.center_of_mass_distance
-    model[INERTIA:INERTIA + 3], model[GRAVITY] = inertia.inertia, inertia.gravity
-    model[LOCKED] = float(translations_locked)
+    for start, value in ((SCAPULA_REST, geometry.scapula_rest_in_thorax),
+                         (HUMERUS_REST, geometry.humerus_rest_in_scapula),
+                         (JOINT_AXES, geometry.joint_axes_in_scapula),
+                         (LEVER, geometry.joint_origin_from_pivot),
+                         (PIVOT, geometry.pivot_in_thorax),
+                         (UPWARD, geometry.upward_axis_in_thorax),
+                         (MASS, inertia.mass), (COM_DISTANCE, inertia.center_of_mass_distance),
+                         (INERTIA, inertia.inertia), (GRAVITY, inertia.gravity),
+                         (LOCKED, float(translations_locked))):
+        value = np.ravel(value)
+        model[start:start + value.size] = value
     return model
 
 
@@ -53,29 +74,11 @@ def set_scapula(model, start, derivatives) -> None:
     model[SCAPULA_DERIVATIVES:SCAPULA_DERIVATIVES + SCAPULA_ORDER + 1] = derivatives
 
 
-def pack_loads(loads) -> np.ndarray:
-    """`arm_dynamics.plant.StepLoads` as the kernels' loads array."""
-    packed = np.empty(LOADS_SIZE)
-    for start, value in ((HELD_FORCE, loads.held_force), (HELD_MOMENT, loads.held_moment),
-                         (LINEAR_FORCE, loads.linear_force),
-                         (LINEAR_MOMENT, loads.linear_moment),
-                         (STIFFNESS, np.ravel(loads.stiffness)),
-                         (DAMPING, np.ravel(loads.damping)),
-                         (POINT, loads.head_position), (RATE, loads.head_velocity)):
-        packed[start:start + len(value)] = value
-    packed[COUPLED] = float(loads.coupled)
-    return packed
-
-
-@njit(inline="always")
+# ----- small linear algebra (loops: a BLAS call costs more than a 3 x 3 product) ----------
+@njit
 def vector3(values, start):
+    """values[start:start + 3] as a new 3-vector."""
     return np.array([values[start], values[start + 1], values[start + 2]])
-
-
-@njit(inline="always")
-def cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 @njit
@@ -88,181 +91,230 @@ def matrix3(values, start):
 
 
 @njit
-def matrix_of(m00, m01, m02, m10, m11, m12, m20, m21, m22):
-    """A 3 x 3 matrix from its entries by rows (a nested-list np.array costs ~0.15 us)."""
-    matrix = np.empty((3, 3))
-    matrix[0, 0], matrix[0, 1], matrix[0, 2] = m00, m01, m02
-    matrix[1, 0], matrix[1, 1], matrix[1, 2] = m10, m11, m12
-    matrix[2, 0], matrix[2, 1], matrix[2, 2] = m20, m21, m22
-    return matrix
+def cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
 
 
 @njit
 def skew(a):
-    return matrix_of(0.0, -a[2], a[1], a[2], 0.0, -a[0], -a[1], a[0], 0.0)
+    """[a]x: skew(a) @ b = a x b."""
+    matrix = np.zeros((3, 3))
+    matrix[0, 1], matrix[0, 2], matrix[1, 2] = -a[2], a[1], -a[0]
+    matrix[1, 0], matrix[2, 0], matrix[2, 1] = a[2], -a[1], a[0]
+    return matrix
 
 
 @njit
-def rotation_x(angle):
+def mat_mul(a, b):
+    """a b."""
+    result = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for j in range(b.shape[1]):
+                result[i, j] += a[i, k] * b[k, j]
+    return result
+
+
+@njit
+def transpose_mul(a, b):
+    """a^T b."""
+    result = np.zeros((a.shape[1], b.shape[1]))
+    for k in range(a.shape[0]):
+        for i in range(a.shape[1]):
+            for j in range(b.shape[1]):
+                result[i, j] += a[k, i] * b[k, j]
+    return result
+
+
+@njit
+def mat_vec(a, x):
+    """a x."""
+    result = np.zeros(a.shape[0])
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            result[i] += a[i, k] * x[k]
+    return result
+
+
+@njit
+def dot(a, b):
+    """a . b."""
+    total = 0.0
+    for k in range(a.size):
+        total += a[k] * b[k]
+    return total
+
+
+@njit
+def transpose_vec(a, x):
+    """a^T x."""
+    result = np.zeros(a.shape[1])
+    for k in range(a.shape[0]):
+        for i in range(a.shape[1]):
+            result[i] += a[k, i] * x[k]
+    return result
+
+
+@njit
+def rotation(axis, angle):
+    """The rotation by `angle` about the coordinate axis `axis` (0: x, 1: y, 2: z)."""
     c, s = math.cos(angle), math.sin(angle)
-    return matrix_of(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+    first, second = (axis + 1) % 3, (axis + 2) % 3
+    matrix = np.zeros((3, 3))
+    matrix[axis, axis] = 1.0
+    matrix[first, first], matrix[first, second] = c, -s
+    matrix[second, first], matrix[second, second] = s, c
+    return matrix
 
 
 @njit
 def rotation_y(angle):
-    c, s = math.cos(angle), math.sin(angle)
-    return matrix_of(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    return rotation(1, angle)
 
 
+# ----- the arm's kinematics (docs/arm_dynamics.md §1-3) -------------------------------
 @njit
-def rotation_z(angle):
-    c, s = math.cos(angle), math.sin(angle)
-    return matrix_of(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
-
-
-@njit
-def scapula_motion(model, time):
-    """`ScapulaMotion.at`: beta(t), beta', beta'' of the step's Taylor polynomial."""
-    s = time - model[SCAPULA_START]
+def taylor_motion(start, derivatives, time):
+    """(beta, beta', beta'') at `time` of the Taylor polynomial about `start` of
+    derivatives = (beta^(0..SCAPULA_ORDER)) there (Horner's scheme; exact at the start)."""
+    s = time - start
     beta = rate = acceleration = 0.0
     for k in range(SCAPULA_ORDER, -1, -1):
-        beta = beta * s + model[SCAPULA_DERIVATIVES + k] / FACTORIALS[k]
+        beta = beta * s + derivatives[k] / FACTORIALS[k]
     for k in range(SCAPULA_ORDER - 1, -1, -1):
-        rate = rate * s + model[SCAPULA_DERIVATIVES + k + 1] / FACTORIALS[k]
+        rate = rate * s + derivatives[k + 1] / FACTORIALS[k]
     for k in range(SCAPULA_ORDER - 2, -1, -1):
-        acceleration = acceleration * s + model[SCAPULA_DERIVATIVES + k + 2] / FACTORIALS[k]
+        acceleration = acceleration * s + derivatives[k + 2] / FACTORIALS[k]
     return beta, rate, acceleration
 
 
 @njit
-def humerus_in_scapula(humerus_rest, angles):
-    """(R_y(-theta_1), R_SH) of the GH angles angles[0:3] (`rigid_body.humerus_orientation`)
-    from the rest orientation R_SH0."""
-    first = rotation_y(-angles[0])
-    second = product(first, rotation_x(angles[1]))
-    return first, product(product(second, humerus_rest), rotation_z(angles[2]))
+def base_motion(model, time):
+    """The scapula at `time` (docs §2): R_TS, R_TJ, Omega, Omega', rho = o_J - AC, o_J' and
+    o_J'' in T, with Omega = beta' a about the upward axis a, o_J' = Omega x rho,
+    o_J'' = Omega' x rho + Omega x (Omega x rho)."""
+    beta, beta_rate, beta_acceleration = taylor_motion(
+        model[SCAPULA_START], model[SCAPULA_DERIVATIVES:SCAPULA_DERIVATIVES + SCAPULA_ORDER + 1],
+        time)
+    scapula = mat_mul(matrix3(model, SCAPULA_REST), rotation_y(-beta))
+    joint = mat_mul(scapula, matrix3(model, JOINT_AXES))
+    lever = mat_vec(scapula, vector3(model, LEVER))
+    axis = vector3(model, UPWARD)
+    omega, omega_rate = beta_rate * axis, beta_acceleration * axis
+    origin_velocity = cross(omega, lever)
+    origin_acceleration = cross(omega_rate, lever) + cross(omega, origin_velocity)
+    return scapula, joint, omega, omega_rate, lever, origin_velocity, origin_acceleration
 
 
 @njit
-def base_and_humerus(model, time, state):
-    """The scapula's pose and motion and the humerus orientation in S
-    (`rigid_body.base_motion`, `humerus_orientation`): R_TS, R_TJ, Omega, Omega', the lever
-    o_J - AC, o_J', o_J'', u1, u2, u3 and R_SH."""
-    beta, beta_rate, beta_acceleration = scapula_motion(model, time)
-    scapula = product(matrix3(model, SCAPULA_REST), rotation_y(-beta))
-    lever = row_major_product(scapula, vector3(model, LEVER))
-    axis = vector3(model, UPWARD)
-    omega_base, omega_base_dot = beta_rate * axis, beta_acceleration * axis
-    origin_velocity = cross(omega_base, lever)
-    joint = product(scapula, matrix3(model, JOINT_AXES))
-    origin_acceleration = cross(omega_base_dot, lever) + cross(omega_base, origin_velocity)
+def humerus_in_scapula(humerus_rest, angles):
+    """(R_y(-theta_1), R_SH) of the GH angles angles[0:3] from the rest orientation R_SH0:
+    R_SH = R_y(-theta_1) R_x(theta_2) R_SH0 R_z(theta_3) (docs §1)."""
+    first = rotation_y(-angles[0])
+    return first, mat_mul(mat_mul(mat_mul(first, rotation(0, angles[1])), humerus_rest),
+                          rotation(2, angles[2]))
+
+
+@njit
+def kinematics(model, time, state):
+    """What the equations of motion need at (t, y), in T (docs §3): R_TJ, R_TH, HH's position
+    and velocity, omega, omega_rel, the COM's offset rho_c = R_TH c_H and velocity, the
+    Jacobians J_p = [0, R_TJ], J_w = [R_TS E, 0], J_c = J_p - [rho_c]x J_w and the
+    accelerations at q'' = 0 b_w, b_c. E = (u1, u2, u3) in S: omega_rel = R_TS E theta'."""
+    (scapula, joint, omega_base, omega_base_rate, lever, origin_velocity,
+     origin_acceleration) = base_motion(model, time)
     first, orientation_s = humerus_in_scapula(matrix3(model, HUMERUS_REST), state)
-    u1 = np.array([0.0, -1.0, 0.0])
-    u2 = row_major_product(first, np.array([1.0, 0.0, 0.0]))
-    u3 = orientation_s[:, 2]
-    return (scapula, joint, omega_base, omega_base_dot, lever, origin_velocity,
-            origin_acceleration, u1, u2, u3, orientation_s)
+    u1 = np.array([0.0, -1.0, 0.0])                     # -Y_S
+    u2 = first[:, 0].copy()                             # R_y(-theta_1) X_S
+    u3 = orientation_s[:, 2].copy()                     # R_SH Z_H
+    e_matrix = np.empty((3, 3))
+    e_matrix[:, 0], e_matrix[:, 1], e_matrix[:, 2] = u1, u2, u3
+    rates = vector3(state, ANGLE_RATES)
+    relative_omega = mat_vec(scapula, mat_vec(e_matrix, rates))
+    omega = omega_base + relative_omega
+    relative_bias_s = rates[1] * cross(rates[0] * u1, u2) + rates[2] * cross(
+        rates[0] * u1 + rates[1] * u2, u3)
+    angular_bias = (omega_base_rate + cross(omega_base, relative_omega)
+                    + mat_vec(scapula, relative_bias_s))
+    head_offset = mat_vec(joint, vector3(state, POSITION))          # R_TJ r
+    head_rate = mat_vec(joint, vector3(state, VELOCITY))            # R_TJ r'
+    head_position = vector3(model, PIVOT) + lever + head_offset
+    head_velocity = origin_velocity + cross(omega_base, head_offset) + head_rate
+    head_bias = (origin_acceleration + cross(omega_base_rate, head_offset)
+                 + cross(omega_base, cross(omega_base, head_offset))
+                 + 2.0 * cross(omega_base, head_rate))
+    humerus = mat_mul(scapula, orientation_s)
+    com_offset = -model[COM_DISTANCE] * humerus[:, 2]               # c_H = -d Z_H
+    com_velocity = head_velocity + cross(omega, com_offset)
+    com_bias = head_bias + cross(angular_bias, com_offset) + cross(omega, cross(omega,
+                                                                                com_offset))
+    head_jacobian = np.zeros((3, 6))
+    head_jacobian[:, 3:] = joint
+    rotation_jacobian = np.zeros((3, 6))
+    rotation_jacobian[:, :3] = mat_mul(scapula, e_matrix)
+    com_jacobian = head_jacobian - mat_mul(skew(com_offset), rotation_jacobian)
+    return (joint, humerus, head_position, head_velocity, omega, relative_omega, com_offset,
+            com_velocity, head_jacobian, rotation_jacobian, com_jacobian, angular_bias,
+            com_bias)
+
+
+@njit
+def body_inertia(model, humerus):
+    """I_T = R_TH diag(I_H) R_TH^T about the COM."""
+    return mat_mul(humerus * vector3(model, INERTIA), humerus.T.copy())
+
+
+# ----- loads and the equations of motion -----------------------------------------------
+@njit
+def linear_wrench(loads, position, velocity):
+    """The linearised load at the head state (r, r') (interface-Jacobian model, DESIGN §3):
+    F = F0 + K (r - r0) + D (r' - r0'), the moment of a force through the glenoid centre
+    M = M0 + r0 x F0 - r x F; held (F0, M0) when not coupled."""
+    force, moment = vector3(loads, LINEAR_FORCE), vector3(loads, LINEAR_MOMENT)
+    if loads[COUPLED] == 0.0:
+        return force, moment
+    point = vector3(loads, POINT)
+    total = (force + mat_vec(matrix3(loads, STIFFNESS), position - point)
+             + mat_vec(matrix3(loads, DAMPING), velocity - vector3(loads, RATE)))
+    return total, moment + cross(point, force) - cross(position, total)
 
 
 @njit
 def dynamics(model, loads, time, state):
-    """M, Q (of the muscle and contact wrench of `loads`), h, the contact force, J_p, J_w
-    and R_TJ at (t, y) (`rigid_body.arm_kinematics`, `equations_of_motion`,
-    `generalized_force`), written as the reference is, its products summed in the order of
-    its BLAS (`blas_order`: a last-bit difference in q'' grows along a closed-loop run)."""
-    (scapula, joint, omega_base, omega_base_dot, _, _, origin_acceleration, u1, u2, u3,
-     orientation_s) = base_and_humerus(model, time, state)
-    # kinematics (rigid_body.arm_kinematics)
-    columns = np.empty((3, 3))
-    columns[0], columns[1], columns[2] = u1, u2, u3
-    e_matrix = product(scapula, columns.T)
-    r0, r1, r2 = state[6], state[7], state[8]
-    relative_omega = row_major_product(scapula, r0 * u1 + r1 * u2 + r2 * u3)
-    omega = omega_base + relative_omega
-    relative_bias_s = r1 * cross(r0 * u1, u2) + r2 * cross(r0 * u1 + r1 * u2, u3)
-    angular_bias = (omega_base_dot + cross(omega_base, relative_omega)
-                    + row_major_product(scapula, relative_bias_s))
-    position, velocity = vector3(state, 3), vector3(state, 9)
-    head_offset = row_major_product(joint, position)
-    head_rate = row_major_product(joint, velocity)
-    head_bias = (origin_acceleration + cross(omega_base_dot, head_offset)
-                 + cross(omega_base, cross(omega_base, head_offset))
-                 + 2.0 * cross(omega_base, head_rate))
-    humerus = product(scapula, orientation_s)
-    com_offset = row_major_product(humerus, np.array([0.0, 0.0, -model[COM_DISTANCE]]))
-    com_bias = head_bias + cross(angular_bias, com_offset) + cross(omega, cross(omega,
-                                                                                com_offset))
-    rotation_jacobian = np.zeros((3, 6))
-    rotation_jacobian[:, :3] = e_matrix
-    head_jacobian = np.zeros((3, 6))
-    head_jacobian[:, 3:] = joint
-    com_jacobian = head_jacobian - product(skew(com_offset), rotation_jacobian)
-    # equations of motion (rigid_body.equations_of_motion)
-    body_inertia = product(humerus * vector3(model, INERTIA), humerus.T)
+    """M, Q (of the held and linearised wrenches of `loads`; the held ones only with the
+    translations locked), h, the linearised force, J_p, J_w and R_TJ at (t, y) (paper
+    eqs. 3, 6)."""
+    (joint, humerus, _, _, omega, _, _, _, head_jacobian, rotation_jacobian, com_jacobian,
+     angular_bias, com_bias) = kinematics(model, time, state)
+    inertia = body_inertia(model, humerus)
     mass = model[MASS]
-    com_jacobian_t, rotation_jacobian_t = com_jacobian.T, rotation_jacobian.T
-    mass_matrix = mass * product(com_jacobian_t, com_jacobian) + \
-        product(product(rotation_jacobian_t, body_inertia), rotation_jacobian)
-    gravity = np.array([0.0, -model[GRAVITY], 0.0])
-    bias = (mass * column_major_product(com_jacobian_t, com_bias - gravity)
-            + column_major_product(rotation_jacobian_t, row_major_product(
-                body_inertia, angular_bias) + cross(omega, row_major_product(body_inertia,
-                                                                             omega))))
-    # loads (plant.StepLoads.contact, generalized_force)
-    force = vector3(loads, HELD_FORCE)
-    moment = vector3(loads, HELD_MOMENT)
+    mass_matrix = (mass * transpose_mul(com_jacobian, com_jacobian)
+                   + transpose_mul(rotation_jacobian, mat_mul(inertia, rotation_jacobian)))
+    com_term = com_bias.copy()
+    com_term[1] += model[GRAVITY]                                   # b_c - g, g = -g y_T
+    bias = (mass * transpose_vec(com_jacobian, com_term)
+            + transpose_vec(rotation_jacobian, mat_vec(inertia, angular_bias)
+                            + cross(omega, mat_vec(inertia, omega))))
+    force, moment = vector3(loads, HELD_FORCE), vector3(loads, HELD_MOMENT)
     contact_force = np.zeros(3)
     if model[LOCKED] == 0.0:
-        held_force = vector3(loads, LINEAR_FORCE)
-        contact_moment = vector3(loads, LINEAR_MOMENT)
-        contact_force = held_force
-        if loads[COUPLED] != 0.0:
-            point = vector3(loads, POINT)
-            contact_force = (held_force
-                             + row_major_product(matrix3(loads, STIFFNESS), position - point)
-                             + row_major_product(matrix3(loads, DAMPING),
-                                                 velocity - vector3(loads, RATE)))
-            contact_moment = (contact_moment + cross(point, held_force)
-                              - cross(position, contact_force))
-        force = force + contact_force
-        moment = moment + contact_moment
-    generalized = (column_major_product(head_jacobian.T, row_major_product(joint, force))
-                   + column_major_product(rotation_jacobian_t,
-                                          row_major_product(joint, moment)))
+        contact_force, contact_moment = linear_wrench(loads, vector3(state, POSITION),
+                                                      vector3(state, VELOCITY))
+        force, moment = force + contact_force, moment + contact_moment
+    generalized = (transpose_vec(head_jacobian, mat_vec(joint, force))
+                   + transpose_vec(rotation_jacobian, mat_vec(joint, moment)))
     return (mass_matrix, generalized, bias, contact_force, head_jacobian, rotation_jacobian,
             joint)
 
 
 @njit
-def equations(model, loads, time, state):
-    """`ArmPlant.equations` and what the linearization needs: (M, Q - h, contact force,
-    J_p, J_w, R_TJ)."""
-    mass_matrix, generalized, bias, contact_force, head_jacobian, rotation_jacobian, joint = \
-        dynamics(model, loads, time, state)
-    return (mass_matrix, generalized - bias, contact_force, head_jacobian, rotation_jacobian,
-            joint)
-
-
-@njit
 def outputs(model, time, state):
-    """What the arm reports of a state (`rigid_body.arm_kinematics`, `mechanical_energy`):
-    omega_rel in J, R_TH, kinetic and potential energy."""
-    (scapula, joint, omega_base, _, lever, origin_velocity, _, u1, u2, u3,
-     orientation_s) = base_and_humerus(model, time, state)
-    r0, r1, r2 = state[6], state[7], state[8]
-    relative_omega = row_major_product(scapula, r0 * u1 + r1 * u2 + r2 * u3)
-    omega = omega_base + relative_omega
-    head_offset = row_major_product(joint, vector3(state, 3))
-    head_rate = row_major_product(joint, vector3(state, 9))
-    head_position = (vector3(model, PIVOT) + lever) + head_offset
-    head_velocity = (origin_velocity + cross(omega_base, head_offset)) + head_rate
-    humerus = product(scapula, orientation_s)
-    com_offset = row_major_product(humerus, np.array([0.0, 0.0, -model[COM_DISTANCE]]))
-    com_velocity = head_velocity + cross(omega, com_offset)
-    body_inertia = product(humerus * vector3(model, INERTIA), humerus.T)
-    mass = model[MASS]
-    kinetic = 0.5 * (dot_product(mass * com_velocity, com_velocity)
-                     + dot_product(column_major_product(body_inertia.T, omega), omega))
-    com = head_position + com_offset
-    return (column_major_product(joint.T, relative_omega), humerus, kinetic,
-            mass * model[GRAVITY] * com[1])
+    """What the arm reports of a state: omega_rel in J, R_TH, the kinetic energy
+    (m v_c . v_c + omega . I_T omega) / 2 and the potential m g y_c in T."""
+    (joint, humerus, head_position, head_velocity, omega, relative_omega, com_offset,
+     com_velocity, _, _, _, _, _) = kinematics(model, time, state)
+    kinetic = 0.5 * (model[MASS] * dot(com_velocity, com_velocity)
+                     + dot(omega, mat_vec(body_inertia(model, humerus), omega)))
+    potential = model[MASS] * model[GRAVITY] * (head_position[1] + com_offset[1])
+    return transpose_vec(joint, relative_omega), humerus, kinetic, potential

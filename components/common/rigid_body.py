@@ -1,14 +1,5 @@
-"""Equations of motion of the arm on the glenoid (paper eqs. 1, 3, 4, 6).
-
-One rigid body (the extended arm) with generalised coordinates q = (theta_1..3, r_HH in J)
-on a scapula that moves as a prescribed base. Derivation in docs/arm_dynamics.md: with
-the Jacobians J_c (COM velocity), J_w (angular velocity) and J_p (HH velocity) in T,
-
-    M(q) q'' + h(t, q, q') = Q,    M = m J_c^T J_c + J_w^T I J_w,
-    h = m J_c^T b_c + J_w^T (I b_w + w x I w) - m J_c^T g,   Q = J_p^T F + J_w^T M_HH,
-
-(Kane's form of Lagrange's equations), b_c and b_w the COM and angular accelerations at
-q'' = 0 (Coriolis, centrifugal and base-motion terms).
+"""The arm as a rigid body: its inertia and the orientation of the humerus in the scapula
+(paper §2.1; the equations of motion are `arm_equations`, derivation docs/arm_dynamics.md).
 
 Orientation of the humerus in the scapula (docs/arm_dynamics.md §1):
     R_SH = R_y(-theta_1) R_x(theta_2) R_SH0 R_z(theta_3)
@@ -22,14 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .shoulder import UPWARD_AXIS_S, ShoulderGeometry, rotation_x, rotation_y, rotation_z
-from .vectors import cross
-
-X_AXIS = np.array([1.0, 0.0, 0.0])
-
-
-def skew(a):
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+from .arm_equations import humerus_in_scapula
+from .shoulder import UPWARD_AXIS_S, ShoulderGeometry
 
 
 @dataclass(frozen=True)
@@ -44,6 +29,29 @@ class ArmInertia:
     @property
     def center_of_mass(self) -> np.ndarray:
         return np.array([0.0, 0.0, -self.center_of_mass_distance])
+
+
+def humerus_orientation(geometry: ShoulderGeometry, angles) -> tuple:
+    """R_SH and the columns u1, u2, u3 (in S) of omega_rel = E(theta) theta'
+    (`arm_equations.humerus_in_scapula`)."""
+    first, orientation = humerus_in_scapula(geometry.humerus_rest_in_scapula,
+                                            np.asarray(angles, dtype=float))
+    return orientation, UPWARD_AXIS_S.copy(), first[:, 0], orientation[:, 2]
+
+
+def gh_angle_jacobian_condition(geometry: ShoulderGeometry, angles) -> float:
+    """|det E(theta)| of the angle-rate map; 0 at the sequence's singularity."""
+    _, u1, u2, u3 = humerus_orientation(geometry, angles)
+    return abs(float(np.linalg.det(np.column_stack([u1, u2, u3]))))
+
+
+# ---- TEMPORARY: the controller's numpy reference (muscle_controller/controller.py imports
+# ---- these) until the controller moves onto arm_equations; removed in this branch
+from .vectors import cross  # noqa: E402
+
+
+def skew(a):
+    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
 
 
 @dataclass(frozen=True)
@@ -69,14 +77,6 @@ def base_motion(geometry: ShoulderGeometry, beta: float, beta_rate: float,
     velocity = cross(omega, lever)
     return BaseMotion(scapula @ geometry.joint_axes_in_scapula, scapula, origin, velocity,
                       cross(omega_dot, lever) + cross(omega, velocity), omega, omega_dot)
-
-
-def humerus_orientation(geometry: ShoulderGeometry, angles) -> tuple:
-    """R_SH and the columns u1, u2, u3 (in S) of omega_rel = E(theta) theta'."""
-    first = rotation_y(-angles[0])
-    second = first @ rotation_x(angles[1])
-    orientation = second @ geometry.humerus_rest_in_scapula @ rotation_z(angles[2])
-    return orientation, UPWARD_AXIS_S, first @ X_AXIS, orientation[:, 2]
 
 
 @dataclass
@@ -161,38 +161,4 @@ def generalized_force(kinematics: ArmKinematics, force_in_joint, moment_in_joint
     return (kinematics.head_jacobian.T @ (joint @ force_in_joint)
             + kinematics.rotation_jacobian.T @ (joint @ moment_in_joint))
 
-
-def joint_reaction(inertia: ArmInertia, kinematics: ArmKinematics, acceleration,
-                   applied_force_in_joint):
-    """Force (in J) the socket must exert at HH so that Newton's law holds (3-DOF mode):
-    m a_c = F_applied + F_reaction + m g."""
-    com_acceleration = kinematics.com_jacobian @ acceleration + kinematics.com_bias
-    gravity = np.array([0.0, -inertia.gravity, 0.0])
-    joint = kinematics.base.joint_orientation
-    return joint.T @ (inertia.mass * (com_acceleration - gravity)) - applied_force_in_joint
-
-
-def mechanical_energy(inertia: ArmInertia, kinematics: ArmKinematics) -> tuple:
-    """(kinetic, potential) energy [J] of the arm in T; potential = m g y_c."""
-    body_inertia = inertia_in_thorax(inertia, kinematics.humerus_orientation)
-    omega = kinematics.angular_velocity
-    kinetic = 0.5 * (inertia.mass * kinematics.com_velocity @ kinematics.com_velocity
-                     + omega @ body_inertia @ omega)
-    com = kinematics.head_position + kinematics.com_offset
-    return kinetic, inertia.mass * inertia.gravity * com[1]
-
-
-def solve_accelerations(mass_matrix, rhs, translations_locked: bool) -> np.ndarray:
-    """q'' from M q'' = rhs; with locked translations only the rotational block (eq. 9)."""
-    if translations_locked:
-        acceleration = np.zeros(6)
-        acceleration[:3] = np.linalg.solve(mass_matrix[:3, :3], rhs[:3])
-        return acceleration
-    return np.linalg.solve(mass_matrix, rhs)
-
-
-def gh_angle_jacobian_condition(geometry: ShoulderGeometry, angles) -> float:
-    """|det E(theta)| of the angle-rate map; 0 at the sequence's singularity."""
-    _, u1, u2, u3 = humerus_orientation(geometry, angles)
-    return abs(float(np.linalg.det(np.column_stack([u1, u2, u3]))))
 
