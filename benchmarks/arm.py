@@ -29,7 +29,7 @@ def pressed_head_exchanges(integrator, steps=40):
 
     def exchange():
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
-        omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+        omega = plant.observables()[0]
         plant.advance(EXCHANGE, StepLoads.from_contact(
             evaluate_contact(contact, position, velocity, omega), position, velocity,
             (0.0, 0.0, -400.0)))

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.cartilage_contact.contact import ContactParameters, PressureGrid, evaluate_contact
 from components.cartilage_contact.kernels import CompiledContact
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
@@ -39,23 +38,6 @@ def main():
 
     geometry, inertia = arm_model({v.name: v.start for v in ARM_MODEL_PARAMETERS})
     motion = PaperMotion(geometry, AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5), -0.2, 0, True)
-    settings = PlantSettings(geometry, inertia, False, 3e-3, 3e-5, 0.0025, "rosenbrock23")
-    out, row = data["arm_outputs"][ROW], data["arm_inputs"][ROW]
-    state = np.concatenate([out[0:3], out[6:9], out[3:6], out[9:12]])
-    loads = StepLoads(row[0:3], row[3:6], row[6:9], row[9:12], row[12:21].reshape(3, 3),
-                      row[21:30].reshape(3, 3), row[30:33], row[33:36])
-
-    def arm_step(compiled_path):
-        plant = ArmPlant(replace(settings, compiled=compiled_path), state)
-        scapula = ScapulaMotion(time, motion.scapula(time))
-
-        def step():                                    # always from the logged state
-            plant.time, plant.state, plant.substep = time, state, 0.0025
-            plant.scapula = scapula
-            plant.advance(0.005, loads)
-        return step
-    rows.append(("arm: one 5-ms step (W-method)", arm_step(False), arm_step(True)))
-
     controller_settings = ControllerSettings(geometry, ArmInertia(), min_activation=0.01,
                                              rate_filter_time_constant=0.05)
     sample_at = motion(time)

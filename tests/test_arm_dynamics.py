@@ -1,4 +1,7 @@
-"""ArmDynamics physics: analytic solutions, conservation, an independent Newton-Euler path."""
+"""ArmDynamics physics (`common.arm_equations`, `arm_dynamics.kernels`; paper eqs. 1-4, 6):
+analytic solutions, conservation, an independent Newton-Euler path in hyper-dual numbers,
+Lagrange's mass matrix from the kinetic energy, the W-method's Jacobian against finite
+differences."""
 import math
 
 import numpy as np
@@ -7,10 +10,9 @@ from scipy.optimize import minimize
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.cartilage_contact.contact import ContactParameters, evaluate_contact
+from components.common import arm_equations
 from components.common.motion import DesiredMotion
-from components.common.rigid_body import (ArmInertia, arm_kinematics, base_motion,
-                                          equations_of_motion, gh_angle_jacobian_condition,
-                                          mechanical_energy)
+from components.common.rigid_body import ArmInertia, gh_angle_jacobian_condition
 from components.common.shoulder import (DEGREE, INMAN_REST, INMAN_ROUNDING, INMAN_START,
                                         AbductionProfile, shoulder_geometry)
 from tests import hyperdual as hd
@@ -124,11 +126,23 @@ def newton_euler_generalized_force(time, q, q_rate, q_acceleration, scapula_move
     return generalized, com_acceleration
 
 
-def primary(time, state, scapula_moves=True):
+def model_at(time, scapula_moves=True, inertia=INERTIA):
+    """The kernels' model, its scapula on PROFILE's rhythm exact at `time` (or at rest)."""
+    model = arm_equations.pack(GEOMETRY, inertia)
     beta = PROFILE.scapula(time) if scapula_moves else (0.0, 0.0, 0.0)
-    kinematics = arm_kinematics(GEOMETRY, INERTIA, base_motion(GEOMETRY, *beta), state[:6],
-                                state[6:])
-    return kinematics, equations_of_motion(INERTIA, kinematics)
+    arm_equations.set_scapula(model, time, (*beta, 0.0, 0.0, 0.0, 0.0))
+    return model
+
+
+def primary(time, state, scapula_moves=True):
+    """(M, h) of eq. 6 from the kernel (`arm_equations.dynamics`)."""
+    mass_matrix, _, bias, *_ = arm_equations.dynamics(
+        model_at(time, scapula_moves), np.zeros(arm_equations.LOADS_SIZE), time, state)
+    return mass_matrix, bias
+
+
+def kinetic_energy(model, time, state):
+    return arm_equations.outputs(model, time, state)[2]
 
 
 # ----- tests ---------------------------------------------------------------------------
@@ -149,10 +163,35 @@ def test_equations_agree_with_independent_newton_euler(seed):
     q = np.concatenate([rng.uniform(-0.5, 1.8, 3), SEATED + rng.normal(size=3) * 1e-3])
     q_rate = np.concatenate([rng.normal(size=3), rng.normal(size=3) * 1e-2])
     q_acceleration = np.concatenate([rng.normal(size=3) * 3, rng.normal(size=3) * 0.1])
-    _, (mass_matrix, bias) = primary(time, np.concatenate([q, q_rate]))
+    mass_matrix, bias = primary(time, np.concatenate([q, q_rate]))
     reference, _ = newton_euler_generalized_force(time, q, q_rate, q_acceleration)
-    assert np.abs(mass_matrix @ q_acceleration + bias - reference).max() < 1e-9 * max(
-        1.0, np.abs(reference).max())
+    # two formulations, the same numbers to rounding (measured 5e-16 of the largest)
+    assert np.abs(mass_matrix @ q_acceleration + bias - reference).max() <= 1e-13 * np.abs(
+        reference).max()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_mass_matrix_is_the_hessian_of_the_kinetic_energy(seed):
+    """Lagrange (eq. 1): T = q'^T M q' / 2 + b(t, q)^T q' + T0, so M_ij = d2T / dq'_i dq'_j,
+    which a central second difference of the reported kinetic energy gives exactly for a
+    quadratic (steps of 1 rad/s, 1 m/s: rounding only, measured 6e-16 of M)."""
+    rng = np.random.default_rng(seed)
+    time = rng.uniform(0.5, 6.5)
+    state = np.concatenate([rng.uniform(-0.5, 1.8, 3), SEATED + rng.normal(size=3) * 1e-3,
+                            rng.normal(size=6)])
+    model = model_at(time)
+    mass_matrix = primary(time, state)[0]
+    hessian = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):
+            corners = []
+            for a, b in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                shifted = state.copy()
+                shifted[6 + i] += a
+                shifted[6 + j] += b
+                corners.append(a * b * kinetic_energy(model, time, shifted))
+            hessian[i, j] = sum(corners) / 4.0
+    assert np.abs(hessian - mass_matrix).max() <= 1e-13 * np.abs(mass_matrix).max()
 
 
 def test_mass_matrix_is_spd_and_the_angles_regular_over_the_abduction():
@@ -161,9 +200,8 @@ def test_mass_matrix_is_spd_and_the_angles_regular_over_the_abduction():
     for time in np.linspace(0.0, PROFILE.duration, 73):
         angles = motion(time)[0]
         state = np.concatenate([angles, SEATED, rng.normal(size=6)])
-        _, (mass_matrix, _) = primary(time, state)
-        assert np.array_equal(mass_matrix, mass_matrix.T) or np.allclose(
-            mass_matrix, mass_matrix.T, rtol=0, atol=1e-15)
+        mass_matrix, _ = primary(time, state)
+        assert np.abs(mass_matrix - mass_matrix.T).max() <= 1e-15 * np.abs(mass_matrix).max()
         eigenvalues = np.linalg.eigvalsh(mass_matrix)
         assert eigenvalues.min() > 1e-3 and eigenvalues.max() / eigenvalues.min() < 1e4
         assert gh_angle_jacobian_condition(GEOMETRY, angles) > 0.98    # ~ cos(theta_2)
@@ -188,10 +226,11 @@ def test_release_from_rest_conserves_energy_over_ten_seconds():
 
 
 def hanging_equilibrium(inertia):
+    model = model_at(0.0, scapula_moves=False, inertia=inertia)
+
     def height(angles):
-        kinematics = arm_kinematics(GEOMETRY, inertia, base_motion(GEOMETRY, 0.0, 0.0, 0.0),
-                                    np.concatenate([angles, [0.0], SEATED]), np.zeros(6))
-        return mechanical_energy(inertia, kinematics)[1]
+        state = np.concatenate([angles, [0.0], SEATED, np.zeros(6)])
+        return arm_equations.outputs(model, 0.0, state)[3]
     return minimize(height, [0.0, 0.0], method="Nelder-Mead",
                     options=dict(xatol=1e-12, fatol=1e-14, maxiter=4000)).x
 
@@ -243,8 +282,9 @@ def spring_run(direction_in_joint, stiffness, inertia, duration=0.4, step=1e-3):
 def test_head_on_a_spring_oscillates_at_the_coupled_analytic_frequencies():
     inertia = ArmInertia(inertia=(0.116, 0.116, 0.005755), gravity=0.0)
     stiffness = 2.0e5
-    kinematics, _ = primary(0.0, initial_state(), scapula_moves=False)
-    shaft = kinematics.base.joint_orientation.T @ kinematics.humerus_orientation[:, 2]
+    model = model_at(0.0, scapula_moves=False)
+    joint = arm_equations.base_motion(model, 0.0)[1]
+    shaft = joint.T @ arm_equations.outputs(model, 0.0, initial_state())[1][:, 2]
     transverse = np.cross(shaft, [1.0, 0.0, 0.0])
     transverse /= np.linalg.norm(transverse)
     axial_frequency = spring_run(shaft, stiffness, inertia)
@@ -260,15 +300,16 @@ def test_three_dof_reaction_balances_newtons_law():
     loads = StepLoads(held_force=np.array([-40.0, 120.0, -300.0]),
                       held_moment=np.array([2.0, -15.0, 4.0]))
     reaction = plant.reaction(loads)
-    acceleration, kinematics = plant.accelerations(plant.time, plant.state, loads)
+    acceleration = plant.derivative(loads)(plant.time, plant.state)[6:]
     assert np.all(acceleration[3:] == 0.0)
     _, com_acceleration = newton_euler_generalized_force(
         plant.time, plant.state[:6], plant.state[6:], acceleration)
-    joint = kinematics.base.joint_orientation
+    joint = arm_equations.base_motion(plant.model, plant.time)[1]
     gravity = np.array([0.0, -INERTIA.gravity, 0.0])
+    weight = INERTIA.mass * INERTIA.gravity
     residual = (INERTIA.mass * com_acceleration
                 - joint @ (loads.held_force + reaction) - INERTIA.mass * gravity)
-    assert np.abs(residual).max() < 1e-9
+    assert np.abs(residual).max() <= 1e-12 * (weight + np.linalg.norm(loads.held_force))
     assert np.linalg.norm(reaction) > 100.0
 
 
@@ -287,7 +328,7 @@ def press(plant, step, steps, coupled):
     history = []
     for _ in range(steps):
         position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
-        omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+        omega = plant.observables()[0]
         loads = StepLoads.from_contact(evaluate_contact(contact, position, velocity, omega),
                                        position, velocity, (0.0, 0.0, -400.0), coupled=coupled)
         try:
@@ -325,7 +366,7 @@ def test_the_w_methods_contact_jacobian_matches_finite_differences():
         (0.6, 0.05, -0.1), (0.4, -0.1, 0.2), (0.1e-3, 0.2e-3, -0.3e-3))), 2.3)
     plant.state[9:12] = (1e-3, -2e-3, 5e-3)
     position, velocity = plant.state[3:6].copy(), plant.state[9:12].copy()
-    omega = plant.kinematics(plant.time, plant.state).relative_angular_velocity_in_joint
+    omega = plant.observables()[0]
     loads = StepLoads.from_contact(evaluate_contact(contact, position, velocity, omega),
                                    position, velocity, (10.0, 120.0, -300.0), (1.0, -8.0, 2.0))
     f, jacobian = plant.linearization(loads)(plant.time, plant.state)

@@ -1,94 +1,90 @@
-"""The arm's loads as a list (issue 19): any number of external wrenches, each held or
-linearised with its Jacobians (plant.StepLoads.combine, DESIGN §3's interface-Jacobian
-model per load), and the FMU's load slots, which are interchangeable."""
+"""The arm's loads as a list (issue 19): any number of external wrenches in the FMU's load
+slots, each held or linearised with its Jacobians (DESIGN §3's interface-Jacobian model
+per load), combined into one step's loads (`kernels.step_loads`) whose wrench
+(`arm_equations.linear_wrench` + the held one) is the sum of the loads' at any head state;
+the slots are interchangeable."""
 import numpy as np
 import pytest
 
+from components.arm_dynamics import kernels
 from components.arm_dynamics.fmu import LOAD_SLOTS
-from components.arm_dynamics.plant import StepLoads, Wrench
+from components.common import arm_equations
 from orchestrator.instance import FmuInstance
 
 RNG = np.random.default_rng(19)
 AXES = "xyz"
+FORCE, MOMENT, POINT, RATE = (slice(start, start + 3) for start in (
+    kernels.SLOT_FORCE, kernels.SLOT_MOMENT, kernels.SLOT_POINT, kernels.SLOT_RATE))
+STIFFNESS, DAMPING = (slice(start, start + 9) for start in (kernels.SLOT_STIFFNESS,
+                                                             kernels.SLOT_DAMPING))
 
 
-def random_wrench(linearised=True):
+def random_slot(linearised=True):
+    """One slot's inputs: F0, M0, K, D (row-major), r0, v0 (no Jacobians if held)."""
     scale = 1.0 if linearised else 0.0
-    return Wrench(RNG.normal(0.0, 100.0, 3), RNG.normal(0.0, 5.0, 3),
-                  scale * RNG.normal(0.0, 1e5, (3, 3)), scale * RNG.normal(0.0, 1e3, (3, 3)),
-                  RNG.normal(0.0, 2e-3, 3), RNG.normal(0.0, 1e-2, 3))
+    return np.concatenate([RNG.normal(0.0, 100.0, 3), RNG.normal(0.0, 5.0, 3),
+                           scale * RNG.normal(0.0, 1e5, 9), scale * RNG.normal(0.0, 1e3, 9),
+                           RNG.normal(0.0, 2e-3, 3), RNG.normal(0.0, 1e-2, 3)])
 
 
-def wrench_at(wrench, position, velocity):
-    """One load's force and moment at (r, v): held, or F0 + K (r - r0) + D (v - v0) through
-    the glenoid centre, M = M0 + r0 x F0 - r x F."""
-    if not wrench.linearised:
-        return wrench.force, wrench.moment
-    force = (wrench.force + wrench.stiffness @ (position - wrench.head_position)
-             + wrench.damping @ (velocity - wrench.head_velocity))
-    return force, (wrench.moment + np.cross(wrench.head_position, wrench.force)
-                   - np.cross(position, force))
-
-
-@pytest.mark.parametrize("linear, held", [(0, 1), (1, 0), (1, 2), (2, 0), (3, 2)])
-def test_combined_loads_equal_the_sum_of_the_loads_at_any_head_state(linear, held):
-    wrenches = [random_wrench(True) for _ in range(linear)] + \
-        [random_wrench(False) for _ in range(held)]
-    combined = StepLoads.combine(wrenches)
-    for _ in range(5):
-        position, velocity = RNG.normal(0.0, 2e-3, 3), RNG.normal(0.0, 1e-2, 3)
-        force, moment = combined.linear_wrench(position, velocity)
-        force, moment = force + combined.held_force, moment + combined.held_moment
-        parts = [wrench_at(w, position, velocity) for w in wrenches]
-        expected_force = sum(p[0] for p in parts)
-        expected_moment = sum(p[1] for p in parts)
-        assert np.allclose(force, expected_force, rtol=1e-12, atol=1e-12 * np.abs(
-            expected_force).max())
-        assert np.allclose(moment, expected_moment, rtol=1e-12, atol=1e-12 * np.abs(
-            expected_moment).max())
-    assert combined.coupled == (linear > 0)
-
-
-def test_a_single_linearised_load_is_taken_as_it_is():
-    """The paper's coupling (one contact) is bit-identical to before the list."""
-    contact, muscles = random_wrench(True), random_wrench(False)
-    combined = StepLoads.combine([muscles, contact, Wrench(np.zeros(3), np.zeros(3))])
-    assert combined.linear_force is contact.force and combined.stiffness is contact.stiffness
-    assert np.array_equal(combined.held_force, muscles.force)
-
-
-def slot_row(wrench) -> np.ndarray:
-    """One load slot's inputs as the FMU reads them: F, M, K, D (row-major), r0, v0."""
-    return np.concatenate([wrench.force, wrench.moment, wrench.stiffness.ravel(),
-                           wrench.damping.ravel(), wrench.head_position, wrench.head_velocity])
+def slot_wrench(row, point, rate, position, velocity):
+    """One load's force and moment at (r, v), independently of the kernels: held, or
+    F0 + K (r - r0) + D (v - v0) through the glenoid centre, M = M0 + r0 x F0 - r x F."""
+    force, moment = row[FORCE], row[MOMENT]
+    if not (row[STIFFNESS].any() or row[DAMPING].any()):
+        return force, moment
+    total = (force + row[STIFFNESS].reshape(3, 3) @ (position - point)
+             + row[DAMPING].reshape(3, 3) @ (velocity - rate))
+    return total, moment + np.cross(point, force) - np.cross(position, total)
 
 
 @pytest.mark.parametrize("kinds", ["H...", ".L..", "HL..", "L.H.", "LL..", "LHLH", "LLL.",
                                    "...."])
 @pytest.mark.parametrize("from_inputs", [True, False])
-def test_the_compiled_slots_combine_as_the_reference(kinds, from_inputs):
-    """kernels.step_loads (the FMU's path) against StepLoads.combine + pack_loads: the same
-    bits with at most one linearised load (the paper's), 1e-12 relative with more (the
-    kernel's 3 x 3 products go through BLAS). H held, L linearised, . unconnected."""
-    from components.arm_dynamics import kernels
+def test_combined_slots_give_the_sum_of_the_loads_at_any_head_state(kinds, from_inputs):
+    """H held, L linearised, . unconnected; the Jacobians belong to the slot's r0, v0
+    (`from_inputs`) or the arm's state at the step's start. To 1e-12 of the largest of the
+    loads' own wrenches (the sum cancels)."""
     state = RNG.normal(0.0, 1e-2, 12)
-    rows = np.zeros((LOAD_SLOTS, 30))
-    wrenches = []
+    rows = np.zeros((LOAD_SLOTS, kernels.SLOT_SIZE))
     for k, kind in enumerate(kinds):
-        if kind == ".":
-            continue
-        wrench = random_wrench(kind == "L")
-        rows[k] = slot_row(wrench)
-        if not from_inputs:          # the reference's Wrench at the arm's own state
-            wrench.head_position, wrench.head_velocity = state[3:6].copy(), state[9:12].copy()
-        wrenches.append(wrench)
-    compiled = kernels.step_loads(rows, state, np.full(LOAD_SLOTS, from_inputs))
-    reference = kernels.pack_loads(StepLoads.combine(wrenches))
-    if kinds.count("L") <= 1:
-        assert np.array_equal(compiled, reference)
-    else:
-        scale = np.abs(reference).max()
-        assert np.allclose(compiled, reference, rtol=1e-12, atol=1e-12 * scale)
+        if kind != ".":
+            rows[k] = random_slot(kind == "L")
+    loads = kernels.step_loads(rows, state, np.full(LOAD_SLOTS, from_inputs))
+    assert loads[arm_equations.COUPLED] == float("L" in kinds)
+    for _ in range(5):
+        position, velocity = RNG.normal(0.0, 2e-3, 3), RNG.normal(0.0, 1e-2, 3)
+        force, moment = arm_equations.linear_wrench(loads, position, velocity)
+        force = force + loads[arm_equations.HELD_FORCE:arm_equations.HELD_FORCE + 3]
+        moment = moment + loads[arm_equations.HELD_MOMENT:arm_equations.HELD_MOMENT + 3]
+        parts = [slot_wrench(row, *((row[POINT], row[RATE]) if from_inputs else
+                                    (state[3:6], state[9:12])), position, velocity)
+                 for row in rows]
+        for actual, expected, each in ((force, sum(p[0] for p in parts), [p[0] for p in parts]),
+                                       (moment, sum(p[1] for p in parts), [p[1] for p in parts])):
+            scale = max(np.abs(each).max(), 1e-300)
+            assert np.abs(actual - expected).max() <= 1e-12 * scale
+
+
+def test_a_single_linearised_load_keeps_its_point_and_jacobians():
+    """The paper's coupling (one contact, the muscles held): the loads array holds the
+    contact's F0, K, D, r0, v0 as they are and its M0 to rounding, the muscles' wrench
+    held."""
+    contact, muscles = random_slot(True), random_slot(False)
+    rows = np.zeros((LOAD_SLOTS, kernels.SLOT_SIZE))
+    rows[0], rows[1] = muscles, contact
+    loads = kernels.step_loads(rows, np.zeros(12), np.full(LOAD_SLOTS, True))
+    for start, value in ((arm_equations.LINEAR_FORCE, contact[FORCE]),
+                         (arm_equations.STIFFNESS, contact[STIFFNESS]),
+                         (arm_equations.DAMPING, contact[DAMPING]),
+                         (arm_equations.POINT, contact[POINT]),
+                         (arm_equations.RATE, contact[RATE]),
+                         (arm_equations.HELD_FORCE, muscles[FORCE]),
+                         (arm_equations.HELD_MOMENT, muscles[MOMENT])):
+        assert np.array_equal(loads[start:start + value.size], value)
+    moment = loads[arm_equations.LINEAR_MOMENT:arm_equations.LINEAR_MOMENT + 3]
+    lever = np.linalg.norm(contact[POINT]) * np.linalg.norm(contact[FORCE])
+    assert np.abs(moment - contact[MOMENT]).max() <= 1e-15 * lever
 
 
 def slot_inputs(slot, force, moment, stiffness, damping):

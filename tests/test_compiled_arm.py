@@ -1,108 +1,143 @@
-"""Compiled arm kernels (components/arm_dynamics/kernels.py) against the numpy reference
-(`plant.ArmPlant`, `integrator`; paper eqs. 1-4, 6) over states and loads of the paper run,
-the scapula moving as the paper's motion (MotionProfile's) expanded about each state's time.
+"""The arm's kernels compiled (numba) against the same code run as plain Python
+(`HHT_NO_JIT=1`, in a subprocess): f(t, y), the W-method's Jacobian, the reported
+kinematics and energies, a whole 5-ms step of each integrator and the load slots'
+combination, over states and loads of the paper run (paper eqs. 1-4, 6), the scapula
+moving as the paper's motion expanded about each state's time.
 
-Tolerances are 1e-12 of each quantity's scale. q'' is a small difference of large terms
-(gravity, muscle and contact wrenches nearly balance: q'' ~ 1e-3 against terms ~ 1e2), so
-its scale is |M^-1| (|Q| + |h|), not |q''|; the step's is the state's largest component.
+What it checks: that numba compiles the kernels to the arithmetic Python runs (typing,
+integer and slice semantics, LAPACK's solve for numpy's), not the physics (test_arm_dynamics).
+Tolerances are 1e-12 of each quantity's scale: LLVM may contract or reorder nothing
+(fastmath is off), but the two solve with different LAPACK routes (numba's gesv on copies,
+numpy's). q'' is a small difference of large terms (gravity, muscle and contact wrenches
+nearly balance: q'' ~ 1e-3 against terms ~ 1e2), so its scale is |M^-1| (|Q| + |h|), not
+|q''|; the step's is the state's largest component.
 """
-from dataclasses import replace
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from components.arm_dynamics import kernels
-from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
+from components.arm_dynamics import integrator, kernels
+from components.arm_dynamics.fmu import LOAD_SLOTS
+from components.common import arm_equations
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
-from components.common.rigid_body import equations_of_motion
+from components.common.jit import jit_disabled
 from components.common.shoulder import DEGREE, AbductionProfile
 from components.motion_profile.paper import PaperMotion
 
-STATES = np.load(Path(__file__).parent / "data" / "paper_run_states.npz")
+REPOSITORY = Path(__file__).resolve().parent.parent
+STATES = np.load(REPOSITORY / "tests" / "data" / "paper_run_states.npz")
 GEOMETRY, INERTIA = arm_model({v.name: v.start for v in ARM_MODEL_PARAMETERS})
-PAPER = PlantSettings(GEOMETRY, INERTIA, False, 3e-3, 3e-5, 0.0025, "rosenbrock23")
 PAPER_MOTION = PaperMotion(GEOMETRY, AbductionProfile(150.0 * DEGREE, 7.2, 0, 0.5), -0.2, 0,
                            True)
 EVERY = 4                                   # of the 309 stored states, to keep it fast
+TOLERANCES = dict(relative_tolerance=3e-3, absolute_tolerance=3e-5, max_step=0.0025,
+                  min_step=1e-12)            # the paper scenario's
 
 
-def moving_plant(settings, state, time, scapula_moves=True) -> ArmPlant:
-    """A plant at `time`, its scapula the paper's motion expanded about `time` (or at rest)."""
-    plant = ArmPlant(settings, state)
-    plant.time = time
-    plant.scapula = ScapulaMotion(time, PAPER_MOTION.scapula(time) if scapula_moves
-                                  else (0.0,) * 7)
-    return plant
-
-
-def run_samples(coupled=True):
-    """(t, y, loads) of the logged steps: y from the arm's outputs, loads from its inputs."""
+def samples():
+    """(t, y, load slots) of the logged steps: y from the arm's outputs, slot 1 the held
+    muscle wrench, slot 2 the contact with its Jacobians at its head state."""
     for time, out, row in list(zip(STATES["time"], STATES["arm_outputs"],
                                    STATES["arm_inputs"]))[::EVERY]:
         state = np.concatenate([out[0:3], out[6:9], out[3:6], out[9:12]])
-        stiffness, damping = row[12:21].reshape(3, 3), row[21:30].reshape(3, 3)
-        if not coupled:
-            stiffness, damping = np.zeros((3, 3)), np.zeros((3, 3))
-        yield time, state, StepLoads(row[0:3], row[3:6], row[6:9], row[9:12], stiffness,
-                                     damping, row[30:33], row[33:36])
+        slots = np.zeros((LOAD_SLOTS, kernels.SLOT_SIZE))
+        slots[0, :6] = row[0:6]
+        slots[1] = row[6:36]
+        yield float(time), state, slots
 
 
-def acceleration_scale(plant, time, state, loads):
-    kinematics, mass_matrix, rhs, _ = plant.equations(time, state, loads)
-    _, bias = equations_of_motion(plant.settings.inertia, kinematics)
-    terms = np.max(np.abs(rhs + bias)) + np.max(np.abs(bias))
-    return np.max(np.abs(np.linalg.inv(mass_matrix))) * terms
+def evaluate(locked=False):
+    """Every kernel's results at the samples, as one dict of stacked arrays."""
+    model = arm_equations.pack(GEOMETRY, INERTIA, locked)
+    results = {}
+
+    def add(name, value):
+        results.setdefault(name, []).append(np.asarray(value, dtype=float))
+    for start, state, slots in samples():
+        arm_equations.set_scapula(model, start, PAPER_MOTION.scapula(start))
+        time = start + 0.004                             # inside the step's polynomial
+        loads = kernels.step_loads(slots, state, np.array([False, True, False, False]))
+        held = loads.copy()
+        held[arm_equations.COUPLED] = 0.0
+        add("loads", loads)
+        mass_matrix, generalized, bias, *_ = arm_equations.dynamics(model, loads, time, state)
+        add("scale", np.max(np.abs(np.linalg.inv(mass_matrix))) * (
+            np.max(np.abs(generalized)) + np.max(np.abs(bias))))
+        add("derivative", kernels.derivative(model, loads, time, state))
+        f, jacobian = kernels.linearization(model, loads, time, state)
+        add("f", f)
+        add("jacobian", jacobian)
+        omega, humerus, kinetic, potential = arm_equations.outputs(model, time, state)
+        add("omega", omega)
+        add("humerus", humerus)
+        add("energies", (kinetic, potential))
+        add("reaction", kernels.joint_reaction(model, loads, time, state))
+        for name, rosenbrock, step_loads in (("w_step", True, loads), ("rkf45_step", False, held)):
+            stepped, substep, accepted, rejected, status, _, _ = integrator.integrate(
+                model, step_loads, rosenbrock, start, state, start + 0.005, 0.0025,
+                TOLERANCES["relative_tolerance"], TOLERANCES["absolute_tolerance"],
+                TOLERANCES["max_step"], TOLERANCES["min_step"])
+            add(name, stepped)
+            add(f"{name}_counts", (substep, accepted, rejected, status))
+    return {name: np.array(values) for name, values in results.items()}
 
 
-@pytest.mark.parametrize("settings, scapula_moves", [
-    (PAPER, True), (replace(PAPER, translations_locked=True), False)],
-    ids=["6dof", "3dof-fixed-scapula"])
-def test_right_hand_side_and_linearization_equal_the_reference(settings, scapula_moves):
-    """At the state's time and 4 ms later (inside the step's Taylor polynomial)."""
-    model = kernels.pack(settings)
-    for start, state, loads in run_samples():
-        reference = moving_plant(settings, np.zeros(12), start, scapula_moves)
-        kernels.set_scapula(model, reference.scapula)
-        time = start + 0.004
-        packed = kernels.pack_loads(loads)
-        tolerance = 1e-12 * acceleration_scale(reference, time, state, loads)
-        expected = reference.derivative(loads)(time, state)
-        assert np.max(np.abs(kernels.derivative(model, packed, time, state) - expected)) \
-            <= tolerance
-        f, jacobian = kernels.linearization(model, packed, time, state)
-        expected_f, expected_jacobian = reference.linearization(loads)(time, state)
-        assert np.max(np.abs(f - expected_f)) <= tolerance
-        assert np.max(np.abs(jacobian - expected_jacobian)) <= \
-            1e-12 * np.max(np.abs(expected_jacobian))
+@pytest.fixture(scope="module", params=[False, True], ids=["6dof", "3dof"])
+def pair(request, tmp_path_factory):
+    """(compiled, plain Python) results."""
+    locked = request.param
+    path = tmp_path_factory.mktemp("plain") / "plain.npz"
+    code = (f"import numpy as np; from tests.test_compiled_arm import evaluate; "
+            f"np.savez({str(path)!r}, **evaluate({locked}))")
+    environment = {**os.environ, "HHT_NO_JIT": "1", "PYTHONPATH": str(REPOSITORY)}
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=REPOSITORY, env=environment)
+    return evaluate(locked), dict(np.load(path))
 
 
-@pytest.mark.parametrize("integrator,coupled", [("rosenbrock23", True), ("rkf45", False)])
-def test_whole_step_equals_the_reference(integrator, coupled):
-    """One 5-ms controller sample from each logged state: the same sub-steps (accepted and
-    rejected), the same state to 1e-12 of its scale."""
-    settings = replace(PAPER, integrator=integrator)
-    for time, state, loads in run_samples(coupled):
-        plants = [moving_plant(replace(settings, compiled=compiled), state, time)
-                  for compiled in (False, True)]
-        for plant in plants:
-            plant.substep = 0.0025
-            plant.advance(0.005, loads)
-        reference, compiled = plants
-        assert (compiled.stats.accepted, compiled.stats.rejected) == \
-            (reference.stats.accepted, reference.stats.rejected)
-        assert compiled.substep == pytest.approx(reference.substep, rel=1e-9)
-        assert np.max(np.abs(compiled.state - reference.state)) <= \
-            1e-12 * np.max(np.abs(reference.state))
+def test_the_plain_python_run_is_uncompiled():
+    """The reference subprocess really runs Python (else the comparison is empty)."""
+    code = "from components.arm_dynamics import kernels; print(hasattr(kernels.derivative, 'signatures'))"
+    output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                            text=True, cwd=REPOSITORY,
+                            env={**os.environ, "HHT_NO_JIT": "1", "PYTHONPATH": str(REPOSITORY)})
+    assert output.stdout.strip() == "False"
+    assert jit_disabled() or hasattr(kernels.derivative, "signatures")
 
 
-def test_reported_kinematics_and_energies_equal_the_reference():
-    """omega_rel in J, R_TH and the energies the FMU reports, from the run's states."""
-    for time, state, _ in run_samples():
-        plants = [moving_plant(replace(PAPER, compiled=compiled), state, time - 0.003)
-                  for compiled in (False, True)]
-        for plant in plants:
-            plant.time = time
-        for expected, actual in zip(*(plant.observables() for plant in plants)):
-            expected, actual = np.asarray(expected), np.asarray(actual)
-            assert np.max(np.abs(actual - expected)) <= 1e-12 * np.max(np.abs(expected))
+def relative_error(actual, expected, scale=None):
+    """Largest |actual - expected| per sample over its scale (the largest |expected|)."""
+    axes = tuple(range(1, expected.ndim))
+    scale = np.max(np.abs(expected), axis=axes) if scale is None else scale
+    return np.max(np.max(np.abs(actual - expected), axis=axes) / scale)
+
+
+def test_loads_and_reported_quantities_equal_plain_python(pair):
+    compiled, plain = pair
+    for name in ("loads", "omega", "humerus", "energies", "reaction"):
+        assert relative_error(compiled[name], plain[name]) <= 1e-12, name
+
+
+def test_right_hand_side_and_linearization_equal_plain_python(pair):
+    compiled, plain = pair
+    for name in ("derivative", "f"):                    # (q', q''), q' copied from y
+        assert np.array_equal(compiled[name][:, :6], plain[name][:, :6])
+        assert relative_error(compiled[name][:, 6:], plain[name][:, 6:], plain["scale"]) \
+            <= 1e-12, name
+    assert relative_error(compiled["jacobian"], plain["jacobian"]) <= 1e-12
+
+
+def test_whole_steps_equal_plain_python(pair):
+    """The same sub-steps (accepted and rejected), the same state to 1e-12 of its scale;
+    the next sub-step to 1e-9 (it scales as the error estimate^(-1/3), a difference of
+    the stages that carries their rounding ~1e3-fold)."""
+    compiled, plain = pair
+    for name in ("w_step", "rkf45_step"):
+        counts, expected_counts = compiled[f"{name}_counts"], plain[f"{name}_counts"]
+        assert np.array_equal(counts[:, 1:], expected_counts[:, 1:]), name
+        assert np.all(counts[:, 3] == integrator.OK)
+        assert relative_error(counts[:, :1], expected_counts[:, :1]) <= 1e-9, name
+        assert relative_error(compiled[name], plain[name]) <= 1e-12, name

@@ -1,93 +1,98 @@
-"""The arm's integrators: order under refinement, stiff stability, error control."""
+"""The arm's integrators (`arm_dynamics.integrator`: RKF45 and the Rosenbrock 2(3) W-method,
+numba kernels) on the arm itself, against scipy's DOP853 at 1e-13 on the same right-hand
+side (`kernels.derivative`): the orders under step refinement, error control, failures.
+The W-method's advantage on the stiff contact is tests/test_arm_dynamics.py's."""
 import math
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from components.arm_dynamics.integrator import (IntegrationStats, Rkf45, Rosenbrock23,
-                                                integrate)
+from components.arm_dynamics import integrator, kernels
+from components.arm_dynamics.integrator import IntegrationError, IntegrationStats
+from components.common import arm_equations
+from components.common.rigid_body import ArmInertia
+from components.common.shoulder import shoulder_geometry
+
+GEOMETRY = shoulder_geometry(0.032, 0.030)
+END = 0.2                                        # s
 
 
-def oscillator(time, state):
-    """A nonlinear, non-autonomous test problem (Duffing-type, forced)."""
-    position, velocity = state
-    return np.array([velocity, -4.0 * position - position ** 3 - 0.3 * velocity
-                     + math.cos(2.0 * time)])
+def problem(coupled):
+    """(model, loads, y0): the arm swinging on a moving scapula, its head on a linear
+    spring-damper about the seat (K = -2e4 N/m, D = -50 N s/m: |h lambda| < 1 at the
+    largest step) with the Jacobians handed over (`coupled`) or the force held, and a held
+    muscle-like wrench."""
+    model = arm_equations.pack(GEOMETRY, ArmInertia())
+    arm_equations.set_scapula(model, 0.0, (0.1, 0.3, -0.5, 2.0, 0.0, 0.0, 0.0))
+    seated = GEOMETRY.seated_head_in_joint
+    state = np.zeros(12)
+    state[:3], state[6:9] = (0.6, 0.05, -0.1), (0.4, -0.1, 0.2)
+    state[3:6], state[9:12] = seated + (1e-4, -2e-4, -3e-4), (1e-3, 2e-3, -1e-3)
+    stiffness, damping = -2e4 * np.eye(3), -50.0 * np.eye(3)
+    loads = np.zeros(arm_equations.LOADS_SIZE)
+    force = stiffness @ (state[3:6] - seated) + damping @ state[9:12]
+    loads[arm_equations.HELD_FORCE:arm_equations.HELD_FORCE + 3] = (5.0, 30.0, -60.0)
+    loads[arm_equations.HELD_MOMENT:arm_equations.HELD_MOMENT + 3] = (0.5, -1.0, 0.2)
+    loads[arm_equations.LINEAR_FORCE:arm_equations.LINEAR_FORCE + 3] = force
+    loads[arm_equations.LINEAR_MOMENT:arm_equations.LINEAR_MOMENT + 3] = -np.cross(
+        state[3:6], force)                                 # through the glenoid centre
+    if coupled:
+        loads[arm_equations.STIFFNESS:arm_equations.STIFFNESS + 9] = stiffness.ravel()
+        loads[arm_equations.DAMPING:arm_equations.DAMPING + 9] = damping.ravel()
+        loads[arm_equations.POINT:arm_equations.POINT + 3] = state[3:6]
+        loads[arm_equations.RATE:arm_equations.RATE + 3] = state[9:12]
+        loads[arm_equations.COUPLED] = 1.0
+    return model, loads, state
 
 
-def exact_jacobian(time, state):
-    return np.array([[0.0, 1.0], [-4.0 - 3.0 * state[0] ** 2, -0.3]])
+def reference(model, loads, state):
+    return solve_ivp(lambda t, y: kernels.derivative(model, loads, t, y), (0.0, END), state,
+                     method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
 
 
-def linearization_with(scale):
-    return lambda time, state: (oscillator(time, state), scale * exact_jacobian(time, state))
+def error_at(rosenbrock, coupled, step=None, tolerance=None):
+    """max |y(END) - reference| of fixed steps `step` (tolerances that accept every step)
+    or of adaptive steps at `tolerance`."""
+    model, loads, state = problem(coupled)
+    if step is not None:
+        settings = (step, 1e9, 1e9, step)
+    else:
+        settings = (1e-3, tolerance, tolerance, 0.1)
+    end_state, _ = integrator.advance(model, loads, rosenbrock, 0.0, state, END,
+                                      *settings, IntegrationStats())
+    return np.abs(end_state - reference(model, loads, state)).max()
 
 
-def fixed_step_error(method, step, end=2.0):
-    start = np.array([0.5, 0.0])
-    state, _ = integrate(method, 0.0, start, end, step, 1e9, 1e9, step, IntegrationStats())
-    reference = solve_ivp(oscillator, (0.0, end), start, method="DOP853", rtol=1e-13,
-                          atol=1e-13).y[:, -1]
-    return np.abs(state - reference).max()
-
-
-@pytest.mark.parametrize("jacobian_scale", [1.0, 0.5, 0.0])
-def test_rosenbrock23_is_second_order_with_any_jacobian(jacobian_scale):
-    """A W-method keeps its order with an approximate J (here exact, halved and zero)."""
-    method = Rosenbrock23(oscillator, linearization_with(jacobian_scale))
-    errors = [fixed_step_error(method, step) for step in (0.02, 0.01, 0.005)]
+@pytest.mark.parametrize("coupled", [True, False], ids=["contact-jacobian", "no-jacobian"])
+def test_the_w_method_is_second_order_with_its_approximate_jacobian(coupled):
+    """A W-method keeps its order with an approximate J: the contact part only
+    (`kernels.linearization`), or none (the wrench held: J = [[0, I], [0, 0]])."""
+    errors = [error_at(True, coupled, step) for step in (0.01, 0.005, 0.0025)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all((orders > 1.8) & (orders < 2.3)), orders
+    assert np.all((orders > 1.8) & (orders < 2.4)), orders
 
 
 def test_rkf45_is_fourth_order():
-    errors = [fixed_step_error(Rkf45(oscillator), step) for step in (0.04, 0.02, 0.01)]
+    errors = [error_at(False, False, step) for step in (0.01, 0.005, 0.0025)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 3.7) & (orders < 4.5)), orders
 
 
-RATE = -1.0e4
-# y' = RATE (y - 1) + cos t: a stiff relaxation onto a slowly forced equilibrium, the
-# structure of the head on the cartilage (stiff contact in r, r'; slow loads in t)
-PARTICULAR = (-RATE / (1 + RATE ** 2), 1 / (1 + RATE ** 2))       # y_p = A cos t + B sin t
-
-
-def relaxation(time, state):
-    return RATE * (state - 1.0) + math.cos(time)
-
-
-def relaxation_exact(time, start=2.0):
-    a, b = PARTICULAR
-    return (1.0 + a * math.cos(time) + b * math.sin(time)
-            + (start - 1.0 - a) * math.exp(RATE * time))
-
-
-def test_rosenbrock23_steps_over_a_stiff_mode_that_holds_rkf45_back():
-    """The L-stable W-method's sub-step is set by accuracy (~240 over 1 s, |h lambda| up
-    to 100), RKF45's by its stability interval (|h lambda| < ~3: ~3500)."""
-    stiff = Rosenbrock23(relaxation, lambda t, y: (relaxation(t, y), np.array([[RATE]])))
-    results = {}
-    for name, method in (("rosenbrock23", stiff), ("rkf45", Rkf45(relaxation))):
-        stats = IntegrationStats()
-        state, _ = integrate(method, 0.0, np.array([2.0]), 1.0, 1e-5, 1e-6, 1e-8, 0.01, stats)
-        results[name] = (abs(state[0] - relaxation_exact(1.0)), stats.accepted + stats.rejected)
-    assert results["rosenbrock23"][0] < 1e-6 and results["rkf45"][0] < 1e-6
-    assert results["rosenbrock23"][1] < 300
-    assert results["rkf45"][1] > 10 * results["rosenbrock23"][1]
-
-
-def test_rosenbrock23_global_error_follows_the_tolerance_as_tol_to_the_two_thirds():
+def test_the_w_methods_global_error_follows_the_tolerance_as_tol_to_the_two_thirds():
     """Error per step control of a second-order method: global error ~ tol^(2/3), i.e.
     ~21.5x per factor 100 of tolerance (accepted within 10-45x)."""
-    start = np.array([0.5, 0.0])
-    reference = solve_ivp(oscillator, (0.0, 2.0), start, method="DOP853", rtol=1e-13,
-                          atol=1e-13).y[:, -1]
-    errors = []
-    for tolerance in (1e-4, 1e-6, 1e-8):
-        method = Rosenbrock23(oscillator, linearization_with(1.0))
-        state, _ = integrate(method, 0.0, start, 2.0, 1e-3, tolerance, tolerance, 0.1,
-                             IntegrationStats())
-        errors.append(np.abs(state - reference).max())
+    errors = [error_at(True, True, tolerance=tolerance) for tolerance in (1e-4, 1e-6, 1e-8)]
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     assert np.all((ratios > 10) & (ratios < 45)), ratios
+
+
+def test_a_failing_integration_names_the_time_and_the_cause():
+    model, loads, state = problem(True)
+    with pytest.raises(IntegrationError, match=r"step size .* below minimum at t = 0 s"):
+        integrator.advance(model, loads, True, 0.0, state, END, 1e-3, 1e-30, 1e-30, 0.1,
+                           IntegrationStats(), min_step=1e-6)
+    loads[arm_equations.HELD_FORCE] = math.inf
+    with pytest.raises(IntegrationError, match="non-finite state at t = 0 s"):
+        integrator.advance(model, loads, False, 0.0, state, END, 1e-3, 1e-8, 1e-10, 0.1,
+                           IntegrationStats())

@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion
-from components.common.rigid_body import ArmInertia, base_motion
+from components.common import arm_equations
+from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
@@ -34,6 +35,17 @@ CORNER = 2.77                    # s: HT = 27.6 deg, the Inman rhythm's rounded 
 #                                  beta's higher derivatives peak (beta^(5) ~ 36 rad/s^5)
 
 
+def base_motion(time, scapula):
+    """`arm_equations.base_motion` (R_TS, R_TJ, Omega, Omega', rho, o_J', o_J'') of the
+    scapula's beta, beta', beta'' exact at `time`."""
+    model = arm_equations.pack(GEOMETRY, ArmInertia())
+    arm_equations.set_scapula(model, time, (*scapula[:3], 0.0, 0.0, 0.0, 0.0))
+    return arm_equations.base_motion(model, time)
+
+
+JOINT, ORIGIN_VELOCITY, ORIGIN_ACCELERATION = 1, 5, 6      # of base_motion's tuple
+
+
 def plant_at(start):
     plant = ArmPlant(PlantSettings(GEOMETRY, ArmInertia()), np.zeros(12))
     plant.scapula = ScapulaMotion(start, PAPER.scapula(start))
@@ -43,9 +55,9 @@ def plant_at(start):
 @pytest.mark.parametrize("start", [0.6, 1.6, CORNER, 3.4, 7.0])
 def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
     plant = plant_at(start)
-    exact_start = base_motion(GEOMETRY, *PAPER.scapula(start)[:3])
-    assert np.array_equal(plant.base(start).joint_origin_acceleration,
-                          exact_start.joint_origin_acceleration)          # exact at t0
+    exact_start = base_motion(start, PAPER.scapula(start))
+    assert np.array_equal(arm_equations.base_motion(plant.model, start)[ORIGIN_ACCELERATION],
+                          exact_start[ORIGIN_ACCELERATION])               # exact at t0
 
     def errors(s):
         held, exact = np.array(plant.scapula.at(start + s)), np.array(PAPER.scapula(start + s)[:3])
@@ -58,9 +70,10 @@ def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
     np.testing.assert_allclose(full[above_rounding] / half[above_rounding],   # the orders
                                np.array([128.0, 64.0, 32.0])[above_rounding], rtol=0.25)
     # the pose, velocity and acceleration of the glenoid that the arm's equations see
-    held, exact = plant.base(start + STEP), base_motion(GEOMETRY, *PAPER.scapula(start + STEP)[:3])
-    assert np.abs(held.joint_orientation - exact.joint_orientation).max() <= 1e-12
-    assert np.abs(held.joint_origin_velocity - exact.joint_origin_velocity).max() <= \
+    held = arm_equations.base_motion(plant.model, start + STEP)
+    exact = base_motion(start + STEP, PAPER.scapula(start + STEP))
+    assert np.abs(held[JOINT] - exact[JOINT]).max() <= 1e-12
+    assert np.abs(held[ORIGIN_VELOCITY] - exact[ORIGIN_VELOCITY]).max() <= \
         2.0 * full[1] * np.linalg.norm(GEOMETRY.joint_origin_from_pivot) + 1e-18   # m/s
 
 
