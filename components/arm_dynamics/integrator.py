@@ -7,7 +7,7 @@ not use local extrapolation: the 4th-order solution is propagated and the 5th-or
 estimates its error, as in Fehlberg's original pairing the paper cites. Its step is bounded
 by stability on the head's stiff normal mode on the cartilage (eigenvalue ~ -1.7e3 1/s:
 h < ~1.8 ms); the W-method is L-stable and second order for any approximate Jacobian, so
-a Jacobian of the stiff (contact) part alone (`kernels.linearization`) lets the accuracy
+a Jacobian of the stiff (contact) part alone (`kernels.rates`) lets the accuracy
 set the step.
 """
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numpy as np
 
 from ..common.arm_equations import mat_vec, transpose_vec
 from ..common.jit import njit
-from .kernels import derivative, linearization
+from .kernels import rates
 
 # Fehlberg 4(5): nodes C, stages A (row i: the weights of stages 0..i-1), weights B4, B5
 C = np.array([0.0, 1 / 4, 3 / 8, 12 / 13, 1.0, 1 / 2])
@@ -49,7 +49,9 @@ class IntegrationStats:
     rejected: int = 0
 
 
-@njit
+# the steps inlined into `integrate` (small; their own compiled copies would re-optimise
+# all of `rates` below them once more)
+@njit(inline="always")
 def rkf45_step(model, loads, time, state, step):
     """One Fehlberg step: (4th-order state, error estimate, O(h^5))."""
     stages = np.empty((6, state.size))
@@ -57,12 +59,12 @@ def rkf45_step(model, loads, time, state, step):
         increment = state.copy()
         for j in range(i):
             increment += (step * A[i, j]) * stages[j]
-        stages[i] = derivative(model, loads, time + C[i] * step, increment)
+        stages[i] = rates(model, loads, time + C[i] * step, increment, False)[0]
     return (state + step * transpose_vec(stages, B4),
             step * transpose_vec(stages, ERROR_WEIGHTS))
 
 
-@njit
+@njit(inline="always")
 def rosenbrock_step(model, loads, time, state, step):
     """One Rosenbrock 2(3) W-method step: with W = I - h d J,
 
@@ -72,14 +74,14 @@ def rosenbrock_step(model, loads, time, state, step):
     Second order for any J (a W-method). The time derivative of f is taken as 0: right
     where the stiff part has no explicit time dependence, as the arm's (the contact is a
     function of r and r'). (candidate, error estimate)."""
-    f0, jacobian = linearization(model, loads, time, state)
+    f0, jacobian = rates(model, loads, time, state, True)
     identity = np.eye(state.size)
     iteration = np.linalg.solve(identity - (step * ROSENBROCK_D) * jacobian, identity)
     k1 = mat_vec(iteration, f0)
-    f1 = derivative(model, loads, time + 0.5 * step, state + (0.5 * step) * k1)
+    f1 = rates(model, loads, time + 0.5 * step, state + (0.5 * step) * k1, False)[0]
     k2 = mat_vec(iteration, f1 - k1) + k1
     candidate = state + step * k2
-    f2 = derivative(model, loads, time + step, candidate)
+    f2 = rates(model, loads, time + step, candidate, False)[0]
     k3 = mat_vec(iteration, f2 - ROSENBROCK_E32 * (k2 - f1) - 2.0 * (k1 - f0))
     return candidate, (step / 6.0) * (k1 - 2.0 * k2 + k3)
 
@@ -128,7 +130,7 @@ def advance(model, loads, rosenbrock, time, state, end_time, step, relative_tole
     """`integrate` from Python: (state at end_time, next sub-step), the counts added to
     `stats`; IntegrationError if it fails."""
     state, step, accepted, rejected, status, failed_at, failed_step = integrate(
-        model, loads, bool(rosenbrock), float(time), np.asarray(state, dtype=float),
+        model, loads, bool(rosenbrock), float(time), np.array(state, dtype=float),
         float(end_time), float(step), float(relative_tolerance), float(absolute_tolerance),
         float(max_step), float(min_step))
     stats.accepted += accepted

@@ -73,32 +73,20 @@ def solve(model, mass_matrix, columns):
     return np.linalg.solve(mass_matrix, columns)
 
 
-@njit
-def derivative(model, loads, time, state):
-    """f(t, y) = (q', q'') with M q'' = Q - h (eq. 6)."""
-    mass_matrix, generalized, bias, _, _, _, _ = dynamics(model, loads, time, state)
-    result = np.empty(STATE_SIZE)
-    result[:ANGLE_RATES] = state[ANGLE_RATES:]
-    result[ANGLE_RATES:] = solve(model, mass_matrix, (generalized - bias).reshape(
-        (DEGREES_OF_FREEDOM, 1)))[:, 0]
-    return result
-
-
-@njit
-def linearization(model, loads, time, state):
-    """(f, J) at (t, y), J = df/dy of the contact part of f (the stiff part, for the
-    W-method): with the force map G = J_p^T R_TJ - J_w^T R_TJ [r]x of a force through the
-    glenoid centre and F the linearised force,
+@njit(signature_or_function="(float64[::1], float64[::1], float64, float64[::1], boolean)")
+def rates(model, loads, time, state, with_jacobian):
+    """f(t, y) = (q', q'') with M q'' = Q - h (eq. 6) and, `with_jacobian` (for the
+    W-method), J = df/dy of its contact part (the stiff part): with the force map
+    G = J_p^T R_TJ - J_w^T R_TJ [r]x of a force through the glenoid centre and F the
+    linearised force,
 
         d(q'')/dr = M^-1 (G K + J_w^T R_TJ [F]x),   d(q'')/dr' = M^-1 G D,
 
-    the derivatives of M, h and the held wrench left out (not stiff)."""
+    the derivatives of M, h and the held wrench left out (not stiff); else J = 0."""
     jacobian = np.zeros((STATE_SIZE, STATE_SIZE))
-    for k in range(DEGREES_OF_FREEDOM):
-        jacobian[k, ANGLE_RATES + k] = 1.0
     mass_matrix, generalized, bias, force, head_jacobian, rotation_jacobian, joint = dynamics(
         model, loads, time, state)
-    coupled = loads[COUPLED] != 0.0 and model[LOCKED] == 0.0
+    coupled = with_jacobian and loads[COUPLED] != 0.0 and model[LOCKED] == 0.0
     columns = np.zeros((DEGREES_OF_FREEDOM, 7 if coupled else 1))
     columns[:, 0] = generalized - bias
     if coupled:
@@ -109,6 +97,9 @@ def linearization(model, loads, time, state):
                            + mat_mul(moment_map, skew(force)))
         columns[:, 4:7] = mat_mul(force_map, matrix3(loads, DAMPING))
     solved = solve(model, mass_matrix, columns)
+    if with_jacobian:
+        for k in range(DEGREES_OF_FREEDOM):
+            jacobian[k, ANGLE_RATES + k] = 1.0
     if coupled:
         jacobian[ANGLE_RATES:, POSITION:POSITION + 3] = solved[:, 1:4]
         jacobian[ANGLE_RATES:, VELOCITY:VELOCITY + 3] = solved[:, 4:7]
@@ -118,12 +109,23 @@ def linearization(model, loads, time, state):
     return result, jacobian
 
 
+def derivative(model, loads, time, state):
+    """f(t, y) (`rates`; its signature explicit, so that the flag is not a constant of its
+    own specialisation)."""
+    return rates(model, loads, float(time), np.array(state, dtype=float), False)[0]
+
+
+def linearization(model, loads, time, state):
+    """(f, J of its contact part) at (t, y) (`rates`)."""
+    return rates(model, loads, float(time), np.array(state, dtype=float), True)
+
+
 @njit
 def joint_reaction(model, loads, time, state):
     """The force (in J) the socket exerts at HH to keep the locked head seated (3-DOF mode,
     docs/arm_dynamics.md §5): Newton's law at the COM, m (a_c - g) = F_held + F_reaction,
     a_c = J_c q'' + b_c."""
-    acceleration = derivative(model, loads, time, state)[ANGLE_RATES:]
+    acceleration = rates(model, loads, time, state, False)[0][ANGLE_RATES:]
     kinematic = kinematics(model, time, state)
     joint, com_jacobian, com_bias = kinematic[0], kinematic[10], kinematic[12]
     com_acceleration = mat_vec(com_jacobian, acceleration) + com_bias

@@ -145,14 +145,12 @@ class ArmPlant:
     def derivative(self, loads):
         """f(t, y) = (q', q'') under `loads` (eq. 6)."""
         model, loads = self.model, packed(loads)
-        return lambda time, state: kernels.derivative(model, loads, float(time),
-                                                      np.asarray(state, dtype=float))
+        return lambda time, state: kernels.derivative(model, loads, time, state)
 
     def linearization(self, loads):
         """(t, y) -> (f, J of its contact part) under `loads` (`kernels.linearization`)."""
         model, loads = self.model, packed(loads)
-        return lambda time, state: kernels.linearization(model, loads, float(time),
-                                                         np.asarray(state, dtype=float))
+        return lambda time, state: kernels.linearization(model, loads, time, state)
 
     def advance(self, step: float, loads):
         """Integrate over [time, time + step] with adaptive sub-steps."""

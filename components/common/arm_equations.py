@@ -75,13 +75,18 @@ def set_scapula(model, start, derivatives) -> None:
 
 
 # ----- small linear algebra (loops: a BLAS call costs more than a 3 x 3 product) ----------
-@njit
+# A kernel called with a constant int compiles a specialisation per value (numba's
+# Literal[int]) unless its signature is explicit: the offsets' helpers have one.
+OFFSET = "(float64[::1], int64)"
+
+
+@njit(signature_or_function=OFFSET)
 def vector3(values, start):
     """values[start:start + 3] as a new 3-vector."""
     return np.array([values[start], values[start + 1], values[start + 2]])
 
 
-@njit
+@njit(signature_or_function=OFFSET)
 def matrix3(values, start):
     """The row-major 3 x 3 matrix at values[start:start + 9]."""
     matrix = np.empty((3, 3))
@@ -156,7 +161,7 @@ def transpose_vec(a, x):
     return result
 
 
-@njit
+@njit(signature_or_function="(int64, float64)")
 def rotation(axis, angle):
     """The rotation by `angle` about the coordinate axis `axis` (0: x, 1: y, 2: z)."""
     c, s = math.cos(angle), math.sin(angle)
