@@ -38,16 +38,37 @@ TOLERANCES = dict(relative_tolerance=3e-3, absolute_tolerance=3e-5, max_step=0.0
                   min_step=1e-12)            # the paper scenario's
 
 
+def columns(kind, names):
+    """The stored columns of `names` of the logged arm inputs or outputs."""
+    stored = list(STATES[f"arm_{kind}_names"])
+    return STATES[f"arm_{kind}"][:, [stored.index(name) for name in names]]
+
+
+def vectors(prefix):
+    return [f"{prefix}_{a}" for a in "xyz"]
+
+
+def matrices(prefix):
+    return [f"{prefix}_{i}{j}" for i in "xyz" for j in "xyz"]
+
+
+STATE_COLUMNS = columns("outputs", [f"gh_angle_{k}" for k in (1, 2, 3)]
+                        + vectors("head_position")
+                        + [f"gh_angle_rate_{k}" for k in (1, 2, 3)] + vectors("head_velocity"))
+# the FMU's slots: 1 the held muscle wrench, 2 the contact with its Jacobians at its state
+MUSCLE_SLOT = columns("inputs", vectors("muscle_force") + vectors("muscle_moment"))
+CONTACT_SLOT = columns("inputs", vectors("contact_force") + vectors("contact_moment")
+                       + matrices("contact_stiffness") + matrices("contact_damping")
+                       + vectors("contact_head_position") + vectors("contact_head_velocity"))
+
+
 def samples():
-    """(t, y, load slots) of the logged steps: y from the arm's outputs, slot 1 the held
-    muscle wrench, slot 2 the contact with its Jacobians at its head state."""
-    for time, out, row in list(zip(STATES["time"], STATES["arm_outputs"],
-                                   STATES["arm_inputs"]))[::EVERY]:
-        state = np.concatenate([out[0:3], out[6:9], out[3:6], out[9:12]])
+    """(t, y, load slots) of the logged steps."""
+    for k in range(0, STATES["time"].size, EVERY):
         slots = np.zeros((LOAD_SLOTS, kernels.SLOT_SIZE))
-        slots[0, :6] = row[0:6]
-        slots[1] = row[6:36]
-        yield float(time), state, slots
+        slots[0, :MUSCLE_SLOT.shape[1]] = MUSCLE_SLOT[k]
+        slots[1] = CONTACT_SLOT[k]
+        yield float(STATES["time"][k]), STATE_COLUMNS[k].copy(), slots
 
 
 def evaluate(locked=False):

@@ -18,7 +18,9 @@ from ..common.jit import njit
 # one load slot of the FMU (load_<k>_*): F0, M0, K, D (row-major), r0, v0, all in J
 (SLOT_FORCE, SLOT_MOMENT, SLOT_STIFFNESS, SLOT_DAMPING, SLOT_POINT, SLOT_RATE,
  SLOT_SIZE) = layout(3, 3, 9, 9, 3, 3)
-DEGREES_OF_FREEDOM = STATE_SIZE // 2
+DEGREES_OF_FREEDOM = ANGLE_RATES              # q = y[:ANGLE_RATES], q's fields as y's
+# the right-hand sides of `rates`' solve: Q - h, then the columns of d/dr and d/dr'
+RIGHT_HAND_SIDE, BY_POSITION, BY_VELOCITY, SOLVED_COLUMNS = layout(1, 3, 3)
 
 
 @njit
@@ -68,7 +70,8 @@ def solve(model, mass_matrix, columns):
     (eq. 9), the translational rows 0."""
     if model[LOCKED] != 0.0:
         solved = np.zeros_like(columns)
-        solved[:3] = np.linalg.solve(mass_matrix[:3, :3].copy(), columns[:3].copy())
+        solved[:POSITION] = np.linalg.solve(mass_matrix[:POSITION, :POSITION].copy(),
+                                            columns[:POSITION].copy())
         return solved
     return np.linalg.solve(mass_matrix, columns)
 
@@ -87,25 +90,26 @@ def rates(model, loads, time, state, with_jacobian):
     mass_matrix, generalized, bias, force, head_jacobian, rotation_jacobian, joint = dynamics(
         model, loads, time, state)
     coupled = with_jacobian and loads[COUPLED] != 0.0 and model[LOCKED] == 0.0
-    columns = np.zeros((DEGREES_OF_FREEDOM, 7 if coupled else 1))
-    columns[:, 0] = generalized - bias
+    # Q - h, and the Jacobian's columns if coupled
+    columns = np.zeros((DEGREES_OF_FREEDOM, SOLVED_COLUMNS if coupled else BY_POSITION))
+    columns[:, RIGHT_HAND_SIDE] = generalized - bias
     if coupled:
         moment_map = transpose_mul(rotation_jacobian, joint)
         force_map = transpose_mul(head_jacobian, joint) - mat_mul(
             moment_map, skew(vector3(state, POSITION)))
-        columns[:, 1:4] = (mat_mul(force_map, matrix3(loads, STIFFNESS))
-                           + mat_mul(moment_map, skew(force)))
-        columns[:, 4:7] = mat_mul(force_map, matrix3(loads, DAMPING))
+        columns[:, BY_POSITION:BY_VELOCITY] = (mat_mul(force_map, matrix3(loads, STIFFNESS))
+                                               + mat_mul(moment_map, skew(force)))
+        columns[:, BY_VELOCITY:] = mat_mul(force_map, matrix3(loads, DAMPING))
     solved = solve(model, mass_matrix, columns)
     if with_jacobian:
         for k in range(DEGREES_OF_FREEDOM):
             jacobian[k, ANGLE_RATES + k] = 1.0
     if coupled:
-        jacobian[ANGLE_RATES:, POSITION:POSITION + 3] = solved[:, 1:4]
-        jacobian[ANGLE_RATES:, VELOCITY:VELOCITY + 3] = solved[:, 4:7]
+        jacobian[ANGLE_RATES:, POSITION:POSITION + 3] = solved[:, BY_POSITION:BY_VELOCITY]
+        jacobian[ANGLE_RATES:, VELOCITY:VELOCITY + 3] = solved[:, BY_VELOCITY:]
     result = np.empty(STATE_SIZE)
     result[:ANGLE_RATES] = state[ANGLE_RATES:]
-    result[ANGLE_RATES:] = solved[:, 0]
+    result[ANGLE_RATES:] = solved[:, RIGHT_HAND_SIDE]
     return result, jacobian
 
 

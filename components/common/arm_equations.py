@@ -254,10 +254,10 @@ def kinematics(model, time, state):
     com_velocity = head_velocity + cross(omega, com_offset)
     com_bias = head_bias + cross(angular_bias, com_offset) + cross(omega, cross(omega,
                                                                                 com_offset))
-    head_jacobian = np.zeros((3, 6))
-    head_jacobian[:, 3:] = joint
-    rotation_jacobian = np.zeros((3, 6))
-    rotation_jacobian[:, :3] = mat_mul(scapula, e_matrix)
+    head_jacobian = np.zeros((3, ANGLE_RATES))               # columns: q, as y[:ANGLE_RATES]
+    head_jacobian[:, POSITION:] = joint
+    rotation_jacobian = np.zeros((3, ANGLE_RATES))
+    rotation_jacobian[:, ANGLES:POSITION] = mat_mul(scapula, e_matrix)
     com_jacobian = head_jacobian - mat_mul(skew(com_offset), rotation_jacobian)
     return (joint, humerus, head_position, head_velocity, omega, relative_omega, com_offset,
             com_velocity, head_jacobian, rotation_jacobian, com_jacobian, angular_bias,
