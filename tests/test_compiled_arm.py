@@ -121,12 +121,13 @@ def pair(request, tmp_path_factory):
 
 def test_the_plain_python_run_is_uncompiled():
     """The reference subprocess really runs Python (else the comparison is empty)."""
-    code = "from components.arm_dynamics import kernels; print(hasattr(kernels.derivative, 'signatures'))"
+    code = ("from components.arm_dynamics import kernels; "
+            "print(hasattr(kernels.rates, 'signatures'))")
     output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                             text=True, cwd=REPOSITORY,
                             env={**os.environ, "HHT_NO_JIT": "1", "PYTHONPATH": str(REPOSITORY)})
     assert output.stdout.strip() == "False"
-    assert jit_disabled() or hasattr(kernels.derivative, "signatures")
+    assert jit_disabled() or hasattr(kernels.rates, "signatures")
 
 
 def relative_error(actual, expected, scale=None):

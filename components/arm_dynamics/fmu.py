@@ -1,7 +1,8 @@
 """ArmDynamics FMU: a thin pythonfmu slave over `plant.ArmPlant` (paper eqs. 1-4, 6).
 
-The sub-steps run through the kernels (`kernels`, `integrator`). Inputs: LOAD_SLOTS external loads on the humerus
-(`load_<k>_*`: the muscles, the contact, any other load component), each a wrench in J with
+The sub-steps run through the kernels (`kernels`, `integrator`). Inputs: LOAD_SLOTS
+external loads on the humerus (`load_<k>_*`: the muscles, the contact, any other load
+component), each a wrench in J with
 its Jacobians when its source gives them (DESIGN §3; left unconnected the Jacobians read 0
 and the wrench is held; `kernels.step_loads`), and the scapula's upward rotation with
 its first six derivatives (the MotionProfile's; over a step the Taylor polynomial about
