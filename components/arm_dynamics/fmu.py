@@ -2,10 +2,9 @@
 
 The sub-steps run through the kernels (`kernels`, `integrator`). Inputs: LOAD_SLOTS
 external loads on the humerus (`load_<k>_*`: the muscles, the contact, any other load
-component), each a wrench in J with
-its Jacobians when its source gives them (DESIGN §3; left unconnected the Jacobians read 0
-and the wrench is held; `kernels.step_loads`), and the scapula's upward rotation with
-its first six derivatives (the MotionProfile's; over a step the Taylor polynomial about
+component), each a wrench in J with its Jacobians when its source gives them (DESIGN §3;
+left unconnected the Jacobians read 0 and the wrench is held; `kernels.step_loads`), and
+the scapula's upward rotation with its first six derivatives (the MotionProfile's; over a step the Taylor polynomial about
 its start, `plant.ScapulaMotion`; left unconnected the scapula rests). Outputs depend on
 the state only, except the 3-DOF joint reaction, which depends on the held forces.
 """

@@ -130,8 +130,8 @@ def joint_reaction(model, loads, time, state):
     docs/arm_dynamics.md §5): Newton's law at the COM, m (a_c - g) = F_held + F_reaction,
     a_c = J_c q'' + b_c."""
     acceleration = rates(model, loads, time, state, False)[0][ANGLE_RATES:]
-    kinematic = kinematics(model, time, state)
-    joint, com_jacobian, com_bias = kinematic[0], kinematic[10], kinematic[12]
+    (joint, _, _, _, _, _, _, _, _, _, com_jacobian, _, com_bias) = kinematics(model, time,
+                                                                               state)
     com_acceleration = mat_vec(com_jacobian, acceleration) + com_bias
     com_acceleration[1] += model[GRAVITY]
     return transpose_vec(joint, model[MASS] * com_acceleration) - vector3(loads, HELD_FORCE)

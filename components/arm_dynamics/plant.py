@@ -125,7 +125,7 @@ class ArmPlant:
 
     def __init__(self, settings: PlantSettings, initial_state):
         self.settings = settings
-        self.state = np.asarray(initial_state, dtype=float)
+        self.state = np.array(initial_state, dtype=float)
         self.time = 0.0
         self.substep = settings.max_substep
         self.stats = IntegrationStats()
