@@ -235,11 +235,11 @@ def kinematics(model, time, state):
     u3 = orientation_s[:, 2].copy()                     # R_SH Z_H
     e_matrix = np.empty((3, 3))
     e_matrix[:, 0], e_matrix[:, 1], e_matrix[:, 2] = u1, u2, u3
-    rates = vector3(state, ANGLE_RATES)
-    relative_omega = mat_vec(scapula, mat_vec(e_matrix, rates))
+    theta_rate = vector3(state, ANGLE_RATES)
+    relative_omega = mat_vec(scapula, mat_vec(e_matrix, theta_rate))
     omega = omega_base + relative_omega
-    relative_bias_s = rates[1] * cross(rates[0] * u1, u2) + rates[2] * cross(
-        rates[0] * u1 + rates[1] * u2, u3)
+    relative_bias_s = theta_rate[1] * cross(theta_rate[0] * u1, u2) + theta_rate[2] * cross(
+        theta_rate[0] * u1 + theta_rate[1] * u2, u3)
     angular_bias = (omega_base_rate + cross(omega_base, relative_omega)
                     + mat_vec(scapula, relative_bias_s))
     head_offset = mat_vec(joint, vector3(state, POSITION))          # R_TJ r
@@ -317,8 +317,8 @@ def dynamics(model, loads, time, state):
 def outputs(model, time, state):
     """What the arm reports of a state: omega_rel in J, R_TH, the kinetic energy
     (m v_c . v_c + omega . I_T omega) / 2 and the potential m g y_c in T."""
-    (joint, humerus, head_position, head_velocity, omega, relative_omega, com_offset,
-     com_velocity, _, _, _, _, _) = kinematics(model, time, state)
+    (joint, humerus, head_position, _, omega, relative_omega, com_offset, com_velocity, _, _,
+     _, _, _) = kinematics(model, time, state)
     kinetic = 0.5 * (model[MASS] * dot(com_velocity, com_velocity)
                      + dot(omega, mat_vec(body_inertia(model, humerus), omega)))
     potential = model[MASS] * model[GRAVITY] * (head_position[1] + com_offset[1])
