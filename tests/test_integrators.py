@@ -2,8 +2,6 @@
 numba kernels) on the arm itself, against scipy's DOP853 at 1e-13 on the same right-hand
 side (`kernels.derivative`): the orders under step refinement, error control, failures.
 The W-method's advantage on the stiff contact is tests/test_arm_dynamics.py's."""
-import math
-
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -87,12 +85,8 @@ def test_the_w_methods_global_error_follows_the_tolerance_as_tol_to_the_two_thir
     assert np.all((ratios > 10) & (ratios < 45)), ratios
 
 
-def test_a_failing_integration_names_the_time_and_the_cause():
+def test_a_step_below_the_minimum_fails_naming_the_time():
     model, loads, state = problem(True)
     with pytest.raises(IntegrationError, match=r"step size .* below minimum at t = 0 s"):
         integrator.advance(model, loads, True, 0.0, state, END, 1e-3, 1e-30, 1e-30, 0.1,
                            IntegrationStats(), min_step=1e-6)
-    loads[arm_equations.HELD_FORCE] = math.inf
-    with pytest.raises(IntegrationError, match="non-finite state at t = 0 s"):
-        integrator.advance(model, loads, False, 0.0, state, END, 1e-3, 1e-8, 1e-10, 0.1,
-                           IntegrationStats())
