@@ -131,10 +131,12 @@ def test_the_plain_python_run_is_uncompiled():
 
 
 def relative_error(actual, expected, scale=None):
-    """Largest |actual - expected| per sample over its scale (the largest |expected|)."""
+    """Largest |actual - expected| per sample over its scale (the largest |expected|; a
+    sample of zeros must be matched exactly)."""
     axes = tuple(range(1, expected.ndim))
     scale = np.max(np.abs(expected), axis=axes) if scale is None else scale
-    return np.max(np.max(np.abs(actual - expected), axis=axes) / scale)
+    return np.max(np.max(np.abs(actual - expected), axis=axes)
+                  / np.maximum(scale, np.finfo(float).tiny))
 
 
 def test_loads_and_reported_quantities_equal_plain_python(pair):
