@@ -39,21 +39,22 @@ def step_loads(rows, state, point_from_inputs):
     linear = 0
     for k in range(rows.shape[0]):
         row = rows[k]
-        force, moment = vector3(row, SLOT_FORCE), vector3(row, SLOT_MOMENT)
+        if not row[:SLOT_POINT].any():                         # unconnected
+            continue
+        force, moment = row[SLOT_FORCE:SLOT_FORCE + 3], row[SLOT_MOMENT:SLOT_MOMENT + 3]
         if not row[SLOT_STIFFNESS:SLOT_POINT].any():
             loads[HELD_FORCE:HELD_FORCE + 3] += force
             loads[HELD_MOMENT:HELD_MOMENT + 3] += moment
             continue
         if point_from_inputs[k]:
-            point, rate = vector3(row, SLOT_POINT), vector3(row, SLOT_RATE)
+            point, rate = row[SLOT_POINT:SLOT_POINT + 3], row[SLOT_RATE:SLOT_RATE + 3]
         else:
-            point, rate = vector3(state, POSITION), vector3(state, VELOCITY)
+            point, rate = state[POSITION:POSITION + 3], state[VELOCITY:VELOCITY + 3]
         if linear == 0:
             loads[POINT:POINT + 3], loads[RATE:RATE + 3] = point, rate
-        stiffness, damping = matrix3(row, SLOT_STIFFNESS), matrix3(row, SLOT_DAMPING)
         loads[LINEAR_FORCE:LINEAR_FORCE + 3] += (
-            force + mat_vec(stiffness, vector3(loads, POINT) - point)
-            + mat_vec(damping, vector3(loads, RATE) - rate))
+            force + mat_vec(matrix3(row, SLOT_STIFFNESS), loads[POINT:POINT + 3] - point)
+            + mat_vec(matrix3(row, SLOT_DAMPING), loads[RATE:RATE + 3] - rate))
         loads[LINEAR_MOMENT:LINEAR_MOMENT + 3] += moment + cross(point, force)
         loads[STIFFNESS:STIFFNESS + 9] += row[SLOT_STIFFNESS:SLOT_STIFFNESS + 9]
         loads[DAMPING:DAMPING + 9] += row[SLOT_DAMPING:SLOT_DAMPING + 9]

@@ -113,32 +113,38 @@ def skew(a):
 @njit
 def mat_mul(a, b):
     """a b."""
-    result = np.zeros((a.shape[0], b.shape[1]))
+    result = np.empty((a.shape[0], b.shape[1]))
     for i in range(a.shape[0]):
-        for k in range(a.shape[1]):
-            for j in range(b.shape[1]):
-                result[i, j] += a[i, k] * b[k, j]
+        for j in range(b.shape[1]):
+            total = 0.0
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[k, j]
+            result[i, j] = total
     return result
 
 
 @njit
 def transpose_mul(a, b):
     """a^T b."""
-    result = np.zeros((a.shape[1], b.shape[1]))
-    for k in range(a.shape[0]):
-        for i in range(a.shape[1]):
-            for j in range(b.shape[1]):
-                result[i, j] += a[k, i] * b[k, j]
+    result = np.empty((a.shape[1], b.shape[1]))
+    for i in range(a.shape[1]):
+        for j in range(b.shape[1]):
+            total = 0.0
+            for k in range(a.shape[0]):
+                total += a[k, i] * b[k, j]
+            result[i, j] = total
     return result
 
 
 @njit
 def mat_vec(a, x):
     """a x."""
-    result = np.zeros(a.shape[0])
+    result = np.empty(a.shape[0])
     for i in range(a.shape[0]):
+        total = 0.0
         for k in range(a.shape[1]):
-            result[i] += a[i, k] * x[k]
+            total += a[i, k] * x[k]
+        result[i] = total
     return result
 
 
@@ -154,10 +160,12 @@ def dot(a, b):
 @njit
 def transpose_vec(a, x):
     """a^T x."""
-    result = np.zeros(a.shape[1])
-    for k in range(a.shape[0]):
-        for i in range(a.shape[1]):
-            result[i] += a[k, i] * x[k]
+    result = np.empty(a.shape[1])
+    for i in range(a.shape[1]):
+        total = 0.0
+        for k in range(a.shape[0]):
+            total += a[k, i] * x[k]
+        result[i] = total
     return result
 
 
