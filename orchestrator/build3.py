@@ -13,6 +13,7 @@ validation.
 """
 from __future__ import annotations
 
+import ast
 import hashlib
 import json
 import shutil
@@ -43,7 +44,20 @@ from {package}.{folder}.fmu import {identifier} as _Component
 
 class {identifier}(ComponentBridge, Fmi3Slave):
     component = _Component
+    requirements = {requirements!r}
+    python = {python!r}
 '''
+
+
+def entry_needs(script: Path) -> dict:
+    """REQUIREMENTS and PYTHON of the FMI 2.0 entry script `build.stage` wrote (what the
+    packed modules import, build.fmu_needs)."""
+    values = {}
+    for node in ast.parse(script.read_text()).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and \
+                getattr(node.targets[0], "id", None) in ("REQUIREMENTS", "PYTHON"):
+            values[node.targets[0].id.lower()] = ast.literal_eval(node.value)
+    return values
 
 
 def fmu3_path(component: Component) -> Path:
@@ -78,7 +92,9 @@ def build_component3(component: Component, force: bool = False) -> bool:
     with tempfile.TemporaryDirectory(prefix="hht_build3_") as temporary:
         staging = Path(temporary) / "src"
         staging.mkdir()
-        stage(component, staging).unlink()          # the FMI 2.0 entry script
+        fmi2_entry = stage(component, staging)
+        needs = entry_needs(fmi2_entry)
+        fmi2_entry.unlink()
         package = staging / f"hht_{identifier}"
         bridge = staging / f"{package.name}_fmi3.py"
         shutil.copy(BRIDGE, bridge)
@@ -86,7 +102,7 @@ def build_component3(component: Component, force: bool = False) -> bool:
         # process (one interpreter) would otherwise import each other's entry script
         script = staging / f"{identifier}_fmi3.py"
         script.write_text(ENTRY_SCRIPT.format(identifier=identifier, package=package.name,
-                                              folder=component.folder))
+                                              folder=component.folder, **needs))
         (staging / Path(BUILD_INFO).name).write_text(json.dumps({"source_hash": digest}))
         output = Path(temporary) / "out"
         try:

@@ -42,6 +42,7 @@ class ComponentBridge(Fmi3Slave):
     """The FMU's slave class: a subclass sets `component`, its ComponentSlave class."""
 
     component = None
+    requirements, python = (), ""     # (module, pip line) pairs and requires-python
 
     def __init__(self, **kwargs):
         component_class = type(self).component
@@ -53,6 +54,7 @@ class ComponentBridge(Fmi3Slave):
                                      resources=kwargs.get("resources"),
                                      visible=kwargs.get("visible", False))
         self.inner.log_queue = ForwardedLog(self)
+        self.inner.REQUIREMENTS, self.inner.PYTHON = type(self).requirements, type(self).python
         self.time = 0.0
         for reference, variable in self.inner.vars.items():
             options = dict(causality=getattr(Fmi3Causality, variable.causality.name),
