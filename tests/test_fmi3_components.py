@@ -82,12 +82,15 @@ def test_the_paper_run_with_fmi3_fmus_gives_the_fmi2_channels(tmp_path, built_fm
 def test_fmpy_runs_an_fmi3_component_as_it_runs_the_fmi2_one(built_fmus, fmi3_fmus):
     outputs = [v.name for v in read_model_description(str(fmi3_fmus["MotionProfile"]))
                .modelVariables if v.causality == "output"]
-    three = simulate_fmu(str(fmi3_fmus["MotionProfile"]), stop_time=1.0, step_size=0.01,
-                         output_interval=0.01,
-                         start_values={"motion_start_time": 0.2}, output=outputs)
+    # the FMI 2.0 one first: both import one hht_MotionProfile package, and fmpy deletes the
+    # first FMU's extraction folder, from which the FMI 2.0 entry would import a module the
+    # FMI 3.0 one has not (docs/fmi3.md)
     two = simulate_fmu(str(FMU_DIRECTORY / "MotionProfile.fmu"), stop_time=1.0,
                        step_size=0.01, output_interval=0.01,
                        start_values={"motion_start_time": 0.2}, output=outputs)
+    three = simulate_fmu(str(fmi3_fmus["MotionProfile"]), stop_time=1.0, step_size=0.01,
+                         output_interval=0.01,
+                         start_values={"motion_start_time": 0.2}, output=outputs)
     assert len(three) == len(two) == 101
     for name in outputs:
         scale = max(1.0, float(np.max(np.abs(two[name]))))
