@@ -1,4 +1,4 @@
-"""MuscleController FMU: a thin pythonfmu slave over `controller.MuscleController`.
+"""MuscleController FMU: a thin pythonfmu slave over `controller.ComputedTorqueController`.
 
 A sampled controller: at the start of each of its steps it reads the arm state, the
 contact wrench and the desired motion (the MotionProfile's desired GH angles and the
@@ -80,7 +80,7 @@ VARIABLES = (
                 "weight in eq. 13 and its maximal force)", 0.0) for m in MUSCLES),
 )
 PCSA_SCALES = tuple(f"pcsa_scale_{m}" for m in MUSCLES)
-# the inputs in declared order: the packed sample of `controller.ANGLES` ...
+# the inputs in declared order: the packed sample (`kernels.INPUT_FIELDS`)
 SAMPLE_INPUTS = operator.itemgetter(*(v.name for v in VARIABLES if v.causality == "input"))
 HELD_OUTPUTS = (*(f"force_{m}" for m in MUSCLES), *(f"muscle_force_{a}" for a in AXES),
                 *(f"muscle_moment_{a}" for a in AXES), "tracking_error", "qp_status",
@@ -107,9 +107,8 @@ class MuscleController(ComponentSlave):
             geometry, inertia, p["gain_lambda"], bool(p["stability_constraint"]),
             p["rim_half_axis_anterior"] / r_h, p["rim_half_axis_superior"] / r_h,
             p["rate_filter_time_constant"], p["min_activation"],
-            tuple(p[name] for name in PCSA_SCALES), compiled=True,
-            muscle_set=int(p["muscle_set"])))
-        self.controller.optimization.max_force *= p["max_force_scale"]
+            tuple(p[name] for name in PCSA_SCALES), int(p["muscle_set"]),
+            p["max_force_scale"]))
         self.inputs = np.zeros(INPUTS_SIZE)
         self.command = None
         self.time = 0.0

@@ -1,6 +1,7 @@
 """An imported OpenSim muscle set (muscles_<name>.json, `osim_import`) in our frames: the
-model's body poses from ours, the lines' paths (`osim_paths`), and the per-muscle maps of
-eq. 7 as `muscles.muscle_geometry` gives them for the default set.
+model's body poses from ours (`kernels.body_poses`), the lines' paths (`osim_paths`) and
+their lines of action, from which `kernels.line_maps` makes the maps of eq. 7 as for the
+default set (`ImportedMuscles`, the set's path model).
 
 The model's body frames are placed by the import's frame mapping: its scapula on S with the
 model's glenohumeral centre at our seated head centre, its humerus on H (so at the head
@@ -17,8 +18,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..common.vectors import cross
-from .muscles import MUSCLES, BodyPoses, MuscleGeometry
+from .kernels import HUMERUS, THORAX, BodyPoses
+from .muscles import MUSCLES
 from .osim_import import SPECIFIC_TENSION
 from .osim_paths import OsimMuscleSet, bundled_muscle_set, line_path
 
@@ -36,20 +37,15 @@ def imported_properties(name: str):
     return max_force / SPECIFIC_TENSION, max_force, share
 
 
-def rest_thorax_in_scapula(geometry):
-    """Our T in S at rest (no upward rotation): (axes, origin)."""
-    rotation = geometry.scapula_orientation(0.0).T
-    return rotation, -rotation @ geometry.scapula_point_in_thorax(np.zeros(3), 0.0)
-
-
-def model_body_poses(muscle_set: OsimMuscleSet, poses: BodyPoses) -> dict:
-    """{model body: (R, p)} in S, x_S = R x_body + p."""
+def model_body_poses(muscle_set: OsimMuscleSet, geometry, poses: BodyPoses,
+                     rest: BodyPoses) -> dict:
+    """{model body: (R, p)} in S, x_S = R x_body + p, from our bodies' `poses`; `rest`:
+    ours at no upward rotation."""
     frames = muscle_set.frames
-    geometry = poses.geometry
     seated = geometry.joint_origin_in_scapula + (geometry.joint_axes_in_scapula
                                                  @ geometry.seated_head_in_joint)
     bases = {"scapula": (np.eye(3), seated),
-             "humerus": (poses.humerus_rotation, poses.head)}
+             "humerus": (poses.rotations[HUMERUS], poses.head)}
     placed = {}
     for body, (base_rotation, base_origin) in bases.items():
         mapping = frames[body]
@@ -60,10 +56,9 @@ def model_body_poses(muscle_set: OsimMuscleSet, poses: BodyPoses) -> dict:
     thorax = frames["thorax"]
     rest_rotation = scapula_rotation @ np.array(thorax["in_scapula_rotation"])
     rest_origin = scapula_origin + scapula_rotation @ np.array(thorax["in_scapula_origin"])
-    rest = rest_thorax_in_scapula(geometry)
-    motion = poses.thorax_rotation @ rest[0].T
+    motion = poses.rotations[THORAX] @ rest.rotations[THORAX].T
     placed["thorax"] = (motion @ rest_rotation,
-                        poses.origins["thorax"] + motion @ (rest_origin - rest[1]))
+                        poses.origins[THORAX] + motion @ (rest_origin - rest.origins[THORAX]))
     clavicle = frames["clavicle"]
     thorax_rotation, thorax_origin = placed["thorax"]
     placed["clavicle"] = (thorax_rotation @ np.array(clavicle["in_thorax_rotation"]),
@@ -94,19 +89,30 @@ def joint_coordinates(muscle_set: OsimMuscleSet, placed: dict) -> dict:
     return {joint["coordinates"][1]: elevation}
 
 
-def imported_geometry(name: str, geometry, upward_rotation, angles, translation,
-                      share=None) -> MuscleGeometry:
-    """Lines of action and the maps of eq. 7 of an imported set, in J."""
-    muscle_set = bundled_muscle_set(name)
-    poses = BodyPoses(geometry, upward_rotation, angles, translation)
-    placed = model_body_poses(muscle_set, poses)
-    coordinates = joint_coordinates(muscle_set, placed)
-    paths = [line_path(muscle_set, line, placed, coordinates) for line in muscle_set.lines]
-    to_joint = geometry.joint_axes_in_scapula.T
-    directions = to_joint @ np.array([p.direction for p in paths]).T
-    moments = to_joint @ np.array([cross(p.application - poses.head, p.direction)
-                                   for p in paths]).T
-    if share is None:
-        share = imported_properties(name)[2]
-    return MuscleGeometry(np.array([p.length for p in paths]), directions, moments,
-                          directions @ share, moments @ share, paths)
+class ImportedMuscles:
+    """An imported set's path model for one geometry (`muscles.muscle_model`)."""
+
+    def __init__(self, name: str, geometry):
+        self.muscle_set = bundled_muscle_set(name)
+        self.geometry = geometry
+        self.rest = BodyPoses.at(geometry, 0.0, np.zeros(3), np.zeros(3))
+        count = len(self.muscle_set.lines)
+        self.lengths = np.zeros(count)
+        self.applications, self.directions = np.zeros((count, 3)), np.zeros((count, 3))
+        self.paths = []
+
+    def lines_of_action(self, rotations, origins, head):
+        """The lines' paths for our body poses; (applications, directions) in S."""
+        placed = model_body_poses(self.muscle_set, self.geometry,
+                                  BodyPoses(rotations, origins, head), self.rest)
+        coordinates = joint_coordinates(self.muscle_set, placed)
+        self.paths = [line_path(self.muscle_set, line, placed, coordinates)
+                      for line in self.muscle_set.lines]
+        for k, path in enumerate(self.paths):
+            self.lengths[k] = path.length
+            self.applications[k], self.directions[k] = path.application, path.direction
+        return self.applications, self.directions
+
+    def points(self) -> list:
+        """Every line's path points (origin first) in S, as last computed."""
+        return [np.array([point for _, point in path.points]) for path in self.paths]

@@ -1,5 +1,6 @@
-"""The 11 glenohumeral muscles (15 lines of the EPFL VHP data set): paths, lines of action,
-resultant force and moment about HH (paper eq. 7).
+"""The 11 glenohumeral muscles: the default set's 15 lines of the EPFL VHP data set (or an
+imported set, `imported_muscles`), their paths, lines of action and the resultant force
+and moment about HH per unit muscle force (paper eq. 7), computed by `kernels`.
 
 Every point and obstacle is attached to its own body: thorax and clavicle points stay
 with the thorax (the clavicle is not moved by the rhythm), scapula points move with the
@@ -17,11 +18,9 @@ from functools import lru_cache
 import numpy as np
 
 from ..common.motion import UP, DesiredMotion
-from ..common.rigid_body import humerus_orientation
-from ..common.shoulder import (T_FROM_DATA_THORAX, ShoulderGeometry, scapula_rotation,
-                              shoulder_data)
-from ..common.vectors import cross
-from .wrapping import Cylinder, wrap_cylinder, wrap_double
+from ..common.shoulder import ShoulderGeometry, scapula_rotation, shoulder_data
+from .kernels import BodyPoses, CompiledMuscles, line_maps, pack_poses
+from .wrapping import Cylinder
 
 DEFAULT_SET, SETH_2019 = 0, 1
 MUSCLE_SETS = {DEFAULT_SET: "EPFL VHP / Garner & Pandy, 15 lines (shoulder_model.yaml)",
@@ -83,75 +82,6 @@ def muscle_properties(muscle_set: int = DEFAULT_SET):
     return pcsa, max_force, share
 
 
-class BodyPoses:
-    """Where each body's points are in S, for a scapula rotation and a humerus pose."""
-
-    def __init__(self, geometry: ShoulderGeometry, upward_rotation, angles, translation):
-        self.geometry = geometry
-        scapula = geometry.scapula_orientation(upward_rotation)
-        origin = geometry.scapula_point_in_thorax(np.zeros(3), upward_rotation)
-        data = shoulder_data()["frames"]
-        sternoclavicular = T_FROM_DATA_THORAX @ np.array(data["landmarks_thorax_m"]["SC"])
-        clavicle = T_FROM_DATA_THORAX @ np.array(data["rest_pose_R_thorax_from_clavicle"])
-        self.humerus_rotation = humerus_orientation(geometry, angles)[0]
-        self.head = (geometry.joint_origin_in_scapula
-                     + geometry.joint_axes_in_scapula @ np.asarray(translation, dtype=float))
-        thorax_to_s = scapula.T
-        self.thorax_rotation = thorax_to_s          # T axes in S
-        self.rotations = {"scapula": np.eye(3), "humerus": self.humerus_rotation,
-                          "thorax": thorax_to_s @ T_FROM_DATA_THORAX,
-                          "clavicle": thorax_to_s @ clavicle}
-        self.origins = {"scapula": np.zeros(3), "humerus": self.head,
-                        "thorax": -thorax_to_s @ origin,
-                        "clavicle": thorax_to_s @ (sternoclavicular - origin)}
-
-    def point(self, body, local):
-        return self.origins[body] + self.rotations[body] @ local
-
-    def place(self, body, cylinder: Cylinder) -> Cylinder:
-        return cylinder.placed(self.rotations[body], self.origins[body])
-
-
-@dataclass
-class LinePath:
-    points: list           # [(body, position in S)], origin first
-    length: float          # m
-    application: np.ndarray    # where the force acts on the humerus (S)
-    direction: np.ndarray      # unit force on the humerus per unit tension (S)
-
-
-def polyline_length(points) -> float:
-    return sum(float(np.linalg.norm(b[1] - a[1])) for a, b in zip(points, points[1:]))
-
-
-def line_path(line: MuscleLine, poses: BodyPoses) -> LinePath:
-    points = [(body, poses.point(body, local)) for body, local in line.points]
-    crossing = max(i for i, (body, _) in enumerate(points) if body != "humerus")
-    start, end = points[crossing][1], points[crossing + 1][1]
-    cylinders = [(body, poses.place(body, cylinder)) for _, body, cylinder in line.obstacles]
-    inserted, wrapped_length = [], float(np.linalg.norm(end - start))
-    if len(cylinders) == 1:
-        body, cylinder = cylinders[0]
-        wrap = wrap_cylinder(start, end, cylinder)
-        if wrap.active:
-            inserted = [(body, wrap.entry), (body, wrap.exit)]
-            wrapped_length = wrap.length
-    elif len(cylinders) == 2:
-        tangents, wrapped_length = wrap_double(start, end, cylinders[0][1], cylinders[1][1])
-        bodies = [cylinders[0][0]] * 2 + [cylinders[1][0]] * 2
-        if len(tangents) == 2:   # only one of the two cylinders is touched
-            first = wrap_cylinder(start, end, cylinders[0][1])
-            bodies = [cylinders[0][0] if first.active else cylinders[1][0]] * 2
-        inserted = list(zip(bodies, tangents))
-    before, after = points[:crossing + 1], points[crossing + 1:]
-    length = polyline_length(before) + wrapped_length + polyline_length(after)
-    path = before + inserted + after
-    first = next(i for i, (body, _) in enumerate(path) if body == "humerus")
-    application = path[first][1]
-    towards_origin = path[first - 1][1] - application
-    return LinePath(path, length, application, towards_origin / np.linalg.norm(towards_origin))
-
-
 @dataclass
 class MuscleGeometry:
     """Lines of action of every line and the per-muscle maps of eq. 7, in J."""
@@ -161,7 +91,7 @@ class MuscleGeometry:
     moments: np.ndarray          # (3, lines) moment about HH per unit tension
     force_map: np.ndarray        # B (3, muscles): resultant force per unit muscle force
     moment_map: np.ndarray       # W (3, muscles): resultant moment about HH
-    paths: list
+    paths: list                  # every line's path points (origin first) in S
 
 
 def imported_name(muscle_set: int) -> str:
@@ -170,23 +100,32 @@ def imported_name(muscle_set: int) -> str:
     return IMPORTED[muscle_set]
 
 
+def muscle_model(geometry: ShoulderGeometry, muscle_set: int = DEFAULT_SET):
+    """The path model of a muscle set for `geometry`: `lines_of_action(rotations, origins,
+    head)` of the body poses (`kernels.body_poses`) gives the lines' (application points,
+    unit directions) in S; then `lengths` and `points()` are the paths'."""
+    if muscle_set != DEFAULT_SET:
+        from .imported_muscles import ImportedMuscles
+        return ImportedMuscles(imported_name(muscle_set), geometry)
+    return CompiledMuscles(geometry, muscle_lines())
+
+
 def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, translation,
                     share=None, muscle_set: int = DEFAULT_SET) -> MuscleGeometry:
-    if muscle_set != DEFAULT_SET:
-        from .imported_muscles import imported_geometry
-        return imported_geometry(imported_name(muscle_set), geometry, upward_rotation, angles,
-                                 translation, share)
-    poses = BodyPoses(geometry, upward_rotation, angles, translation)
-    lines = muscle_lines()
-    paths = [line_path(line, poses) for line in lines]
-    to_joint = geometry.joint_axes_in_scapula.T
-    directions = to_joint @ np.array([p.direction for p in paths]).T
-    moments = to_joint @ np.array([cross(p.application - poses.head, p.direction)
-                                   for p in paths]).T
+    """The lines of action and the maps of eq. 7 (in J) of a muscle set at the scapula's
+    upward rotation, the GH angles and the head's translation r_HH (J)."""
+    model = muscle_model(geometry, muscle_set)
+    poses = BodyPoses.at(geometry, upward_rotation, angles, translation)
+    applications, directions = model.lines_of_action(*poses)
     if share is None:
-        share = muscle_properties()[2]
-    return MuscleGeometry(np.array([p.length for p in paths]), directions, moments,
-                          directions @ share, moments @ share, paths)
+        share = muscle_properties(muscle_set)[2]
+    lines, muscles = share.shape
+    directions_j, moments_j = np.zeros((3, lines)), np.zeros((3, lines))
+    force_map, moment_map = np.zeros((3, muscles)), np.zeros((3, muscles))
+    line_maps(pack_poses(geometry), poses.head, applications, directions, np.ascontiguousarray(share, dtype=float),
+              directions_j, moments_j, force_map, moment_map)
+    return MuscleGeometry(model.lengths.copy(), directions_j, moments_j, force_map,
+                          moment_map, model.points())
 
 
 def abduction_moment_arms(geometry: ShoulderGeometry, profile, elevations,
