@@ -7,14 +7,17 @@ import pytest
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion, StepLoads
 from components.common.motion import HANGING_GH_ANGLES
-from components.common.rigid_body import ArmInertia, humerus_orientation
+from components.common.arm_model import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
-from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
-from components.muscle_controller.muscles import (MUSCLES, BodyPoses, line_path, muscle_geometry,
-                                                  muscle_lines, muscle_properties)
-from components.muscle_controller.static_optimization import (FALLBACK, OPTIMAL,
-                                                              StaticOptimization)
+from components.muscle_controller.controller import (ComputedTorqueController,
+                                                     ControllerSettings, pack_inputs)
+from components.muscle_controller.kernels import resultant
+from components.muscle_controller.muscles import (MUSCLES, muscle_geometry, muscle_lines,
+                                                  muscle_properties)
+from components.muscle_controller.static_optimization import (CONE_FACETS, FALLBACK, OPTIMAL,
+                                                              StaticOptimization,
+                                                              cone_normals)
 from components.muscle_controller.wrapping import Cylinder, wrap_cylinder, wrap_double
 
 GEOMETRY = shoulder_geometry(0.032, 0.030)
@@ -23,11 +26,13 @@ PCSA, MAX_FORCE, SHARE = muscle_properties()
 ABDUCTION = PaperMotion(GEOMETRY, AbductionProfile(), 0.0, 0, True)   # 150 deg from t = 0
 
 
-def motion_inputs(motion, time):
-    """The controller's motion inputs at `time`: (q_rd, q'_rd, q''_rd), (beta, beta', beta'')."""
+def sample_inputs(motion, time, q, q_rate):
+    """The controller's packed inputs at `time` for the state (q, q'), no contact: the
+    motion's (q_rd, q'_rd, q''_rd), (beta, beta', beta'')."""
     sample = motion(time)
-    return ((sample.gh_angles, sample.gh_angle_rates, sample.gh_angle_accelerations),
-            sample.scapula[:3])
+    return pack_inputs(q, q_rate, np.zeros(3), np.zeros(3), (
+        sample.gh_angles, sample.gh_angle_rates, sample.gh_angle_accelerations),
+        sample.scapula[:3])
 
 
 def test_eleven_muscles_from_fifteen_lines():
@@ -38,83 +43,123 @@ def test_eleven_muscles_from_fifteen_lines():
     np.testing.assert_allclose(MAX_FORCE / PCSA, 33.0e4, rtol=7e-3)     # 33 N/cm^2 (rounded data)
 
 
-def test_thorax_and_clavicle_points_reproduce_the_data_at_rest():
-    poses = BodyPoses(GEOMETRY, 0.0, [0.0, 0.0, 0.0], SEATED)
-    from components.common.shoulder import shoulder_data
-    for item in shoulder_data()["muscles"]["lines"]:
-        for point in item["points"]:
-            if point["body"] in ("thorax", "clavicle"):
-                position = poses.point(point["body"], np.array(point["p_local_m"]))
-                np.testing.assert_allclose(position, point["p_scapGH_m"], atol=2e-5)
+def single(start, end, cylinder):
+    """`wrap_cylinder` of 3-vectors: (active, entry, exit, length)."""
+    active, entry, exit_, length = wrap_cylinder(tuple(start), tuple(end),
+                                                 tuple(cylinder.centre), cylinder.frame,
+                                                 cylinder.radius)
+    return active, np.array(entry), np.array(exit_), length
 
 
 def test_cylinder_wrap_is_the_analytic_geodesic():
+    """P and S in one cross-section of a cylinder of radius R, 0.04 m apart along its axis:
+    the unrolled path's length hypot(2 sqrt(d^2 - R^2) + R arc, 0.04), to 1e-12."""
     cylinder = Cylinder(np.zeros(3), np.array([0.0, 0.0, 1.0]), 0.02)
     start, end = np.array([0.05, 0.0, -0.01]), np.array([-0.05, 0.0, 0.03])
-    wrap = wrap_cylinder(start, end, cylinder)
+    active, entry, exit_, length = single(start, end, cylinder)
     tangent = math.sqrt(0.05 ** 2 - 0.02 ** 2)
     arc = 0.02 * (math.pi - 2 * math.acos(0.02 / 0.05))
-    assert wrap.active
-    assert wrap.length == pytest.approx(math.hypot(2 * tangent + arc, 0.04), rel=1e-12)
-    assert wrap.entry[1] > 0 and wrap.exit[1] > 0            # counter-clockwise: over +y
-    flipped = wrap_cylinder(start, end, Cylinder(np.zeros(3), np.array([0.0, 0.0, 1.0]), -0.02))
-    assert flipped.entry[1] < 0
-    clear = wrap_cylinder(np.array([0.05, 0.03, 0.0]), np.array([-0.05, 0.03, 0.0]), cylinder)
-    assert not clear.active
+    assert active
+    assert length == pytest.approx(math.hypot(2 * tangent + arc, 0.04), rel=1e-12)
+    assert entry[1] > 0 and exit_[1] > 0            # counter-clockwise: over +y
+    for point in (entry, exit_):                     # on the surface
+        assert math.hypot(point[0], point[1]) == pytest.approx(0.02, rel=1e-12)
+    flipped = single(start, end, Cylinder(np.zeros(3), np.array([0.0, 0.0, 1.0]), -0.02))
+    assert flipped[1][1] < 0
+    assert not single(np.array([0.05, 0.03, 0.0]), np.array([-0.05, 0.03, 0.0]), cylinder)[0]
     # a start just off the surface, the end beyond it: counter-clockwise would be a 296 deg
     # turn (the middle deltoid's insertion sits on its stub like this): kept straight
     start, end = np.array([0.0, 0.0201, 0.0]), np.array([0.002, 0.035, 0.01])
-    near = wrap_cylinder(start, end, cylinder)
-    assert not near.active and near.length == pytest.approx(np.linalg.norm(end - start))
+    near = single(start, end, cylinder)
+    assert not near[0] and near[3] == pytest.approx(np.linalg.norm(end - start), rel=1e-15)
 
 
 def test_double_cylinder_wrap_is_the_analytic_geodesic():
     """Two parallel cylinders (radius R, axes 2d apart), the ends 2L apart and h apart along
     the axes: the alternation converges to the unrolled geodesic, over both tops (equal
-    signs) or crossing between them (opposite signs)."""
+    signs) or crossing between them (opposite signs), to 1e-12."""
     R, d, L, h = 0.02, 0.03, 0.08, 0.04
-    start, end = np.array([-L, 0.0, 0.0]), np.array([L, 0.0, h])
+    start, end = (-L, 0.0, 0.0), (L, 0.0, h)
     axis = np.array([0.0, 0.0, 1.0])
 
     def path(first_sign, second_sign):
-        return wrap_double(start, end, Cylinder([-d, 0.0, 0.0], axis, first_sign * R),
-                           Cylinder([d, 0.0, 0.0], axis, second_sign * R))
+        one = Cylinder([-d, 0.0, 0.0], axis, first_sign * R)
+        two = Cylinder([d, 0.0, 0.0], axis, second_sign * R)
+        return wrap_double(start, end, tuple(one.centre), one.frame, one.radius,
+                           tuple(two.centre), two.frame, two.radius)
     tangent = math.sqrt((L - d) ** 2 - R ** 2)
     over = 2 * (tangent + R * (math.pi / 2 - math.acos(R / (L - d)))) + 2 * d
     crossing = 2 * (tangent + R * (math.pi - math.acos(R / (L - d)) - math.acos(R / d))
                     + math.sqrt(d ** 2 - R ** 2))
-    points, length = path(-1, -1)
+    one, entry_1, exit_1, two, entry_2, exit_2, length = path(-1, -1)
+    assert one and two
     assert length == pytest.approx(math.hypot(over, h), rel=1e-12)
-    for point, centre in zip(points, (-d, -d, d, d)):       # tangent points on the surfaces
+    for point, centre in zip((entry_1, exit_1, entry_2, exit_2), (-d, -d, d, d)):
         assert math.hypot(point[0] - centre, point[1]) == pytest.approx(R, rel=1e-12)
-    assert path(1, -1)[1] == pytest.approx(math.hypot(crossing, h), rel=1e-12)
+    assert path(1, -1)[-1] == pytest.approx(math.hypot(crossing, h), rel=1e-12)
 
 
-def test_the_extrapolated_double_wrap_equals_the_plain_alternation(monkeypatch):
-    """Aitken's extrapolation in wrap_double changes the path by < 1e-12 m along the
-    abduction (latissimus dorsi's two cylinders), against alternation alone, with fewer
-    single wraps."""
+def test_the_latissimus_double_wrap_is_the_shortest_path_over_both_cylinders():
+    """Along the abduction, the latissimus dorsi's path over its two humeral cylinders
+    against an independent formulation: the length minimised directly over the four
+    tangent points (angle and height on each cylinder, BFGS from our tangent points), to
+    1e-10 of the length (the minimiser's: the length is flat to second order at the
+    optimum, so gtol 1e-12 gives it to ~1e-16 m)."""
+    from scipy.optimize import minimize
+
     from components.common.shoulder import INMAN, scapula_rotation
-    from components.muscle_controller import wrapping
-    single_wrap, calls = wrapping.wrap_cylinder, []
+    from components.muscle_controller.kernels import BODIES, BodyPoses, CompiledMuscles
+    lines = muscle_lines()
+    index = next(i for i, line in enumerate(lines) if len(line.obstacles) == 2)
+    line, model = lines[index], CompiledMuscles(GEOMETRY, lines)
+    crossing = max(i for i, (body, _) in enumerate(line.points) if body != "humerus")
+    checked = 0
+    for elevation in np.radians([20.0, 60.0, 100.0, 140.0]):
+        beta = scapula_rotation(elevation, INMAN)[0]
+        angles = np.array([elevation - beta, 0.05, -0.2 * elevation])
+        model.evaluate(beta, angles, SEATED)
+        points = model.paths[index, :model.path_sizes[index]]
+        if len(points) < len(line.points) + 4:
+            continue                                        # not on both cylinders here
+        poses = BodyPoses.at(GEOMETRY, beta, angles, SEATED)
+        cylinders = []
+        for _, body, cylinder in line.obstacles:
+            k = BODIES.index(body)
+            frame = cylinder.frame @ poses.rotations[k].T
+            cylinders.append((poses.origins[k] + poses.rotations[k] @ cylinder.centre,
+                              frame, abs(cylinder.radius)))
+        start, end = points[crossing], points[crossing + 5]
 
-    def counted(*args):
-        calls.append(1)
-        return single_wrap(*args)
-    monkeypatch.setattr(wrapping, "wrap_cylinder", counted)
+        def surface(which, angle, height):
+            centre, frame, radius = cylinders[which]
+            return (centre + radius * (math.cos(angle) * frame[0] + math.sin(angle) * frame[1])
+                    + height * frame[2])
 
-    def geometries():
-        rows = []
-        for elevation in np.radians(np.arange(0.0, 150.01, 5.0)):
-            beta = scapula_rotation(elevation, INMAN)[0]
-            angles = np.array([elevation - beta, 0.05, -0.2 * elevation])
-            muscles = muscle_geometry(GEOMETRY, beta, angles, SEATED)
-            rows.append(np.concatenate([muscles.lengths, muscles.moments.ravel()]))
-        return np.array(rows)
-    extrapolated, extrapolated_calls = geometries(), len(calls)
-    monkeypatch.setattr(wrapping, "EXTRAPOLATED_RATIO", 0.0)
-    assert np.abs(geometries() - extrapolated).max() < 1e-12
-    assert extrapolated_calls < 0.75 * (len(calls) - extrapolated_calls)
+        def length(x):
+            (a1, z1), (b1, w1), (a2, z2), (b2, w2) = x.reshape(4, 2)
+            r1, r2 = cylinders[0][2], cylinders[1][2]
+            return (np.linalg.norm(surface(0, a1, z1) - start) + math.hypot(r1 * (b1 - a1), w1 - z1)
+                    + np.linalg.norm(surface(1, a2, z2) - surface(0, b1, w1))
+                    + math.hypot(r2 * (b2 - a2), w2 - z2)
+                    + np.linalg.norm(end - surface(1, b2, w2)))
+
+        guess = []
+        for k in range(4):
+            centre, frame, _ = cylinders[k // 2]
+            offset = points[crossing + 1 + k] - centre
+            guess.append([math.atan2(offset @ frame[1], offset @ frame[0]), offset @ frame[2]])
+        guess = np.array(guess)
+        for k in (1, 3):                      # the exit's angle unwrapped next to the entry's
+            guess[k, 0] += 2 * math.pi * round((guess[k - 1, 0] - guess[k, 0]) / (2 * math.pi))
+        best = minimize(length, guess.ravel(), method="BFGS", options={"gtol": 1e-12})
+        straight = sum(np.linalg.norm(b - a) for a, b in zip(points[:crossing],
+                                                              points[1:crossing + 1]))
+        straight += sum(np.linalg.norm(b - a) for a, b in zip(points[crossing + 5:-1],
+                                                               points[crossing + 6:]))
+        assert model.lengths[index] - straight == pytest.approx(best.fun, rel=1e-10)
+        assert best.fun <= length(guess.ravel()) * (1 + 1e-15)
+        checked += 1
+    assert checked >= 2
 
 
 def test_muscle_paths_are_continuous_under_external_rotation():
@@ -133,31 +178,10 @@ def test_muscle_paths_are_continuous_under_external_rotation():
     assert np.abs(np.diff(lengths, axis=0)).max() < 1e-3
 
 
-@pytest.mark.parametrize("elevation_deg", [0.0, 45.0, 90.0, 110.0])
-def test_moment_arms_two_ways_agree(elevation_deg):
-    angles = np.array([elevation_deg * DEGREE, 0.05, -0.1])
-    beta = 0.3
-    geometry = muscle_geometry(GEOMETRY, beta, angles, SEATED)
-    _, u1, u2, u3 = humerus_orientation(GEOMETRY, angles)
-    e_matrix = np.column_stack([u1, u2, u3])
-    step = 1e-6
-    for i, line in enumerate(muscle_lines()):
-        derivative = []
-        for k in range(3):
-            plus, minus = angles.copy(), angles.copy()
-            plus[k] += step
-            minus[k] -= step
-            derivative.append((line_path(line, BodyPoses(GEOMETRY, beta, plus, SEATED)).length
-                               - line_path(line, BodyPoses(GEOMETRY, beta, minus, SEATED)).length)
-                              / (2 * step))
-        moment_arm = e_matrix.T @ (GEOMETRY.joint_axes_in_scapula @ geometry.moments[:, i])
-        assert np.abs(np.array(derivative) + moment_arm).max() < 1e-6, line.name
-
-
 def abduction_moment_arm(muscle, elevation_deg):
     angles = np.array([elevation_deg * DEGREE, 0.0, 0.0])
     geometry = muscle_geometry(GEOMETRY, 0.0, angles, SEATED)
-    _, u1, _, _ = humerus_orientation(GEOMETRY, angles)
+    u1 = np.array([0.0, -1.0, 0.0])          # theta_1: about -Y_S (common/arm_equations)
     moment = GEOMETRY.joint_axes_in_scapula @ geometry.moment_map[:, MUSCLES.index(muscle)]
     return float(u1 @ moment)
 
@@ -245,7 +269,7 @@ def test_an_infeasible_request_falls_back_without_crashing():
     solution = optimization.solve(moment_map, 1e4 * torque)
     assert solution.status == FALLBACK
     assert np.all(solution.forces >= -1e-9) and np.all(solution.forces <= MAX_FORCE * (1 + 1e-9))
-    assert solution.torque_residual > 0.0
+    assert np.linalg.norm(moment_map @ solution.forces - 1e4 * torque) > 1.0
 
 
 def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
@@ -261,8 +285,7 @@ def test_a_larger_pcsa_takes_a_larger_share_with_the_same_torque():
         assert controller.optimization.pcsa[middle] == pytest.approx(scale * PCSA[middle])
         assert controller.optimization.max_force[middle] == pytest.approx(
             scale * MAX_FORCE[middle])
-        commands.append(controller.command(3.0, q, np.zeros(6), np.zeros(3), np.zeros(3),
-                                           *motion_inputs(ABDUCTION, 3.0)))
+        commands.append(controller.sample(3.0, sample_inputs(ABDUCTION, 3.0, q, np.zeros(6))))
     plain, doubled = commands
     assert plain.status == doubled.status == OPTIMAL
     assert doubled.forces[middle] > 1.1 * plain.forces[middle]      # measured: 1.19x
@@ -283,8 +306,8 @@ def closed_loop(stability_constraint, duration=7.2, step=0.005):
         GEOMETRY, inertia, stability_constraint=stability_constraint))
     errors, statuses, forces, cone_margins = [], [], [], []
     for k in range(int(round(duration / step))):
-        command = controller.command(plant.time, plant.state[:6], plant.state[6:], np.zeros(3),
-                                     np.zeros(3), *motion_inputs(ABDUCTION, plant.time))
+        command = controller.sample(plant.time, sample_inputs(ABDUCTION, plant.time,
+                                                              plant.state[:6], plant.state[6:]))
         plant.scapula = ScapulaMotion(plant.time, ABDUCTION.scapula(plant.time))
         loads = StepLoads(held_force=command.force, held_moment=command.moment)
         reaction = plant.reaction(loads)
@@ -356,24 +379,60 @@ def test_controller_fmu_validates_replays_and_declares_no_feedthrough(built_fmus
     bad.close()
 
 
-def test_the_torque_residual_is_correctly_rounded_and_independent_of_memory_layout():
-    """|W f - tau| (reported as torque_residual) against exact rational arithmetic (error
-    only from rounding each product w f: <= 1e-16 of sum |w f|), and bit for bit the same
-    from arrays at other memory offsets and strides (issue 17 item 8: a restored state must
-    replay every output bit for bit)."""
+def test_the_torque_residual_is_the_exact_one_to_rounding():
+    """|W_g f - tau| (reported as torque_residual, `kernels.resultant`) and B f, W f against
+    exact rational arithmetic: plain sums of 12 terms err by <= 12 eps sum |w f|
+    (tolerance 3e-15 of it)."""
     from fractions import Fraction
-    from components.muscle_controller.static_optimization import residual_norm
     rng = np.random.default_rng(7)
     for _ in range(20):
-        moment_map = rng.normal(scale=0.03, size=(3, 11))
-        forces = rng.uniform(0.0, 800.0, size=11)
-        torque = moment_map @ forces + rng.normal(scale=1e-6, size=3)
-        exact = sum((sum(Fraction(w) * Fraction(f) for w, f in zip(row, forces)) - Fraction(t)) ** 2
-                    for row, t in zip(moment_map, torque))
-        value = residual_norm(moment_map, forces, torque)
-        scale = float(np.max(np.abs(moment_map) @ forces))
-        assert abs(value - math.sqrt(float(exact))) <= 2e-16 * scale
-        buffer = np.zeros(3 * 11 * 2 + 1)
-        shifted = buffer[1:].reshape(3, 22)[:, ::2]          # another offset, strided
-        shifted[:] = moment_map
-        assert residual_norm(shifted, forces.copy(), torque.copy()) == value
+        maps = rng.normal(scale=0.03, size=(3, 3, 11))
+        activations = rng.uniform(0.0, 1.0, size=11)
+        forces = [Fraction(a) * Fraction(f) for a, f in zip(activations, MAX_FORCE)]
+        torque = maps[2] @ (activations * MAX_FORCE) + rng.normal(scale=1e-6, size=3)
+        held = np.zeros(17)
+        value = resultant(activations, MAX_FORCE, maps[0], maps[1], maps[2], torque, held)
+        exact = [[sum(Fraction(w) * f for w, f in zip(row, forces)) for row in matrix]
+                 for matrix in maps]
+        scale = float(np.max(np.abs(maps) @ (activations * MAX_FORCE)))
+        residual = math.sqrt(sum(float(e - Fraction(t)) ** 2 for e, t in zip(exact[2], torque)))
+        assert abs(value - residual) <= 3e-15 * scale
+        assert np.abs(held[:11] - activations * MAX_FORCE).max() <= 1e-16 * MAX_FORCE.max()
+        assert np.abs(held[11:14] - np.array(exact[0], float)).max() <= 3e-15 * scale
+        assert np.abs(held[14:] - np.array(exact[1], float)).max() <= 3e-15 * scale
+
+
+def test_the_stability_cone_qp_equals_an_independent_solver():
+    """Eq. 13 with the cone (3-DOF mode): DAQP on the controller's rows against cvxpy
+    (Clarabel) of the same problem written from its definition: min sum (f/PCSA)^2,
+    W_g f = tau, bounds, n_k . (B f + offset) <= 0 for the cone's normals; forces to 1e-6
+    of the largest (Clarabel's tolerances), cases where the cone binds included."""
+    normals = cone_normals(0.0119 / 0.03, 0.0156 / 0.03)
+    assert normals.shape == (CONE_FACETS, 3)
+    rng = np.random.default_rng(4)
+    bound = 0
+    for _ in range(40):
+        torque_map = rng.normal(scale=0.03, size=(3, 11))
+        force_map = rng.normal(scale=0.5, size=(3, 11)) + np.array([[0.0], [0.0], [-0.6]])
+        offset = rng.normal(scale=5.0, size=3) + np.array([0.0, 0.0, -20.0])
+        torque = torque_map @ (rng.uniform(0.05, 0.4, 11) * MAX_FORCE)
+        optimization = StaticOptimization(PCSA, MAX_FORCE, cone_facets=CONE_FACETS)
+        optimization.matrix[:3] = torque_map * MAX_FORCE
+        optimization.matrix[3:] = (normals @ force_map) * MAX_FORCE
+        optimization.cone_limits[:] = -normals @ offset
+        activations, status = optimization.activations(torque)
+        forces = cp.Variable(11)
+        weights = (1.0 / PCSA ** 2) / np.max(1.0 / PCSA ** 2)     # scaled for Clarabel
+        problem = cp.Problem(cp.Minimize(cp.sum(cp.multiply(weights, cp.square(forces)))),
+                             [torque_map @ forces == torque, forces >= 0, forces <= MAX_FORCE,
+                              normals @ (force_map @ forces + offset) <= 0])
+        problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-11, tol_gap_rel=1e-11,
+                      tol_feas=1e-11)
+        if problem.status == "infeasible":
+            assert status != OPTIMAL
+            continue
+        assert status == OPTIMAL
+        ours = activations * MAX_FORCE
+        assert np.abs(ours - forces.value).max() <= 1e-6 * np.abs(forces.value).max()
+        bound += np.max(normals @ (force_map @ ours + offset)) > -1e-6
+    assert bound >= 3

@@ -104,33 +104,28 @@ def transform(rotation, origin, local):
 
 
 @njit
-def times(a, b):
-    """a @ b of 3 x 3 matrices."""
-    result = np.empty((3, 3))
+def times(a, b, result):
+    """result = a @ b of 3 x 3 matrices."""
     for i in range(3):
         for j in range(3):
             result[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
-    return result
 
 
 @njit
-def transposed_times(a, b):
-    """a^T @ b of 3 x 3 matrices."""
-    result = np.empty((3, 3))
+def transposed_times(a, b, result):
+    """result = a^T @ b of 3 x 3 matrices."""
     for i in range(3):
         for j in range(3):
             result[i, j] = a[0, i] * b[0, j] + a[1, i] * b[1, j] + a[2, i] * b[2, j]
-    return result
 
 
 @njit
-def times_transposed(a, b):
-    """a @ b^T of 3 x 3 matrices (an obstacle's frame rows e1, e2, axis rotated by b)."""
-    result = np.empty((3, 3))
+def times_transposed(a, b, result):
+    """result = a @ b^T of 3 x 3 matrices (an obstacle's frame rows e1, e2, axis rotated
+    by b)."""
     for i in range(3):
         for j in range(3):
             result[i, j] = a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
-    return result
 
 
 @njit
@@ -139,7 +134,8 @@ def body_poses(pose, upward_rotation, angles, translation, rotations, origins, h
     head centre HH = o_J + R_SJ r_HH (`head`): R_TS = R_TS0 R_y(-beta) (the upward rotation
     about the AC pivot), the humerus R_SH of the GH angles (`arm_equations`), the thorax
     and clavicle fixed in T (the clavicle is not moved by the rhythm)."""
-    scapula = times(matrix3(pose, SCAPULA_REST), rotation_y(-upward_rotation))      # R_TS
+    scapula = np.empty((3, 3))                                                     # R_TS
+    times(matrix3(pose, SCAPULA_REST), rotation_y(-upward_rotation), scapula)
     origin = np.empty(3)                         # S's origin in T: AC_T + R_TS (0 - AC_S)
     for i in range(3):
         origin[i] = pose[PIVOT_T + i] - (scapula[i, 0] * pose[PIVOT_S]
@@ -149,10 +145,13 @@ def body_poses(pose, upward_rotation, angles, translation, rotations, origins, h
         head[i] = pose[JOINT_ORIGIN + i] + (pose[JOINT_AXES + 3 * i] * translation[0]
                                             + pose[JOINT_AXES + 3 * i + 1] * translation[1]
                                             + pose[JOINT_AXES + 3 * i + 2] * translation[2])
-    rotations[SCAPULA] = np.eye(3)
-    rotations[HUMERUS] = humerus_in_scapula(matrix3(pose, HUMERUS_REST), angles)[1]
-    rotations[THORAX] = transposed_times(scapula, matrix3(pose, DATA_THORAX))
-    rotations[CLAVICLE] = transposed_times(scapula, matrix3(pose, CLAVICLE_REST))
+    humerus = humerus_in_scapula(matrix3(pose, HUMERUS_REST), angles)[1]
+    for i in range(3):
+        for j in range(3):
+            rotations[SCAPULA, i, j] = 1.0 if i == j else 0.0
+            rotations[HUMERUS, i, j] = humerus[i, j]
+    transposed_times(scapula, matrix3(pose, DATA_THORAX), rotations[THORAX])
+    transposed_times(scapula, matrix3(pose, CLAVICLE_REST), rotations[CLAVICLE])
     to_sternoclavicular = np.empty(3)
     for k in range(3):
         to_sternoclavicular[k] = pose[STERNOCLAVICULAR + k] - origin[k]
@@ -207,6 +206,7 @@ def line_geometry(rotations, origins, lines, lengths, applications, directions, 
     bodies = np.empty(point_count.max() + 4, dtype=np.int64)
     inserted_points = np.empty((4, 3))
     inserted_bodies = np.zeros(4, dtype=np.int64)
+    frame_1, frame_2 = np.empty((3, 3)), np.empty((3, 3))     # the cylinders' frames in S
     for line in range(point_count.size):
         path = paths[line]
         count = point_count[line]
@@ -218,15 +218,14 @@ def line_geometry(rotations, origins, lines, lengths, applications, directions, 
             store(placed, i, transform(rotations[body], origins[body], point_local[line, i]))
         start, end = row_point(placed, crossing), row_point(placed, crossing + 1)
         centre_1 = centre_2 = start
-        frame_1 = frame_2 = rotations[SCAPULA]
         if obstacle_count[line] >= 1:
             body = obstacle_body[line, 0]
             centre_1 = transform(rotations[body], origins[body], obstacle_centre[line, 0])
-            frame_1 = times_transposed(obstacle_frame[line, 0], rotations[body])
+            times_transposed(obstacle_frame[line, 0], rotations[body], frame_1)
         if obstacle_count[line] == 2:
             body = obstacle_body[line, 1]
             centre_2 = transform(rotations[body], origins[body], obstacle_centre[line, 1])
-            frame_2 = times_transposed(obstacle_frame[line, 1], rotations[body])
+            times_transposed(obstacle_frame[line, 1], rotations[body], frame_2)
         inserted = 0
         wrapped = norm(sub(end, start))
         if obstacle_count[line] == 1:
@@ -323,9 +322,10 @@ def feedforward(model, loads, pose, gains, inputs, time, filtered_rates, filter_
     for k in range(3):
         loads[LINEAR_FORCE + k] = inputs[CONTACT_FORCE + k] + inputs[EXTERNAL_FORCE + k]
         loads[LINEAR_MOMENT + k] = inputs[CONTACT_MOMENT + k] + inputs[EXTERNAL_MOMENT + k]
-    state = np.empty(12)
-    state[0:3], state[3:6] = angles, inputs[HEAD_POSITION:HEAD_POSITION + 3]
-    state[6:9], state[9:12] = rates, inputs[HEAD_VELOCITY:HEAD_VELOCITY + 3]
+    state = np.empty(12)                                         # q_r, q_t, q'_r, q'_t
+    for k in range(3):
+        state[k], state[3 + k] = angles[k], inputs[HEAD_POSITION + k]
+        state[6 + k], state[9 + k] = rates[k], inputs[HEAD_VELOCITY + k]
     mass_matrix, contact, bias, _, _, rotation_jacobian, joint = dynamics(model, loads, time,
                                                                           state)
     for i in range(3):                                                        # eqs. 9-10
