@@ -11,10 +11,8 @@ from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion
 from components.cartilage_contact.contact import ContactParameters, PressureGrid, evaluate_contact
 from components.cartilage_contact.kernels import CompiledContact
 from components.common.arm_model import ARM_MODEL_PARAMETERS, arm_model
-from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile
 from components.motion_profile.paper import PaperMotion
-from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
 
 from .common import microseconds_per_call
 
@@ -55,21 +53,6 @@ def main():
             plant.advance(0.005, loads)
         return step
     rows.append(("arm: one 5-ms step (W-method)", arm_step(False), arm_step(True)))
-
-    controller_settings = ControllerSettings(geometry, ArmInertia(), min_activation=0.01,
-                                             rate_filter_time_constant=0.05)
-    sample_at = motion(time)
-    desired = (sample_at.gh_angles, sample_at.gh_angle_rates, sample_at.gh_angle_accelerations)
-    controller_in = data["controller_inputs"][ROW]
-    q, rates = np.r_[controller_in[0:3], controller_in[6:9]], np.r_[controller_in[3:6],
-                                                                     controller_in[9:12]]
-
-    def sample(compiled_path):
-        controller = ComputedTorqueController(replace(controller_settings,
-                                                      compiled=compiled_path))
-        return lambda: controller.command(time, q, rates, controller_in[12:15],
-                                          controller_in[15:18], desired, sample_at.scapula[:3])
-    rows.append(("controller sample (with DAQP)", sample(False), sample(True)))
 
     print(f"{'per call':32s} {'numpy us':>9s} {'compiled us':>12s} {'ratio':>6s}")
     for label, reference, kernel in rows:

@@ -205,7 +205,7 @@ class ShoulderScene:
             if self.muscles is None:
                 kernels, muscles = controller_modules(self.scenario.component(
                     self.controller).description.coSimulation.modelIdentifier)
-                self.muscles = kernels.CompiledMuscles(geometry, muscles.muscle_properties()[2])
+                self.muscles = kernels.CompiledMuscles(geometry, muscles.muscle_lines())
             self.muscles.evaluate(beta, np.asarray(angles), head)
             points = self.muscles.paths            # (line, point, xyz), padded
             sizes = self.muscles.path_sizes.tolist()
@@ -213,8 +213,8 @@ class ShoulderScene:
             points = points.reshape(-1, 3)
         else:                         # an imported set (numpy paths)
             from components.muscle_controller.muscles import muscle_geometry
-            paths = [[p for _, p in path.points] for path in muscle_geometry(
-                geometry, beta, np.asarray(angles), head, muscle_set=self.muscle_set).paths]
+            paths = muscle_geometry(geometry, beta, np.asarray(angles), head,
+                                    muscle_set=self.muscle_set).paths
             sizes = [len(path) for path in paths]
             starts = np.cumsum([0] + sizes[:-1]).tolist()
             points = np.array([p for path in paths for p in path], float)

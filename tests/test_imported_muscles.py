@@ -8,17 +8,21 @@ import numpy as np
 import pytest
 
 from components.common.motion import DesiredMotion
-from components.common.rigid_body import ArmInertia
+from components.common.arm_model import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, scapula_rotation, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
-from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
-from components.muscle_controller.imported_muscles import joint_coordinates, model_body_poses
-from components.muscle_controller.muscles import (MUSCLES, SETH_2019, BodyPoses, muscle_geometry,
+from components.muscle_controller.controller import (ComputedTorqueController,
+                                                     ControllerSettings, pack_inputs)
+from components.muscle_controller.imported_muscles import (ImportedMuscles, joint_coordinates,
+                                                           model_body_poses)
+from components.muscle_controller.kernels import HUMERUS, BodyPoses
+from components.muscle_controller.muscles import (MUSCLES, SETH_2019, muscle_geometry,
                                                   muscle_properties)
 from components.muscle_controller.osim_paths import bundled_muscle_set
 
 GEOMETRY = shoulder_geometry(0.032, 0.030)
 SET = bundled_muscle_set("seth2019")
+REST = BodyPoses.at(GEOMETRY, 0.0, np.zeros(3), np.zeros(3))
 
 
 def test_forces_are_the_models_and_pcsa_follows_them():
@@ -34,8 +38,8 @@ def test_model_frames_land_on_ours():
     TS -> AA along X_S, the humerus's epicondyle midpoint -> GH along Z_H; the model's GH
     centre at our seated head centre; the model's thorax turns relative to the scapula by
     our rhythm's upward rotation (0.2 rad here) about our upward axis."""
-    poses = BodyPoses(GEOMETRY, 0.2, [0.3, 0.1, -0.2], GEOMETRY.seated_head_in_joint)
-    placed = model_body_poses(SET, poses)
+    poses = BodyPoses.at(GEOMETRY, 0.2, [0.3, 0.1, -0.2], GEOMETRY.seated_head_in_joint)
+    placed = model_body_poses(SET, GEOMETRY, poses, REST)
     markers = {"scapula": {"aa": [-0.0448068836244, 0.00346983559164, 0.01724282181],
                            "ts": [-0.092186032542, -0.00248403755982, -0.105886839143]},
                "humerus": {"epl": [0.00134695935292, -0.285625357266, 0.022248897937],
@@ -51,10 +55,10 @@ def test_model_frames_land_on_ours():
     middle = origin + rotation @ (0.5 * (np.array(markers["humerus"]["epl"])
                                          + markers["humerus"]["epm"]))
     shaft = poses.head - middle
-    np.testing.assert_allclose(shaft / np.linalg.norm(shaft), poses.humerus_rotation[:, 2],
+    np.testing.assert_allclose(shaft / np.linalg.norm(shaft), poses.rotations[HUMERUS][:, 2],
                                atol=1e-12)
-    rest = model_body_poses(SET, BodyPoses(GEOMETRY, 0.0, [0.3, 0.1, -0.2],
-                                           GEOMETRY.seated_head_in_joint))
+    rest = model_body_poses(SET, GEOMETRY, BodyPoses.at(GEOMETRY, 0.0, [0.3, 0.1, -0.2],
+                                                        GEOMETRY.seated_head_in_joint), REST)
     turn = placed["thorax"][0] @ rest["thorax"][0].T          # in S
     angle = math.acos((np.trace(turn) - 1.0) / 2.0)
     axis = np.array([turn[2, 1] - turn[1, 2], turn[0, 2] - turn[2, 0], turn[1, 0] - turn[0, 1]])
@@ -87,10 +91,9 @@ def test_controller_tracks_with_the_imported_set():
         sample = motion(time)
         angles, rates = sample.gh_angles, sample.gh_angle_rates
         q = np.concatenate([angles, GEOMETRY.seated_head_in_joint])
-        command = controller.command(time, q, np.concatenate([rates, np.zeros(3)]),
-                                     np.zeros(3), np.zeros(3),
-                                     (angles, rates, sample.gh_angle_accelerations),
-                                     sample.scapula[:3])
+        command = controller.sample(time, pack_inputs(
+            q, np.concatenate([rates, np.zeros(3)]), np.zeros(3), np.zeros(3),
+            (angles, rates, sample.gh_angle_accelerations), sample.scapula[:3]))
         assert command.status == 0 and command.torque_residual < 1e-8
         assert np.all(command.forces >= 0.01 * controller.optimization.max_force * (1 - 1e-9))
 
@@ -103,12 +106,15 @@ def test_imported_moments_are_about_the_head_centre():
     head = GEOMETRY.seated_head_in_joint + np.array([0.001, -0.0005, 0.0])
     muscles = muscle_geometry(GEOMETRY, beta, angles, head, muscle_set=SETH_2019)
     np.testing.assert_allclose(np.linalg.norm(muscles.directions, axis=0), 1.0, atol=1e-12)
+    model = ImportedMuscles("seth2019", GEOMETRY)
+    model.lines_of_action(*BodyPoses.at(GEOMETRY, beta, angles, head))
     to_joint = GEOMETRY.joint_axes_in_scapula.T
     hh = GEOMETRY.joint_origin_in_scapula + GEOMETRY.joint_axes_in_scapula @ head
-    for k, path in enumerate(muscles.paths):
+    for k, path in enumerate(model.paths):
         arm = to_joint @ (path.application - hh)
         np.testing.assert_allclose(np.cross(arm, muscles.directions[:, k]),
                                    muscles.moments[:, k], atol=1e-15)
+        np.testing.assert_allclose(muscles.paths[k], [p for _, p in path.points], atol=0)
     assert math.isfinite(muscles.lengths.sum())
 
 

@@ -22,7 +22,8 @@ from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion
 from components.common.rigid_body import ArmInertia, base_motion
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
-from components.muscle_controller.controller import ComputedTorqueController, ControllerSettings
+from components.muscle_controller.controller import (ComputedTorqueController,
+                                                     ControllerSettings, pack_inputs)
 from orchestrator.graph import stepping_order
 from orchestrator.scenario import load_scenario
 
@@ -82,8 +83,7 @@ def test_the_compiled_controller_fed_by_the_motion_repeats_its_own_samples():
     forces the controller took with its self-computed desired motion, to 1e-9 of the
     largest, and the desired GH angles it held to 1e-14 rad."""
     controller = ComputedTorqueController(ControllerSettings(
-        GEOMETRY, ArmInertia(), min_activation=0.01, rate_filter_time_constant=0.05,
-        compiled=True))
+        GEOMETRY, ArmInertia(), min_activation=0.01, rate_filter_time_constant=0.05))
     times, inputs, outputs = SAMPLES["time"], SAMPLES["inputs"], SAMPLES["outputs"]
     names = list(SAMPLES["outputs_names"])
     forces = [k for k, name in enumerate(names) if name.startswith("force_")]
@@ -94,10 +94,10 @@ def test_the_compiled_controller_fed_by_the_motion_repeats_its_own_samples():
     for row, held in zip(instants, instants[1:]):       # a sample is held until the next
         time, x = times[row], inputs[row]
         sample = PAPER(time)
-        command = controller.command(time, np.r_[x[0:3], x[6:9]], np.r_[x[3:6], x[9:12]],
-                                     x[12:15], x[15:18], (sample.gh_angles, sample.gh_angle_rates,
-                                                          sample.gh_angle_accelerations),
-                                     sample.scapula[:3])
+        command = controller.sample(time, pack_inputs(
+            np.r_[x[0:3], x[6:9]], np.r_[x[3:6], x[9:12]], x[12:15], x[15:18],
+            (sample.gh_angles, sample.gh_angle_rates, sample.gh_angle_accelerations),
+            sample.scapula[:3]))
         worst_force = max(worst_force, np.abs(command.forces - outputs[held, forces]).max())
         worst_angle = max(worst_angle, np.abs(command.desired_angles
                                               - outputs[held, desired]).max())

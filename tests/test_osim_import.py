@@ -1,5 +1,6 @@
-"""`hht import-osim`: the Seth 2019 model imports into the committed muscle data file, and a
-model with an element the importer does not support fails with one line naming it (exit 2)."""
+"""`hht import-osim`: the Seth 2019 model imports into the committed muscle data file (its
+numbers to 1e-12), and a model with an element the importer does not support fails with
+one line naming it (exit 2)."""
 from __future__ import annotations
 
 import json
@@ -21,12 +22,31 @@ def run(capsys, *argv):
     return code, captured.out, captured.err
 
 
+def assert_same_data(value, expected, where="") -> None:
+    """The same structure, keys, strings and integers; floats within 1e-12 of
+    max(|expected|, 1) (metres, unit vectors and rotations: the import's arithmetic, from
+    the XML's decimal digits, rounds otherwise on another BLAS or CPU by ~1e-16)."""
+    if isinstance(expected, dict):
+        assert isinstance(value, dict) and value.keys() == expected.keys(), where
+        for key in expected:
+            assert_same_data(value[key], expected[key], f"{where}/{key}")
+    elif isinstance(expected, list):
+        assert isinstance(value, list) and len(value) == len(expected), where
+        for k, (item, reference) in enumerate(zip(value, expected)):
+            assert_same_data(item, reference, f"{where}[{k}]")
+    elif isinstance(expected, float):
+        assert isinstance(value, (int, float)), where
+        assert abs(value - expected) <= 1e-12 * max(abs(expected), 1.0), where
+    else:
+        assert value == expected and type(value) is type(expected), where
+
+
 def test_import_reproduces_the_committed_file(tmp_path, capsys):
     output = tmp_path / "muscles.json"
     code, out, _ = run(capsys, "import-osim", str(MODEL_FILE), "-o", str(output))
     assert code == 0 and "19 lines in 11 muscles" in out
-    assert json.loads(output.read_text()) == json.loads(
-        (DATA_FOLDER / "muscles_seth2019.json").read_text())
+    assert_same_data(json.loads(output.read_text()),
+                     json.loads((DATA_FOLDER / "muscles_seth2019.json").read_text()))
 
 
 def test_grouping_and_forces():

@@ -203,13 +203,14 @@ def test_at_rest_the_thorax_sits_on_the_scapula_as_in_the_model():
     from components.common.motion import HANGING_GH_ANGLES
     from components.common.shoulder import shoulder_geometry
     from components.muscle_controller.imported_muscles import model_body_poses
-    from components.muscle_controller.muscles import BodyPoses
+    from components.muscle_controller.kernels import BodyPoses
     oracle = Oracle(MODEL_FILE)
     defaults = {c: oracle.coordinates.get(c).getDefaultValue() for c in COORDINATES}
     opensim_poses = oracle.set(defaults)
     geometry = shoulder_geometry(0.032, 0.030)
-    ours = model_body_poses(bundled_muscle_set("seth2019"), BodyPoses(
-        geometry, 0.0, HANGING_GH_ANGLES, geometry.seated_head_in_joint))
+    ours = model_body_poses(bundled_muscle_set("seth2019"), geometry, BodyPoses.at(
+        geometry, 0.0, HANGING_GH_ANGLES, geometry.seated_head_in_joint),
+        BodyPoses.at(geometry, 0.0, np.zeros(3), np.zeros(3)))
     for body in ("thorax", "clavicle"):
         relative = []
         for poses in (opensim_poses, ours):

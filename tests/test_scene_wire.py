@@ -13,7 +13,7 @@ from foxglove import messages as fox
 from components.common.rigid_body import humerus_orientation
 from components.common.shoulder import shoulder_geometry
 from components.muscle_controller.kernels import CompiledMuscles
-from components.muscle_controller.muscles import muscle_properties
+from components.muscle_controller.muscles import muscle_lines
 from orchestrator.mcap_log import read_log
 from orchestrator.run import run
 from shoulder import scene_wire as wire
@@ -143,7 +143,7 @@ def test_a_real_runs_scene_has_the_bits_of_the_per_line_formulas(built_fmus, tmp
     parameters = contents.parameters("arm")
     geometry = shoulder_geometry(parameters["glenoid_radius"],
                                  parameters["humeral_head_radius"])
-    muscles = CompiledMuscles(geometry, muscle_properties()[2])
+    muscles = CompiledMuscles(geometry, muscle_lines())
     times, arm = contents.series("/arm/outputs")
     _, motion = contents.series("/motion/outputs")
     row = {round(t * 1e9): k for k, t in enumerate(times)}

@@ -122,8 +122,9 @@ def muscle_geometry(geometry: ShoulderGeometry, upward_rotation, angles, transla
     lines, muscles = share.shape
     directions_j, moments_j = np.zeros((3, lines)), np.zeros((3, lines))
     force_map, moment_map = np.zeros((3, muscles)), np.zeros((3, muscles))
-    line_maps(pack_poses(geometry), poses.head, applications, directions, np.ascontiguousarray(share, dtype=float),
-              directions_j, moments_j, force_map, moment_map)
+    line_maps(pack_poses(geometry), poses.head, applications, directions,
+              np.ascontiguousarray(share, dtype=float), directions_j, moments_j, force_map,
+              moment_map)
     return MuscleGeometry(model.lengths.copy(), directions_j, moments_j, force_map,
                           moment_map, model.points())
 
