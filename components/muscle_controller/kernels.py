@@ -1,9 +1,9 @@
 """The controller's formulas (paper §2.3, eqs. 7, 9-13), numba kernels on plain arrays.
 
-A sample (`controller.ComputedTorqueController.sample`) is: `feedforward` (the low-passed
-rates, v of eq. 12, the rotation torque of eqs. 9-10 through the arm's own equations
-`common.arm_equations.dynamics`, the head's Newton equation for the stability cone, the
-body poses), the lines of action (`line_geometry` for the default set's 15 lines, or an
+A sample (`controller.ComputedTorqueController.sample`) is: `commanded_acceleration` (the
+low-passed rates, v of eq. 12), the arm's own equations (`common.arm_equations.dynamics`),
+`rotation_torque` (eqs. 9-10 and the head's Newton equation for the stability cone),
+`body_poses`, the lines of action (`line_geometry` for the default set's 15 lines, or an
 imported set's paths, `imported_muscles`), `optimisation_maps` (eq. 7's B and W,
 `line_maps`; eq. 13's W_g and the cone's rows), DAQP, `resultant` (f, B f, W f, |W_g f - tau|).
 
@@ -20,7 +20,7 @@ from collections import namedtuple
 import numpy as np
 
 from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, SCAPULA_DERIVATIVES,
-                                    SCAPULA_ORDER, SCAPULA_START, dynamics, humerus_in_scapula,
+                                    SCAPULA_ORDER, SCAPULA_START, humerus_in_scapula,
                                     matrix3, rotation_y)
 from ..common.jit import njit
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
@@ -202,8 +202,8 @@ def line_geometry(rotations, origins, lines, lengths, applications, directions, 
     paths' points (origin first, `path_sizes` of them)."""
     (point_body, point_local, point_count, obstacle_count, obstacle_body, obstacle_centre,
      obstacle_frame, obstacle_radius) = lines
-    placed = np.empty((point_count.max(), 3))
-    bodies = np.empty(point_count.max() + 4, dtype=np.int64)
+    placed = np.empty((point_local.shape[1], 3))
+    bodies = np.empty(point_local.shape[1] + 4, dtype=np.int64)
     inserted_points = np.empty((4, 3))
     inserted_bodies = np.zeros(4, dtype=np.int64)
     frame_1, frame_2 = np.empty((3, 3)), np.empty((3, 3))     # the cylinders' frames in S
@@ -284,34 +284,22 @@ def line_geometry(rotations, origins, lines, lengths, applications, directions, 
 
 
 @njit
-def feedforward(model, loads, pose, gains, inputs, time, filtered_rates, filter_weight,
-                filtering, torque, rotation_map, reaction_offset, rotations, origins, head):
-    """A sample up to the muscle paths, from the packed `inputs` (INPUT_FIELDS):
-
-    * the measured rates low-passed (into `filtered_rates`; `filter_weight` = 1 - exp(-dt/T)
-      when `filtering`, else the measured rates themselves);
-    * v = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd) (eq. 12; `gains` =
-      (2 lambda, lambda^2));
-    * tau_r = [M (v, 0) + h - Q_contact]_r, eqs. 9-10 with q''_t = 0, the known loads
-      (contact + external) as the contact wrench, the scapula's (beta, beta', beta'') at
-      `time` (into `torque`), and E_T^T R_TJ, the map of J moments to the rotations'
-      generalised forces (into `rotation_map`);
-    * the translation rows of the same equations, [M (v, 0) + h]_t = R_TJ^T m (a_c - g):
-      minus them, -m (a_c - g) in J, the reaction's inertial part of the stability cone
-      (eq. 13, into `reaction_offset`);
-    * the body poses (`body_poses`).
-
-    Returns the tracking error |q_r - q_rd|."""
-    angles = inputs[ANGLES:ANGLES + 3]
-    rates = inputs[ANGLE_RATES:ANGLE_RATES + 3]
-    command = np.empty(3)
+def commanded_acceleration(model, loads, gains, inputs, time, filtered_rates, filter_weight,
+                           filtering, state, command):
+    """From the packed `inputs` (INPUT_FIELDS): the measured rates low-passed (into
+    `filtered_rates`; `filter_weight` = 1 - exp(-dt / T) when `filtering`, else the
+    measured rates themselves), v = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)
+    (eq. 12, into `command`; `gains` = (2 lambda, lambda^2)), and what the arm's equations
+    (`arm_equations.dynamics`) take for eqs. 9-10: the scapula's (beta, beta', beta'') at
+    `time` (into `model`), the known loads (contact + external) as the contact wrench
+    (into `loads`), the state (q, q') (into `state`). Returns |q_r - q_rd|."""
     squared_error = 0.0
     for k in range(3):
         if filtering:
-            filtered_rates[k] += filter_weight * (rates[k] - filtered_rates[k])
+            filtered_rates[k] += filter_weight * (inputs[ANGLE_RATES + k] - filtered_rates[k])
         else:
-            filtered_rates[k] = rates[k]
-        error = angles[k] - inputs[DESIRED_ANGLES + k]
+            filtered_rates[k] = inputs[ANGLE_RATES + k]
+        error = inputs[ANGLES + k] - inputs[DESIRED_ANGLES + k]
         squared_error += error * error
         command[k] = (inputs[DESIRED_ACCELERATIONS + k]
                       - gains[0] * (filtered_rates[k] - inputs[DESIRED_RATES + k])
@@ -322,13 +310,21 @@ def feedforward(model, loads, pose, gains, inputs, time, filtered_rates, filter_
     for k in range(3):
         loads[LINEAR_FORCE + k] = inputs[CONTACT_FORCE + k] + inputs[EXTERNAL_FORCE + k]
         loads[LINEAR_MOMENT + k] = inputs[CONTACT_MOMENT + k] + inputs[EXTERNAL_MOMENT + k]
-    state = np.empty(12)                                         # q_r, q_t, q'_r, q'_t
-    for k in range(3):
-        state[k], state[3 + k] = angles[k], inputs[HEAD_POSITION + k]
-        state[6 + k], state[9 + k] = rates[k], inputs[HEAD_VELOCITY + k]
-    mass_matrix, contact, bias, _, _, rotation_jacobian, joint = dynamics(model, loads, time,
-                                                                          state)
-    for i in range(3):                                                        # eqs. 9-10
+        state[k], state[3 + k] = inputs[ANGLES + k], inputs[HEAD_POSITION + k]   # q_r, q_t
+        state[6 + k], state[9 + k] = inputs[ANGLE_RATES + k], inputs[HEAD_VELOCITY + k]
+    return math.sqrt(squared_error)
+
+
+@njit
+def rotation_torque(mass_matrix, contact, bias, rotation_jacobian, joint, command, torque,
+                    rotation_map, reaction_offset):
+    """Eqs. 9-10 from the arm's M, Q_contact and h (`arm_equations.dynamics`) with
+    q''_t = 0: tau_r = [M (v, 0) + h - Q_contact]_r (into `torque`), E_T^T R_TJ, the map of
+    J moments to the rotations' generalised forces (into `rotation_map`), and the
+    translation rows of the same equations, [M (v, 0) + h]_t = R_TJ^T m (a_c - g): minus
+    them, -m (a_c - g) in J, is the reaction's inertial part in the stability cone
+    (eq. 13, into `reaction_offset`)."""
+    for i in range(3):
         torque[i] = (mass_matrix[i, 0] * command[0] + mass_matrix[i, 1] * command[1]
                      + mass_matrix[i, 2] * command[2]) + bias[i] - contact[i]
         reaction_offset[i] = -((mass_matrix[3 + i, 0] * command[0]
@@ -338,8 +334,6 @@ def feedforward(model, loads, pose, gains, inputs, time, filtered_rates, filter_
             rotation_map[i, j] = (rotation_jacobian[0, i] * joint[0, j]
                                   + rotation_jacobian[1, i] * joint[1, j]
                                   + rotation_jacobian[2, i] * joint[2, j])
-    body_poses(pose, inputs[SCAPULA_MOTION], state[0:3], state[3:6], rotations, origins, head)
-    return math.sqrt(squared_error)
 
 
 @njit
