@@ -81,30 +81,34 @@ def partial_angular_velocities(beta, angles, translation, step=1e-6):
     return np.array(axes)
 
 
-@pytest.mark.parametrize("pose", [(0.3, (45 * DEGREE, 0.05, -0.1)),
+@pytest.mark.parametrize("pose", [(0.3, (45 * DEGREE, 0.05, -0.3)),
                                   (0.1, (20 * DEGREE, -0.2, 0.4)),
+                                  (0.2, (60 * DEGREE, 0.0, -0.2)),
                                   (0.35, (100 * DEGREE, 0.1, -0.5))])
 def test_moment_arms_are_the_path_lengths_derivatives(pose):
     """Virtual work: a line's moment per unit tension about HH (eq. 7, in J) projected on
-    u_k is minus the derivative of its length by theta_k. The derivative by the 4th-order
-    central difference, h = 1e-3 rad: truncation ~h^4 L^(5) ~ 1e-13 m, rounding
-    eps L / h ~ 1e-13 m, the double wrap's 1e-13 m convergence over h; tolerance 5e-10 m
-    (moment arms up to 0.05 m; seen <= 3e-11 m)."""
+    u_k is minus the derivative of its length by theta_k, at poses where no wrap starts
+    or ends within the stencil (the same path sizes: the length is smooth there). The
+    derivative by the 4th-order central difference, h = 1e-3 rad: truncation ~h^4 L^(5)
+    ~ 1e-13 m, rounding eps L / h ~ 1e-13 m, the double wrap's 1e-13 m convergence over
+    h; tolerance 5e-11 m (moment arms up to 0.02 m; seen <= 3.4e-12 m)."""
     beta, angles = pose[0], np.array(pose[1])
     muscles = muscle_geometry(GEOMETRY, beta, angles, SEATED)
     axes = partial_angular_velocities(beta, angles, SEATED)
-    compiled, h = CompiledMuscles(GEOMETRY, muscle_lines()), 1e-3
+    compiled, h, sizes = CompiledMuscles(GEOMETRY, muscle_lines()), 1e-3, set()
 
     def lengths(k, offset):
         shifted = angles.copy()
         shifted[k] += offset
         compiled.evaluate(beta, shifted, SEATED)
+        sizes.add(tuple(compiled.path_sizes))
         return compiled.lengths.copy()
     for k in range(3):
         derivative = (8 * (lengths(k, h) - lengths(k, -h))
                       - (lengths(k, 2 * h) - lengths(k, -2 * h))) / (12 * h)
         moment_arms = axes[k] @ (GEOMETRY.joint_axes_in_scapula @ muscles.moments)
-        assert np.abs(derivative + moment_arms).max() <= 5e-10, k
+        assert np.abs(derivative + moment_arms).max() <= 5e-11, k
+    assert len(sizes) == 1
 
 
 def test_the_paths_run_through_their_points_and_touch_their_cylinders():

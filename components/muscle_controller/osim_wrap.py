@@ -96,8 +96,8 @@ def intersect_lines(p1, p2, p3, p4):
     if abs(denom) <= ROUNDOFF:
         return p1.copy(), math.nan, p3.copy(), math.nan
     d = p3 - p1
-    t = np.linalg.det(np.vstack((d, vec1, normal))) / denom
-    s = np.linalg.det(np.vstack((d, vec2, normal))) / denom
+    t = dot3(d, cross3(vec1, normal)) / denom          # det of the rows d, vec1, normal
+    s = dot3(d, cross3(vec2, normal)) / denom
     return p1 + s * vec1, s / mag1, p3 + t * vec2, t / mag2
 
 
@@ -475,6 +475,32 @@ def tangent_residual(r, d, p, a, vs, vs4):
 
 
 @njit
+def solve4(matrix, rhs):
+    """x of matrix x = rhs (4 x 4, Gaussian elimination with partial pivoting)."""
+    m = matrix.copy()
+    x = rhs.copy()
+    for column in range(4):
+        pivot = column
+        for row in range(column + 1, 4):
+            if abs(m[row, column]) > abs(m[pivot, column]):
+                pivot = row
+        for k in range(4):
+            m[column, k], m[pivot, k] = m[pivot, k], m[column, k]
+        x[column], x[pivot] = x[pivot], x[column]
+        for row in range(column + 1, 4):
+            factor = m[row, column] / m[column, column]
+            for k in range(column, 4):
+                m[row, k] -= factor * m[column, k]
+            x[row] -= factor * x[column]
+    for row in range(3, -1, -1):
+        total = x[row]
+        for k in range(row + 1, 4):
+            total -= m[row, k] * x[k]
+        x[row] = total / m[row, row]
+    return x
+
+
+@njit
 def tangent_point(pe, r, p, a, vs, vs4):
     """The point r on the ellipsoid, in the plane (vs, vs4), whose tangent plane holds p
     (WrapEllipsoid::calcTangentPoint: damped Gauss-Newton from the start r)."""
@@ -500,14 +526,19 @@ def tangent_point(pe, r, p, a, vs, vs4):
         pm, _ = unit_or_zero(p)
         pcos = dot3(pr, pm)
         damping = 1.0 - pcos ** 100 if pcos > 0.1 else 1.0
-        v = -(jac @ e)
-        normal_matrix = jac @ jac.T
+        v = np.empty(4)
+        normal_matrix = np.empty((4, 4))              # J J^T
+        for i in range(4):
+            v[i] = -(jac[i, 0] * e[0] + jac[i, 1] * e[1] + jac[i, 2] * e[2] + jac[i, 3] * e[3])
+            for j in range(4):
+                normal_matrix[i, j] = (jac[i, 0] * jac[j, 0] + jac[i, 1] * jac[j, 1]
+                                       + jac[i, 2] * jac[j, 2] + jac[i, 3] * jac[j, 3])
         diagonal = np.diag(normal_matrix).copy()
         inner = 0
         while ssq >= ssqo and inner < 1000:
             for i in range(4):
                 normal_matrix[i, i] = diagonal[i] * (1.0 + alpha)
-            vt = damping * (np.linalg.inv(normal_matrix) @ v) / 16.0
+            vt = damping * solve4(normal_matrix, v) / 16.0
             r = r + vt[:3]
             d += vt[3]
             ssqo = ssq
