@@ -135,7 +135,7 @@ PLAIN_SAMPLE = '''
 import json, sys
 from tests.test_compiled_controller import controller, packed_samples
 from components.muscle_controller import kernels
-assert not hasattr(kernels.rotation_torque, "signatures")
+assert not hasattr(kernels.feedforward, "signatures")
 rows = []
 for mode in ("default", "seth2019", "cone"):
     sampler = controller(mode)

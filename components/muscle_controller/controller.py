@@ -26,7 +26,7 @@ import numpy as np
 from ..common import arm_equations
 from ..common.shoulder import ShoulderGeometry
 from . import kernels
-from .kernels import DESIRED_ANGLES, INPUTS_SIZE, SCAPULA_MOTION, BodyPoses  # noqa: F401
+from .kernels import DESIRED_ANGLES, INPUTS_SIZE, BodyPoses  # noqa: F401 (the FMU's size)
 from .muscles import DEFAULT_SET, MUSCLES, muscle_model, muscle_properties
 from .static_optimization import CONE_FACETS, StaticOptimization, cone_normals
 
@@ -108,24 +108,18 @@ class ComputedTorqueController:
 
     def sample(self, time, inputs) -> Command:
         """The muscle forces at `time` for the packed `inputs` (`kernels.INPUT_FIELDS`):
-        eq. 12, eqs. 9-10 through the arm's equations, the body poses, the set's lines of
-        action, the maps of eqs. 7 and 13, DAQP and the resultant (`kernels`)."""
+        eq. 12, eqs. 9-10 through the arm's equations and the body poses
+        (`kernels.feedforward`), the set's lines of action, the maps of eqs. 7 and 13, DAQP
+        and the resultant (`kernels`)."""
         weight = self.filter_weight(time)
         if self.filtered_rates is None:
             self.filtered_rates = np.empty(3)
         self.filter_time = time
         optimization = self.optimization
-        error = kernels.commanded_acceleration(
-            self.model, self.loads, self.gains, inputs, time, self.filtered_rates,
+        error = kernels.feedforward(
+            self.model, self.loads, self.pose, self.gains, inputs, time, self.filtered_rates,
             1.0 if weight is None else float(weight), weight is not None, self.state,
-            self.command)
-        mass_matrix, contact, bias, _, _, rotation_jacobian, joint = arm_equations.dynamics(
-            self.model, self.loads, time, self.state)
-        kernels.rotation_torque(mass_matrix, contact, bias, rotation_jacobian, joint,
-                                self.command, self.torque, self.rotation_map,
-                                self.reaction_offset)
-        kernels.body_poses(self.pose, inputs[SCAPULA_MOTION], self.state[0:3],
-                           self.state[3:6], *self.poses)
+            self.command, self.torque, self.rotation_map, self.reaction_offset, *self.poses)
         applications, directions = self.muscles.lines_of_action(*self.poses)
         kernels.optimisation_maps(
             self.pose, self.poses.head, applications, directions, self.share,

@@ -1,9 +1,9 @@
 """The controller's formulas (paper §2.3, eqs. 7, 9-13), numba kernels on plain arrays.
 
-A sample (`controller.ComputedTorqueController.sample`) is: `commanded_acceleration` (the
-low-passed rates, v of eq. 12), the arm's own equations (`common.arm_equations.dynamics`),
-`rotation_torque` (eqs. 9-10 and the head's Newton equation for the stability cone),
-`body_poses`, the lines of action (`line_geometry` for the default set's 15 lines, or an
+A sample (`controller.ComputedTorqueController.sample`) is: `feedforward` (the low-passed
+rates and v of eq. 12, `commanded_acceleration`; the arm's own equations,
+`common.arm_equations.dynamics`; eqs. 9-10 and the head's Newton equation for the stability
+cone, `rotation_torque`; `body_poses`), the lines of action (`line_geometry` for the default set's 15 lines, or an
 imported set's paths, `imported_muscles`), `optimisation_maps` (eq. 7's B and W,
 `line_maps`; eq. 13's W_g and the cone's rows), DAQP, `resultant` (f, B f, W f, |W_g f - tau|).
 
@@ -20,7 +20,7 @@ from collections import namedtuple
 import numpy as np
 
 from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, SCAPULA_DERIVATIVES,
-                                    SCAPULA_ORDER, SCAPULA_START, humerus_in_scapula,
+                                    SCAPULA_ORDER, SCAPULA_START, dynamics, humerus_in_scapula,
                                     matrix3, rotation_y)
 from ..common.jit import njit
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
@@ -191,17 +191,16 @@ def row_point(rows, row):
 
 
 @njit
-def line_geometry(rotations, origins, lines, lengths, applications, directions, paths,
-                  path_sizes):
+def line_geometry(rotations, origins, point_body, point_local, point_count, obstacle_count,
+                  obstacle_body, obstacle_centre, obstacle_frame, obstacle_radius, lengths,
+                  applications, directions, paths, path_sizes):
     """Every line's path in S over its obstacles, body by body: its points placed by their
     bodies, the segment that crosses from the scapula side to the humerus wrapped over its
     one or two cylinders (`wrapping`). Into the output arrays: the lengths, the force
     application points on the humerus (the first humerus-fixed point of the path: an
     insertion, via point or tangent point on a humerus-fixed obstacle), the unit
     directions of a line's force on the humerus (towards the point before it) and the
-    paths' points (origin first, `path_sizes` of them)."""
-    (point_body, point_local, point_count, obstacle_count, obstacle_body, obstacle_centre,
-     obstacle_frame, obstacle_radius) = lines
+    paths' points (origin first, `path_sizes` of them); the lines packed as `Lines`."""
     placed = np.empty((point_local.shape[1], 3))
     bodies = np.empty(point_local.shape[1] + 4, dtype=np.int64)
     inserted_points = np.empty((4, 3))
@@ -337,6 +336,23 @@ def rotation_torque(mass_matrix, contact, bias, rotation_jacobian, joint, comman
 
 
 @njit
+def feedforward(model, loads, pose, gains, inputs, time, filtered_rates, filter_weight,
+                filtering, state, command, torque, rotation_map, reaction_offset, rotations,
+                origins, head):
+    """A sample up to the muscle paths: `commanded_acceleration` (eq. 12), the arm's
+    equations (`arm_equations.dynamics`), `rotation_torque` (eqs. 9-10, the cone's
+    inertial offset) and `body_poses`. Returns |q_r - q_rd|."""
+    error = commanded_acceleration(model, loads, gains, inputs, time, filtered_rates,
+                                   filter_weight, filtering, state, command)
+    mass_matrix, contact, bias, _, _, rotation_jacobian, joint = dynamics(model, loads, time,
+                                                                          state)
+    rotation_torque(mass_matrix, contact, bias, rotation_jacobian, joint, command, torque,
+                    rotation_map, reaction_offset)
+    body_poses(pose, inputs[SCAPULA_MOTION], state[0:3], state[3:6], rotations, origins, head)
+    return error
+
+
+@njit
 def line_maps(pose, head, applications, directions, share, line_directions, line_moments,
               force_map, moment_map):
     """Eq. 7 from the lines' application points and unit directions in S (line by row):
@@ -431,7 +447,7 @@ class CompiledMuscles:
 
     def lines_of_action(self, rotations, origins, head):
         """The lines for the body poses (`body_poses`' arrays); (applications, directions)."""
-        line_geometry(rotations, origins, self.lines, self.lengths, self.applications,
+        line_geometry(rotations, origins, *self.lines, self.lengths, self.applications,
                       self.directions, self.paths, self.path_sizes)
         return self.applications, self.directions
 
