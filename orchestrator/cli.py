@@ -217,7 +217,8 @@ def command_replay(args) -> int:
     require_file(args.log, "log")
     if not args.tolerance >= 0.0:
         raise UserError(f"--tolerance: a relative difference >= 0, got {args.tolerance}")
-    differences, times, pairs, state = replay(args.log, args.component, args.fmu, args.set or ())
+    differences, times, pairs, state, inexact = replay(args.log, args.component, args.fmu,
+                                                        args.set or ())
     print(f"{args.log}: {state}")
     print(f"{'output':34s} {'unit':7s} {'max |diff|':>12s} {'max rel':>10s}")
     for item in differences:
@@ -226,7 +227,7 @@ def command_replay(args) -> int:
     plot(times, pairs, differences, figure)
     identical = sum(1 for d in differences if d.max_abs == 0.0)
     print(f"{identical} of {len(differences)} outputs bit-identical; plot: {figure}")
-    passed, line = verdict(differences, args.tolerance, args.ignore or ())
+    passed, line = verdict(differences, args.tolerance, args.ignore or (), inexact)
     print(line)
     return 0 if passed else 1
 
@@ -240,11 +241,25 @@ def command_export_ssp(args) -> int:
 
 
 def command_sweep(args) -> int:
+    """Exit 0 when every point finished, 1 when one failed or was lost, 130/143 when a
+    signal stopped the sweep (what finished is kept)."""
     from .sweep import run_sweep
-    table, rows = run_sweep(args.sweep, args.scheduler, args.dask_workers)
-    failed = sum(1 for r in rows if r.get("status") != "finished")
-    print(f"{len(rows)} points ({failed} failed): {table}")
-    return 0
+    require_file(args.sweep, "sweep file")
+    outcome = run_sweep(args.sweep, args.scheduler, args.dask_workers)
+    lost = f", {outcome.missing} lost (a rerun computes them)" if outcome.missing else ""
+    print(f"{len(outcome.rows)} points ({outcome.failed} failed{lost}): {outcome.table}")
+    return 1 if outcome.failed or outcome.missing else 0
+
+
+def positive_count(text: str) -> int:
+    """An argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"a whole number >= 1, got {text[:40]!r}")
+    return value
 
 
 EPILOG = """exit status: 0 finished, 1 failed (cause printed), 2 a user mistake, 130/143 interrupted
@@ -340,7 +355,7 @@ def parser(extensions=(), description="hht-cosim: an FMI 2.0 co-simulation engin
     sweep = commands.add_parser("sweep", help="run a scenario over many parameter points")
     sweep.add_argument("sweep")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
-    sweep.add_argument("--dask-workers", type=int, metavar="N",
+    sweep.add_argument("--dask-workers", type=positive_count, metavar="N",
                        help="start a local Dask cluster of N worker processes")
     sweep.set_defaults(run=command_sweep)
 
@@ -361,8 +376,8 @@ def main(argv=None, extensions=(), **texts) -> int:
     except UserError as error:
         print(f"hht: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt as error:
-        number = error.number if isinstance(error, SignalExit) else signal.SIGINT
+    except KeyboardInterrupt as error:       # SignalExit, a sweep's SweepInterrupted
+        number = getattr(error, "number", signal.SIGINT)
         print(f"hht: interrupted ({signal.Signals(number).name})", file=sys.stderr)
         return 128 + number
     except BrokenPipeError:              # `hht inspect LOG | head`: the reader left

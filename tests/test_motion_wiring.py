@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from components.arm_dynamics.plant import ArmPlant, PlantSettings, ScapulaMotion
-from components.common.rigid_body import ArmInertia, base_motion
+from components.common import arm_equations
+from components.common.rigid_body import ArmInertia
 from components.common.shoulder import DEGREE, AbductionProfile, shoulder_geometry
 from components.motion_profile.paper import PaperMotion
 from components.muscle_controller.controller import (ComputedTorqueController,
@@ -35,6 +36,17 @@ CORNER = 2.77                    # s: HT = 27.6 deg, the Inman rhythm's rounded 
 #                                  beta's higher derivatives peak (beta^(5) ~ 36 rad/s^5)
 
 
+def base_motion(time, scapula):
+    """`arm_equations.base_motion` (R_TS, R_TJ, Omega, Omega', rho, o_J', o_J'') of the
+    scapula's beta, beta', beta'' exact at `time`."""
+    model = arm_equations.pack(GEOMETRY, ArmInertia())
+    arm_equations.set_scapula(model, time, (*scapula[:3], 0.0, 0.0, 0.0, 0.0))
+    return arm_equations.base_motion(model, time)
+
+
+JOINT, ORIGIN_VELOCITY, ORIGIN_ACCELERATION = 1, 5, 6      # of base_motion's tuple
+
+
 def plant_at(start):
     plant = ArmPlant(PlantSettings(GEOMETRY, ArmInertia()), np.zeros(12))
     plant.scapula = ScapulaMotion(start, PAPER.scapula(start))
@@ -44,9 +56,9 @@ def plant_at(start):
 @pytest.mark.parametrize("start", [0.6, 1.6, CORNER, 3.4, 7.0])
 def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
     plant = plant_at(start)
-    exact_start = base_motion(GEOMETRY, *PAPER.scapula(start)[:3])
-    assert np.array_equal(plant.base(start).joint_origin_acceleration,
-                          exact_start.joint_origin_acceleration)          # exact at t0
+    exact_start = base_motion(start, PAPER.scapula(start))
+    assert np.array_equal(arm_equations.base_motion(plant.model, start)[ORIGIN_ACCELERATION],
+                          exact_start[ORIGIN_ACCELERATION])               # exact at t0
 
     def errors(s):
         held, exact = np.array(plant.scapula.at(start + s)), np.array(PAPER.scapula(start + s)[:3])
@@ -59,9 +71,10 @@ def test_the_arms_scapula_over_a_step_is_the_profiles_taylor_polynomial(start):
     np.testing.assert_allclose(full[above_rounding] / half[above_rounding],   # the orders
                                np.array([128.0, 64.0, 32.0])[above_rounding], rtol=0.25)
     # the pose, velocity and acceleration of the glenoid that the arm's equations see
-    held, exact = plant.base(start + STEP), base_motion(GEOMETRY, *PAPER.scapula(start + STEP)[:3])
-    assert np.abs(held.joint_orientation - exact.joint_orientation).max() <= 1e-12
-    assert np.abs(held.joint_origin_velocity - exact.joint_origin_velocity).max() <= \
+    held = arm_equations.base_motion(plant.model, start + STEP)
+    exact = base_motion(start + STEP, PAPER.scapula(start + STEP))
+    assert np.abs(held[JOINT] - exact[JOINT]).max() <= 1e-12
+    assert np.abs(held[ORIGIN_VELOCITY] - exact[ORIGIN_VELOCITY]).max() <= \
         2.0 * full[1] * np.linalg.norm(GEOMETRY.joint_origin_from_pivot) + 1e-18   # m/s
 
 
@@ -152,7 +165,9 @@ def test_the_papers_profile_from_its_table_drives_the_run_as_the_profile_does(tm
 
 
 def test_the_motion_tables_are_reproducible_and_start_from_the_hanging_arm(tmp_path):
-    """make_motions.py writes the shipped tables byte for byte; each motion starts at the
+    """make_motions.py writes the shipped tables (as numbers: the same times and columns, the
+    angles to 1e-13 rad; numpy's vectorised powers and products round by CPU: measured
+    6.7e-16 rad here, 3 ulp of 2.1 rad); each motion starts at the
     arm's initial pose (HANGING_GH_ANGLES, also theta_3 = 0 for the external-rotation
     reach, whose axial column starts at the hanging arm's own ISB axial rotation) and ends
     at its elevation in its plane (flexion: the shaft in the sagittal plane)."""
@@ -166,9 +181,13 @@ def test_the_motion_tables_are_reproducible_and_start_from_the_hanging_arm(tmp_p
     spec = importlib.util.spec_from_file_location("make_motions", folder / "make_motions.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    written = module.write_motions(tmp_path)
-    for path in written:
-        assert path.read_bytes() == (folder / path.name).read_bytes(), path.name
+    for path in module.write_motions(tmp_path):
+        written, shipped = (read_table(p, 0) for p in (path, folder / path.name))
+        assert np.array_equal(written.time, shipped.time), path.name
+        assert list(written.angles) == list(shipped.angles), path.name
+        for quantity, values in written.angles.items():
+            np.testing.assert_allclose(values, shipped.angles[quantity], rtol=0, atol=1e-13,
+                                       err_msg=f"{path.name}: {quantity}")
     ends = {"flexion_sagittal_100hz": (120.0, 90.0), "abduction_frontal_100hz": (120.0, 0.0),
             "abduction_external_rotation_100hz": (90.0, 0.0)}
     for name, (elevation, plane) in ends.items():
