@@ -60,8 +60,9 @@ def packed_samples(name, every=1):
 
 @pytest.mark.parametrize("mode", ["default", "seth2019"])
 def test_the_muscles_give_the_rotations_the_commanded_acceleration(mode):
-    """Eqs. 9-13 closed on the arm's own equations of motion (`ArmPlant`, translations
-    locked, no contact): the held muscle force B f and moment W f (J, about HH) of a sample
+    """Eqs. 9-13 closed on the arm's own equations of motion (`ArmPlant.derivative`,
+    translations locked, no contact; the arm's equations are checked against an
+    independent Newton-Euler formulation in tests/test_arm_dynamics.py): the held muscle force B f and moment W f (J, about HH) of a sample
     accelerate the rotations at v = q''_rd - 2 lambda (q'_r - q'_rd) - lambda^2 (q_r - q_rd)
     (eq. 12, the rates unfiltered), over the paper run's logged states. Tolerance 5e-12
     rad/s2 (|v| up to 0.17 rad/s2): the muscle torque cancels a gravity torque of ~20 N m,
@@ -77,9 +78,10 @@ def test_the_muscles_give_the_rotations_the_commanded_acceleration(mode):
         assert command.status == OPTIMAL
         v = desired[2] - 2.0 * GAIN * (rates[:3] - desired[1]) - GAIN ** 2 * (q[:3] - desired[0])
         plant.scapula = ScapulaMotion(time, (*scapula, 0.0, 0.0, 0.0, 0.0))
-        accelerations, _ = plant.accelerations(time, np.r_[q, rates], StepLoads(
-            held_force=command.force, held_moment=command.moment))
-        worst = max(worst, np.abs(accelerations[:3] - v).max())
+        rates_of_state = plant.derivative(StepLoads(held_force=command.force,
+                                                    held_moment=command.moment))
+        accelerations = rates_of_state(time, np.r_[q, rates])[6:9]          # q''_r
+        worst = max(worst, np.abs(accelerations - v).max())
         largest = max(largest, np.abs(v).max())
     assert largest > 0.1 and worst <= 5e-12
 
