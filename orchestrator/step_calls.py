@@ -24,8 +24,11 @@ def topic(instance: str) -> str:
 
 
 def register(logger, master):
-    """A channel per instance on `logger` (a McapLogger: its writer, channels, adders)."""
+    """A channel per instance on `logger` (a McapLogger: its writer, channels, adders);
+    none for a simulator plug-in that steps no instances (no `inputs_set_in_step`)."""
     from .mcap_log import message_name, ros2_schema
+    if not hasattr(master, "inputs_set_in_step"):
+        return
     for spec in logger.scenario.components:
         variables = {v.name: v for v in spec.description.modelVariables}
         inputs = master.inputs_set_in_step[spec.name]

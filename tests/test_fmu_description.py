@@ -14,7 +14,7 @@ FMUS = ("ArmDynamics", "CartilageContact", "MuscleController", "MotionProfile", 
 # bounds (llvmlite's: numba's own)
 COMPILED = ("llvmlite", "numba", "numpy", "scipy")
 MODULES = {"ArmDynamics": COMPILED, "CartilageContact": COMPILED, "MotionProfile": COMPILED,
-           "MuscleController": ("daqp",) + COMPILED, "HandLoad": ("numpy",)}
+           "MuscleController": ("daqp",) + COMPILED, "HandLoad": COMPILED}
 
 
 def read(fmu, name):
