@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from .jit import njit
+from .rotations import humerus_in_scapula, mat_mul, rotation, rotation_y  # noqa: F401
 
 
 def layout(*sizes) -> tuple:
@@ -111,19 +112,6 @@ def skew(a):
 
 
 @njit
-def mat_mul(a, b):
-    """a b."""
-    result = np.empty((a.shape[0], b.shape[1]))
-    for i in range(a.shape[0]):
-        for j in range(b.shape[1]):
-            total = 0.0
-            for k in range(a.shape[1]):
-                total += a[i, k] * b[k, j]
-            result[i, j] = total
-    return result
-
-
-@njit
 def transpose_mul(a, b):
     """a^T b."""
     result = np.empty((a.shape[1], b.shape[1]))
@@ -169,23 +157,6 @@ def transpose_vec(a, x):
     return result
 
 
-@njit(signature_or_function="(int64, float64)")
-def rotation(axis, angle):
-    """The rotation by `angle` about the coordinate axis `axis` (0: x, 1: y, 2: z)."""
-    c, s = math.cos(angle), math.sin(angle)
-    first, second = (axis + 1) % 3, (axis + 2) % 3
-    matrix = np.zeros((3, 3))
-    matrix[axis, axis] = 1.0
-    matrix[first, first], matrix[first, second] = c, -s
-    matrix[second, first], matrix[second, second] = s, c
-    return matrix
-
-
-@njit
-def rotation_y(angle):
-    return rotation(1, angle)
-
-
 # ----- the arm's kinematics (docs/arm_dynamics.md §1-3) -------------------------------
 @njit
 def taylor_motion(start, derivatives, time):
@@ -218,15 +189,6 @@ def base_motion(model, time):
     origin_velocity = cross(omega, lever)
     origin_acceleration = cross(omega_rate, lever) + cross(omega, origin_velocity)
     return scapula, joint, omega, omega_rate, lever, origin_velocity, origin_acceleration
-
-
-@njit
-def humerus_in_scapula(humerus_rest, angles):
-    """(R_y(-theta_1), R_SH) of the GH angles angles[0:3] from the rest orientation R_SH0:
-    R_SH = R_y(-theta_1) R_x(theta_2) R_SH0 R_z(theta_3) (docs §1)."""
-    first = rotation_y(-angles[0])
-    return first, mat_mul(mat_mul(mat_mul(first, rotation(0, angles[1])), humerus_rest),
-                          rotation(2, angles[2]))
 
 
 @njit

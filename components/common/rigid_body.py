@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arm_equations import humerus_in_scapula
+from .rotations import humerus_in_scapula
 from .shoulder import UPWARD_AXIS_S, ShoulderGeometry
 
 
