@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import zstandard
 from mcap.reader import make_reader
 
 from orchestrator.cdr import Layout
@@ -94,12 +95,35 @@ def test_one_flipped_bit_in_any_chunk_or_attachment_is_damage_with_its_time_rang
     compressed data alike) and in each of the four attachments."""
     records = chunks(log) + attachments(log)
     assert len(chunks(log)) >= 3 and len(attachments(log)) == 4
+    original = log.read_bytes()
     for offset, length, where in records:
         for seed in range(5):
+            copy = flipped(log, tmp_path, offset, length, seed)
             with pytest.raises(DamagedLog) as raised:
-                read_log(flipped(log, tmp_path, offset, length, seed))
-            assert where in str(raised.value), (seed, str(raised.value))
+                read_log(copy)
+            expected = [where]
+            if where.startswith("chunk") and chunk_records(copy.read_bytes(), offset) == \
+                    chunk_records(original, offset):
+                expected.append("data section")    # a bit zstd ignores: records intact
+            assert any(text in str(raised.value) for text in expected), (seed, str(raised.value))
             assert "\n" not in str(raised.value)
+
+
+def chunk_records(data: bytes, offset: int) -> bytes:
+    """The decompressed records of the chunk record at `offset` (MCAP: opcode, length, start
+    and end time, uncompressed size, CRC, compression string, records), by zstandard."""
+    position = offset + 1 + 8 + 8 + 8 + 8 + 4
+    name_length, = struct.unpack_from("<I", data, position)
+    compression = data[position + 4:position + 4 + name_length].decode(errors="replace")
+    position += 4 + name_length
+    size, = struct.unpack_from("<Q", data, position)
+    raw = bytes(data[position + 8:position + 8 + size])
+    if compression != "zstd":
+        return raw
+    try:
+        return zstandard.ZstdDecompressor().decompressobj().decompress(raw)
+    except zstandard.ZstdError:
+        return b""
 
 
 def test_the_header_metadata_and_message_indexes_are_checked_too(log, tmp_path):
