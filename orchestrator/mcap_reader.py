@@ -393,8 +393,9 @@ class McapScan:
                           "index says")
         if crc and not self.damage and zlib.crc32(memoryview(self.data)[:position]) != crc:
             self.note(position, "data section", "its CRC does not match: damage outside the "
-                      "chunks and attachments (the header, a metadata record or a message "
-                      "index)", 0, self.last_end_ns)
+                      "records the reader checks (the header, a metadata record, a message "
+                      "index, or compressed bytes of a chunk that do not change its records)",
+                      0, self.last_end_ns)
 
     def noted(self, offset) -> bool:
         return any(item.offset == offset for item in self.damage)
