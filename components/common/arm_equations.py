@@ -23,15 +23,8 @@ import math
 import numpy as np
 
 from .jit import njit
+from .layouts import layout
 from .rotations import humerus_in_scapula, mat_mul, rotation, rotation_y  # noqa: F401
-
-
-def layout(*sizes) -> tuple:
-    """The start of each of consecutive fields of `sizes` in a packed array, then its size."""
-    starts = [0]
-    for size in sizes:
-        starts.append(starts[-1] + size)
-    return tuple(starts)
 
 
 SCAPULA_ORDER = 6              # beta and its derivatives up to the 6th at the step's start

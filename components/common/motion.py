@@ -31,6 +31,7 @@ from collections import namedtuple
 import numpy as np
 
 from .jit import jitable
+from .layouts import field_starts
 from .shoulder import (AbductionProfile, ShoulderGeometry, check_rhythm, compose,
                        profile_derivatives, rhythm_derivatives, scapula_rotation,
                        shoulder_geometry)
@@ -46,8 +47,7 @@ UP = np.array([0.0, 1.0, 0.0])               # y_T, superior
 def layout(name: str, fields) -> tuple:
     """The first index of each (field, size) of a packed float64 array, by name, and the
     array's `size` (a kernel reads model[MOTION.shaft + 1])."""
-    starts = np.cumsum([0] + [size for _, size in fields]).tolist()
-    return namedtuple(name, [field for field, _ in fields] + ["size"])(*starts)
+    return namedtuple(name, [field for field, _ in fields] + ["size"])(*field_starts(fields))
 
 
 def pack(fields, **values) -> np.ndarray:

@@ -8,7 +8,7 @@ imported set's paths, `imported_muscles`), `optimisation_maps` (eq. 7's B and W,
 `line_maps`; eq. 13's W_g and the cone's rows), DAQP, `resultant` (f, B f, W f, |W_g f - tau|).
 
 Frames (common/shoulder.py): positions in the scapula frame S, the maps in the joint
-frame J. Packed arrays have named layouts (`layouts.field_starts`): the shoulder's rest
+frame J. Packed arrays have named layouts (`common.layouts.field_starts`): the shoulder's rest
 geometry (`pack_poses`, POSE_FIELDS), the default set's lines (`pack_lines`, `Lines`).
 `CompiledMuscles` is the default set's path model (also the scene's).
 """
@@ -24,7 +24,7 @@ from ..common.arm_equations import (LINEAR_FORCE, LINEAR_MOMENT, SCAPULA_DERIVAT
                                     matrix3, rotation_y)
 from ..common.jit import njit
 from ..common.shoulder import T_FROM_DATA_THORAX, ShoulderGeometry, shoulder_data
-from .layouts import field_starts
+from ..common.layouts import field_starts
 from .wrapping import norm, sub, wrap_cylinder, wrap_double
 
 BODIES = ("scapula", "humerus", "thorax", "clavicle")
