@@ -49,15 +49,21 @@ def symbol_values(image: bytes, table: tuple, strings: tuple, names) -> dict:
     return values
 
 
-def without_unload_hook(image: bytes) -> bytes | None:
-    """The image with its .fini_array's onLibraryUnload entry made harmless, or None when
-    the image is not the expected pythonfmu 0.7 linux64 binary."""
-    table = sections(image)
+def hook_addresses(image: bytes, table) -> dict:
+    """{name: address} of UNLOAD_HOOK and HARMLESS found in the image's symbol tables."""
     values = {}
     for section in table:
         if section[0] in (SHT_SYMTAB, SHT_DYNSYM):
             values.update(symbol_values(image, section, table[section[3]],
                                         (UNLOAD_HOOK, HARMLESS)))
+    return values
+
+
+def without_unload_hook(image: bytes) -> bytes | None:
+    """The image with its .fini_array's onLibraryUnload entry made harmless, or None when
+    the image is not the expected pythonfmu 0.7 linux64 binary."""
+    table = sections(image)
+    values = hook_addresses(image, table)
     fini = [s for s in table if s[0] == SHT_FINI_ARRAY]
     if len(values) != 2 or len(fini) != 1:
         return None

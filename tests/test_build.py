@@ -57,19 +57,15 @@ def test_the_linux_binary_no_longer_calls_the_unload_hook_at_exit(built_fmus):
 
     import pythonfmu
 
-    from orchestrator.unload_hook import (HARMLESS, SHT_DYNSYM, SHT_FINI_ARRAY, SHT_RELA,
-                                          SHT_SYMTAB, UNLOAD_HOOK,
-                                          sections, symbol_values, without_unload_hook)
+    from orchestrator.unload_hook import (HARMLESS, SHT_FINI_ARRAY, SHT_RELA, UNLOAD_HOOK,
+                                          hook_addresses,
+                                          sections, without_unload_hook)
     shipped = (Path(pythonfmu.__file__).parent / "resources" / "binaries" / "linux64"
                / "libpythonfmu-export.so").read_bytes()
 
     def fini_targets(image):
         table = sections(image)
-        values = {}
-        for section in table:
-            if section[0] in (SHT_SYMTAB, SHT_DYNSYM):
-                values.update(symbol_values(image, section, table[section[3]],
-                                            (UNLOAD_HOOK, HARMLESS)))
+        values = hook_addresses(image, table)
         fini = next(s for s in table if s[0] == SHT_FINI_ARRAY)
         names = {value: name for name, value in values.items()}
         return [names.get(addend) for kind, offset, size, _, entsize, _ in table
